@@ -1,0 +1,23 @@
+cmake_minimum_required(VERSION 3.16)
+project(camera_model)
+
+find_package(catkin REQUIRED)
+find_package(Eigen3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
+
+catkin_package(
+  INCLUDE_DIRS include ${EIGEN3_INCLUDE_DIR}
+  LIBRARIES camera_model
+  DEPENDS OpenCV
+)
+
+# ROS-free core library.
+add_library(camera_model
+  src/config_file.cc
+)
+target_include_directories(camera_model PUBLIC include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(camera_model PUBLIC ${OpenCV_LIBS})
+
+if(CATKIN_ENABLE_TESTING)
+  vins_add_gtest(camera_model_test_config_file test/test_config_file.cc LIBRARIES camera_model)
+endif()
