@@ -52,10 +52,25 @@ build_workspace() {
     -DCATKIN_ENABLE_TESTING=ON -j"$JOBS"
 }
 
+# Python tools (simulator, evaluation with evo, pytest) run in a venv on Debian's python3 so they
+# see rospy/rosbag/cv2 from Debian; numpy<2 and pandas<2.3 keep Debian's cv2/matplotlib working.
+VENV="${VINS_VENV:-$REPO/.venv}"
+PY_REQUIREMENTS=("numpy<2" "pandas<2.3" "evo==1.31.1" "pytest>=7")
+setup_python_env() {
+  if [ ! -x "$VENV/bin/python" ]; then
+    echo "[setup] creating Python venv $VENV"
+    /usr/bin/python3 -m venv --system-site-packages "$VENV"
+  fi
+  if ! "$VENV/bin/python" -c "import evo, pytest, rosbag, cv2" 2>/dev/null; then
+    echo "[setup] installing Python packages: ${PY_REQUIREMENTS[*]}"
+    "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "${PY_REQUIREMENTS[@]}"
+  fi
+}
+
 MODE="${1:-all}"
 case "$MODE" in
   --deps) install_deps ;;
-  --build) install_deps; build_workspace ;;
-  all|--all) install_deps; build_workspace ;;
+  --build) install_deps; setup_python_env; build_workspace ;;
+  all|--all) install_deps; setup_python_env; build_workspace ;;
   *) echo "usage: $0 [--deps|--build]" >&2; exit 2 ;;
 esac
