@@ -14,10 +14,18 @@ catkin_package(
 # ROS-free core library.
 add_library(camera_model
   src/config_file.cc
+  src/model_type.cc
+  src/radtan_distortion.cc
+  src/pinhole_camera.cc
+  src/camera_factory.cc
 )
 target_include_directories(camera_model PUBLIC include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(camera_model PUBLIC ${OpenCV_LIBS})
 
 if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(camera_model_test_config_file test/test_config_file.cc LIBRARIES camera_model)
+  vins_add_gtest(camera_model_test_pinhole_camera test/test_pinhole_camera.cc
+    LIBRARIES camera_model)
+  vins_add_gtest(camera_model_test_camera_factory test/test_camera_factory.cc
+    LIBRARIES camera_model)
 endif()

@@ -27,7 +27,9 @@ class Camera {
   // Pixel -> point on the unit sphere (|P| = 1), in the camera frame.
   virtual void liftSphere(const Eigen::Vector2d& p, Eigen::Vector3d& P) const = 0;
   // Pixel -> projective ray (x, y, z) in the camera frame, undistorted (iteratively where needed).
-  // For PINHOLE and KANNALA_BRANDT z = 1 for points in front of the camera.
+  // For PINHOLE and KANNALA_BRANDT z = 1 for points in front of the camera. KANNALA_BRANDT pixels
+  // seeing 90 deg or more off the axis, and all MEI pixels, give the unit-sphere point instead
+  // (any scale of the ray is valid input to spaceToPlane). Allocation-free.
   virtual void liftProjective(const Eigen::Vector2d& p, Eigen::Vector3d& P) const = 0;
   // 3-D point in the camera frame -> distorted pixel.
   virtual void spaceToPlane(const Eigen::Vector3d& P, Eigen::Vector2d& p) const = 0;

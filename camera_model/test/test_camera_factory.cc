@@ -1,0 +1,119 @@
+#include <gtest/gtest.h>
+
+#include "camera_model/camera.h"
+#include "camera_model/pinhole_camera.h"
+#include "camera_test_utils.h"
+
+namespace camera_model {
+namespace {
+
+using testing_utils::writeTempYaml;
+
+// Expects `fn` to throw a ConfigError whose message names `key` and `path`; prints the message.
+template <typename Fn>
+void expectConfigErrorNaming(Fn fn, const std::string& key, const std::string& path) {
+  try {
+    fn();
+    FAIL() << "expected ConfigError naming " << key;
+  } catch (const ConfigError& e) {
+    const std::string message = e.what();
+    std::printf("  error: %s\n", message.c_str());
+    EXPECT_NE(message.find("'" + key + "'"), std::string::npos) << message;
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+  }
+}
+
+const char* kPinholeBody =
+    "model_type: PINHOLE\ncamera_name: cam\nimage_width: 640\nimage_height: 480\n"
+    "distortion_parameters:\n   k1: -0.1\n   k2: 0.01\n   p1: 0.001\n   p2: -0.002\n"
+    "projection_parameters:\n   fx: 400.0\n   fy: 401.0\n   cx: 320.0\n   cy: 240.0\n";
+
+TEST(CameraFactory, LoadsEurocVinsConfigAsPinhole) {
+  const CameraPtr camera = loadCameraFromYaml(testing_utils::eurocConfigPath());
+  ASSERT_TRUE(camera);
+  EXPECT_EQ(camera->modelType(), ModelType::kPinhole);
+  EXPECT_EQ(camera->cameraName(), "camera");
+  EXPECT_EQ(camera->imageWidth(), 752);
+  EXPECT_EQ(camera->imageHeight(), 480);
+  const auto* pinhole = dynamic_cast<const PinholeCamera*>(camera.get());
+  ASSERT_NE(pinhole, nullptr);
+  const PinholeParameters& p = pinhole->parameters();
+  // EuRoC mav0/cam0/sensor.yaml values.
+  EXPECT_DOUBLE_EQ(p.k1, -2.8340811e-01);
+  EXPECT_DOUBLE_EQ(p.k2, 7.395907e-02);
+  EXPECT_DOUBLE_EQ(p.p1, 1.9359e-04);
+  EXPECT_DOUBLE_EQ(p.p2, 1.76187114e-05);
+  EXPECT_DOUBLE_EQ(p.fx, 4.58654e+02);
+  EXPECT_DOUBLE_EQ(p.fy, 4.57296e+02);
+  EXPECT_DOUBLE_EQ(p.cx, 3.67215e+02);
+  EXPECT_DOUBLE_EQ(p.cy, 2.48375e+02);
+  std::printf("  figure: EuRoC fx loaded = %.3f (expected 458.654)\n", p.fx);
+  std::printf("%s", camera->parametersToString().c_str());
+}
+
+TEST(CameraFactory, LoadsStandalonePinholeFile) {
+  const std::string path = writeTempYaml("pinhole", kPinholeBody);
+  const CameraPtr camera = loadCameraFromYaml(path);
+  EXPECT_EQ(camera->modelType(), ModelType::kPinhole);
+  EXPECT_EQ(camera->cameraName(), "cam");
+  EXPECT_EQ(camera->imageWidth(), 640);
+  EXPECT_DOUBLE_EQ(dynamic_cast<const PinholeCamera&>(*camera).parameters().fy, 401.0);
+}
+
+TEST(CameraFactory, UnknownModelTypeNamesKeyAndFile) {
+  const std::string path =
+      writeTempYaml("unknown_model", "model_type: SCARAMUZZA\nimage_width: 10\nimage_height: 10\n");
+  expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "model_type", path);
+}
+
+TEST(CameraFactory, MissingModelTypeNamesKeyAndFile) {
+  const std::string path = writeTempYaml("no_model", "image_width: 10\nimage_height: 10\n");
+  expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "model_type", path);
+}
+
+TEST(CameraFactory, MissingFocalLengthNamesKeyAndFile) {
+  std::string body = kPinholeBody;
+  body.replace(body.find("   fx: 400.0\n"), 13, "");
+  const std::string path = writeTempYaml("no_fx", body);
+  expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "projection_parameters.fx", path);
+}
+
+TEST(CameraFactory, WrongTypeNamesKeyAndFile) {
+  std::string body = kPinholeBody;
+  body.replace(body.find("image_width: 640"), 16, "image_width: \"wide\"");
+  const std::string path = writeTempYaml("bad_width", body);
+  expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "image_width", path);
+
+  body = kPinholeBody;
+  body.replace(body.find("k2: 0.01"), 8, "k2: \"small\"");
+  const std::string path2 = writeTempYaml("bad_k2", body);
+  expectConfigErrorNaming([&] { loadCameraFromYaml(path2); }, "distortion_parameters.k2", path2);
+}
+
+TEST(CameraFactory, InvalidValuesNameKeyAndFile) {
+  std::string body = kPinholeBody;
+  body.replace(body.find("fy: 401.0"), 9, "fy: -401.0");
+  const std::string path = writeTempYaml("negative_fy", body);
+  expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "projection_parameters.fy", path);
+
+  body = kPinholeBody;
+  body.replace(body.find("image_height: 480"), 17, "image_height: 0");
+  const std::string path2 = writeTempYaml("zero_height", body);
+  expectConfigErrorNaming([&] { loadCameraFromYaml(path2); }, "image_height", path2);
+}
+
+TEST(CameraFactory, MissingFileIsConfigError) {
+  EXPECT_THROW(loadCameraFromYaml("/nonexistent/camera.yaml"), ConfigError);
+}
+
+TEST(CameraFactory, ModelTypeStringsRoundTrip) {
+  for (ModelType type : {ModelType::kPinhole, ModelType::kKannalaBrandt, ModelType::kMei}) {
+    EXPECT_EQ(modelTypeFromString(modelTypeToString(type), "test"), type);
+  }
+  EXPECT_EQ(modelTypeFromString("kannala_brandt", "test"), ModelType::kKannalaBrandt);
+  expectConfigErrorNaming([] { modelTypeFromString("FOV", "some_file.yaml"); }, "model_type",
+                          "some_file.yaml");
+}
+
+}  // namespace
+}  // namespace camera_model
