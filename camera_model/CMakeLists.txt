@@ -17,6 +17,8 @@ add_library(camera_model
   src/model_type.cc
   src/radtan_distortion.cc
   src/pinhole_camera.cc
+  src/kannala_brandt_camera.cc
+  src/mei_camera.cc
   src/camera_factory.cc
 )
 target_include_directories(camera_model PUBLIC include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
@@ -25,6 +27,10 @@ target_link_libraries(camera_model PUBLIC ${OpenCV_LIBS})
 if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(camera_model_test_config_file test/test_config_file.cc LIBRARIES camera_model)
   vins_add_gtest(camera_model_test_pinhole_camera test/test_pinhole_camera.cc
+    LIBRARIES camera_model)
+  vins_add_gtest(camera_model_test_kannala_brandt_camera test/test_kannala_brandt_camera.cc
+    LIBRARIES camera_model)
+  vins_add_gtest(camera_model_test_mei_camera test/test_mei_camera.cc
     LIBRARIES camera_model)
   vins_add_gtest(camera_model_test_camera_factory test/test_camera_factory.cc
     LIBRARIES camera_model)

@@ -3,6 +3,8 @@
 
 #include "camera_model/camera.h"
 #include "camera_model/config_file.h"
+#include "camera_model/kannala_brandt_camera.h"
+#include "camera_model/mei_camera.h"
 #include "camera_model/pinhole_camera.h"
 
 namespace camera_model {
@@ -15,10 +17,11 @@ CameraPtr loadCameraFromYaml(const std::string& path) {
     case ModelType::kPinhole:
       return std::make_shared<PinholeCamera>(PinholeParameters::fromConfig(config));
     case ModelType::kKannalaBrandt:
+      return std::make_shared<KannalaBrandtCamera>(KannalaBrandtParameters::fromConfig(config));
     case ModelType::kMei:
-      break;
+      return std::make_shared<MeiCamera>(MeiParameters::fromConfig(config));
   }
-  config.fail("model_type", "model " + modelTypeToString(type) + " is not available yet");
+  config.fail("model_type", "unhandled camera model");  // unreachable: the switch is exhaustive
 }
 
 }  // namespace camera_model

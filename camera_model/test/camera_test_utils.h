@@ -64,7 +64,7 @@ inline RoundTripResult roundTrip(const Camera& camera, const std::vector<Eigen::
   return result;
 }
 
-// Largest relative error ||J_numeric - J|| / ||J|| over `samples` random points from `sample_point`.
+// Largest ||J_numeric - J|| / ||J|| over `samples` random points drawn by `sample_point`.
 template <typename SamplePoint>
 double maxJacobianRelativeError(const Camera& camera, int samples, SamplePoint sample_point) {
   double worst = 0.0;
@@ -94,16 +94,29 @@ double maxJacobianRelativeError(const Camera& camera, int samples, SamplePoint s
   return worst;
 }
 
-// Writes `body` to a fresh file under /tmp and returns its path.
-inline std::string writeTempYaml(const std::string& stem, const std::string& body) {
-  const std::string path = "/tmp/camera_model_test_" + stem + "_" +
-                           std::to_string(std::random_device{}()) + ".yaml";
-  std::ofstream(path) << "%YAML:1.0\n" << body;
-  return path;
-}
+// A YAML file under /tmp holding `body`, removed when the object goes out of scope.
+class TempYamlFile {
+ public:
+  TempYamlFile(const std::string& stem, const std::string& body)
+      : path_("/tmp/camera_model_test_" + stem + "_" + std::to_string(std::random_device{}()) +
+              ".yaml") {
+    std::ofstream(path_) << "%YAML:1.0\n" << body;
+  }
+  ~TempYamlFile() { std::remove(path_.c_str()); }
+  TempYamlFile(const TempYamlFile&) = delete;
+  TempYamlFile& operator=(const TempYamlFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
 
 inline std::string eurocConfigPath() {
   return std::string(VINS_REPO_DIR) + "/config/euroc/euroc_config.yaml";
+}
+
+inline std::string testDataPath(const std::string& file) {
+  return std::string(VINS_REPO_DIR) + "/camera_model/test/data/" + file;
 }
 
 }  // namespace testing_utils

@@ -1,13 +1,15 @@
 #include <gtest/gtest.h>
 
 #include "camera_model/camera.h"
+#include "camera_model/kannala_brandt_camera.h"
+#include "camera_model/mei_camera.h"
 #include "camera_model/pinhole_camera.h"
 #include "camera_test_utils.h"
 
 namespace camera_model {
 namespace {
 
-using testing_utils::writeTempYaml;
+using testing_utils::TempYamlFile;
 
 // Expects `fn` to throw a ConfigError whose message names `key` and `path`; prints the message.
 template <typename Fn>
@@ -52,7 +54,8 @@ TEST(CameraFactory, LoadsEurocVinsConfigAsPinhole) {
 }
 
 TEST(CameraFactory, LoadsStandalonePinholeFile) {
-  const std::string path = writeTempYaml("pinhole", kPinholeBody);
+  const TempYamlFile yaml("pinhole", kPinholeBody);
+  const std::string& path = yaml.path();
   const CameraPtr camera = loadCameraFromYaml(path);
   EXPECT_EQ(camera->modelType(), ModelType::kPinhole);
   EXPECT_EQ(camera->cameraName(), "cam");
@@ -61,45 +64,99 @@ TEST(CameraFactory, LoadsStandalonePinholeFile) {
 }
 
 TEST(CameraFactory, UnknownModelTypeNamesKeyAndFile) {
-  const std::string path =
-      writeTempYaml("unknown_model", "model_type: SCARAMUZZA\nimage_width: 10\nimage_height: 10\n");
+  const TempYamlFile yaml(
+      "unknown_model", "model_type: SCARAMUZZA\nimage_width: 10\nimage_height: 10\n");
+  const std::string& path = yaml.path();
   expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "model_type", path);
 }
 
 TEST(CameraFactory, MissingModelTypeNamesKeyAndFile) {
-  const std::string path = writeTempYaml("no_model", "image_width: 10\nimage_height: 10\n");
+  const TempYamlFile yaml("no_model", "image_width: 10\nimage_height: 10\n");
+  const std::string& path = yaml.path();
   expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "model_type", path);
 }
 
 TEST(CameraFactory, MissingFocalLengthNamesKeyAndFile) {
   std::string body = kPinholeBody;
   body.replace(body.find("   fx: 400.0\n"), 13, "");
-  const std::string path = writeTempYaml("no_fx", body);
+  const TempYamlFile yaml("no_fx", body);
+  const std::string& path = yaml.path();
   expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "projection_parameters.fx", path);
 }
 
 TEST(CameraFactory, WrongTypeNamesKeyAndFile) {
   std::string body = kPinholeBody;
   body.replace(body.find("image_width: 640"), 16, "image_width: \"wide\"");
-  const std::string path = writeTempYaml("bad_width", body);
+  const TempYamlFile yaml("bad_width", body);
+  const std::string& path = yaml.path();
   expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "image_width", path);
 
   body = kPinholeBody;
   body.replace(body.find("k2: 0.01"), 8, "k2: \"small\"");
-  const std::string path2 = writeTempYaml("bad_k2", body);
+  const TempYamlFile yaml2("bad_k2", body);
+  const std::string& path2 = yaml2.path();
   expectConfigErrorNaming([&] { loadCameraFromYaml(path2); }, "distortion_parameters.k2", path2);
 }
 
 TEST(CameraFactory, InvalidValuesNameKeyAndFile) {
   std::string body = kPinholeBody;
   body.replace(body.find("fy: 401.0"), 9, "fy: -401.0");
-  const std::string path = writeTempYaml("negative_fy", body);
+  const TempYamlFile yaml("negative_fy", body);
+  const std::string& path = yaml.path();
   expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "projection_parameters.fy", path);
 
   body = kPinholeBody;
   body.replace(body.find("image_height: 480"), 17, "image_height: 0");
-  const std::string path2 = writeTempYaml("zero_height", body);
+  const TempYamlFile yaml2("zero_height", body);
+  const std::string& path2 = yaml2.path();
   expectConfigErrorNaming([&] { loadCameraFromYaml(path2); }, "image_height", path2);
+}
+
+TEST(CameraFactory, LoadsKannalaBrandtFile) {
+  const CameraPtr camera =
+      loadCameraFromYaml(testing_utils::testDataPath("kannala_brandt_512x512.yaml"));
+  EXPECT_EQ(camera->modelType(), ModelType::kKannalaBrandt);
+  EXPECT_EQ(camera->cameraName(), "fisheye_cam0");
+  EXPECT_EQ(camera->imageWidth(), 512);
+  const auto& p = dynamic_cast<const KannalaBrandtCamera&>(*camera).parameters();
+  EXPECT_DOUBLE_EQ(p.k2, 3.4823894e-03);
+  EXPECT_DOUBLE_EQ(p.k5, 2.0293674e-04);
+  EXPECT_DOUBLE_EQ(p.mu, 1.9097848e+02);
+  EXPECT_DOUBLE_EQ(p.v0, 2.5689744e+02);
+  std::printf("%s", camera->parametersToString().c_str());
+}
+
+TEST(CameraFactory, LoadsMeiFile) {
+  const CameraPtr camera = loadCameraFromYaml(testing_utils::testDataPath("mei_752x480.yaml"));
+  EXPECT_EQ(camera->modelType(), ModelType::kMei);
+  EXPECT_EQ(camera->imageHeight(), 480);
+  const auto& p = dynamic_cast<const MeiCamera&>(*camera).parameters();
+  EXPECT_DOUBLE_EQ(p.xi, 0.95);
+  EXPECT_DOUBLE_EQ(p.k1, -0.25);
+  EXPECT_DOUBLE_EQ(p.p2, -2.0e-4);
+  EXPECT_DOUBLE_EQ(p.gamma2, 469.0);
+  EXPECT_DOUBLE_EQ(p.u0, 367.0);
+  std::printf("%s", camera->parametersToString().c_str());
+}
+
+TEST(CameraFactory, MissingMirrorParameterNamesKeyAndFile) {
+  const TempYamlFile yaml(
+      "mei_no_xi",
+      "model_type: MEI\nimage_width: 752\nimage_height: 480\nmirror_parameters:\n   chi: 1.0\n"
+      "distortion_parameters:\n   k1: 0\n   k2: 0\n   p1: 0\n   p2: 0\n"
+      "projection_parameters:\n   gamma1: 400\n   gamma2: 400\n   u0: 376\n   v0: 240\n");
+  const std::string& path = yaml.path();
+  expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "mirror_parameters.xi", path);
+}
+
+TEST(CameraFactory, KannalaBrandtBadFocalNamesKeyAndFile) {
+  const TempYamlFile yaml(
+      "kb_bad_mu",
+      "model_type: KANNALA_BRANDT\nimage_width: 640\nimage_height: 480\n"
+      "projection_parameters:\n   k2: 0\n   k3: 0\n   k4: 0\n   k5: 0\n   mu: -300\n"
+      "   mv: 300\n   u0: 320\n   v0: 240\n");
+  const std::string& path = yaml.path();
+  expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "projection_parameters.mu", path);
 }
 
 TEST(CameraFactory, MissingFileIsConfigError) {
