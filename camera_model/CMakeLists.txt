@@ -24,6 +24,14 @@ add_library(camera_model
 target_include_directories(camera_model PUBLIC include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(camera_model PUBLIC ${OpenCV_LIBS})
 
+# Timing of the per-feature calls (a benchmark, not a test; figures in docs/benchmarks.md).
+add_executable(camera_model_benchmark_camera_models benchmark/benchmark_camera_models.cc)
+target_link_libraries(camera_model_benchmark_camera_models camera_model)
+target_compile_definitions(camera_model_benchmark_camera_models PRIVATE
+  VINS_REPO_DIR="${VINS_REPO_DIR}")
+set_target_properties(camera_model_benchmark_camera_models PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
 if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(camera_model_test_config_file test/test_config_file.cc LIBRARIES camera_model)
   vins_add_gtest(camera_model_test_pinhole_camera test/test_pinhole_camera.cc
@@ -31,6 +39,8 @@ if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(camera_model_test_kannala_brandt_camera test/test_kannala_brandt_camera.cc
     LIBRARIES camera_model)
   vins_add_gtest(camera_model_test_mei_camera test/test_mei_camera.cc
+    LIBRARIES camera_model)
+  vins_add_gtest(camera_model_test_allocation_free test/test_allocation_free.cc
     LIBRARIES camera_model)
   vins_add_gtest(camera_model_test_camera_factory test/test_camera_factory.cc
     LIBRARIES camera_model)
