@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.16)
+project(feature_tracker)
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp std_msgs sensor_msgs cv_bridge image_transport camera_model)
+find_package(Eigen3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES feature_tracker_core
+  CATKIN_DEPENDS camera_model
+  DEPENDS OpenCV
+)
+
+# ROS-free core: plain C++17 on OpenCV/Eigen and camera_model.
+add_library(feature_tracker_core
+  src/tracker_params.cc
+  src/publish_rate_limiter.cc
+  src/masked_corner_detector.cc
+  src/fundamental_outlier_rejector.cc
+  src/frame_result.cc
+  src/feature_tracker.cc
+  src/track_drawing.cc
+)
+target_include_directories(feature_tracker_core PUBLIC
+  include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_include_directories(feature_tracker_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(feature_tracker_core PUBLIC camera_model ${OpenCV_LIBS})
+
+install(TARGETS feature_tracker_core
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/feature_tracker/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+

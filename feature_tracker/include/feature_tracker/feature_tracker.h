@@ -1,0 +1,94 @@
+// The visual front end (paper IV-A): KLT tracking of the previous image's features, fundamental-
+// matrix RANSAC against the previous published frame, a minimum-distance mask that favours long
+// tracks, Shi-Tomasi corners to refill, undistortion to the normalized plane and per-feature
+// velocities. ROS-free; one instance per camera.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "feature_tracker/frame_result.h"
+#include "feature_tracker/fundamental_outlier_rejector.h"
+#include "feature_tracker/masked_corner_detector.h"
+#include "feature_tracker/publish_rate_limiter.h"
+#include "feature_tracker/tracker_params.h"
+
+namespace feature_tracker {
+
+class FeatureTracker {
+ public:
+  // Optical flow: 21x21 window on 4 pyramid levels (maxLevel 3).
+  static constexpr int kFlowWindow = 21;
+  static constexpr int kFlowMaxLevel = 3;
+  // A gap (s) between consecutive images above this is a jump in the stream: tracking restarts.
+  static constexpr double kMaxTimeGap = 1.0;
+  // Features closer than this (px) to the image edge are dropped.
+  static constexpr int kBorder = 1;
+
+  // Throws std::invalid_argument on inconsistent parameters (no camera, bad sizes or counts).
+  explicit FeatureTracker(const TrackerParams& params);
+
+  // Processes one CV_8UC1 image of image_width x image_height taken at `timestamp` (s).
+  // Time stamps: equal to the previous one -> rejected; older by <= kMaxTimeGap -> rejected
+  // (out of order); newer by > kMaxTimeGap or older by more -> tracking restarts with this image
+  // (result.restarted). A rejected image leaves the tracker state untouched. Never throws on bad
+  // input: the status says what happened.
+  FrameResult processImage(const cv::Mat& image, double timestamp);
+
+  // Forgets all tracks; the next image starts a new track (ids keep increasing).
+  void restart();
+
+  const TrackerParams& params() const { return params_; }
+  // Features currently tracked (after the last processed image).
+  size_t trackedCount() const { return current_pixels_.size(); }
+
+ private:
+  FrameStatus checkInput(const cv::Mat& image, double timestamp, std::string& message) const;
+  void prepareImage(const cv::Mat& image);
+  void trackFromPreviousImage(FrameStats& stats);
+  // Undistorts features [first, end) to the normalized plane; drops and counts the failures.
+  int liftCurrentFeatures(size_t first);
+  void rejectEpipolarOutliers(FrameStats& stats);
+  void pruneByMinimumDistance(FrameStats& stats);
+  void detectNewFeatures(FrameStats& stats);
+  void fillPublishedFeatures(double timestamp, std::vector<Feature>& features) const;
+  void rememberPublishedState(double timestamp);
+  // Keeps the features i with keep[i] != 0 in all per-feature arrays (order preserved).
+  void keepFeatures(const std::vector<uchar>& keep);
+  bool insideImage(const cv::Point2f& p) const;
+
+  TrackerParams params_;
+  cv::Ptr<cv::CLAHE> clahe_;
+  PublishRateLimiter rate_limiter_;
+  MaskedCornerDetector detector_;
+  FundamentalOutlierRejector outlier_rejector_;
+
+  // Image buffers, reused from frame to frame.
+  cv::Mat equalized_;
+  cv::Mat working_image_;  // the (possibly equalized) image being processed
+  std::vector<cv::Mat> previous_pyramid_, current_pyramid_;
+  cv::Mat mask_;
+
+  // Per-feature arrays, index-aligned.
+  std::vector<cv::Point2f> previous_pixels_;   // in the previous image (optical-flow input)
+  std::vector<cv::Point2f> current_pixels_;    // in the current image
+  std::vector<int> ids_;
+  std::vector<int> track_lengths_;
+  std::vector<cv::Point2f> published_pixels_;  // at the previous published frame
+  std::vector<Eigen::Vector2d> published_normalized_;
+  std::vector<Eigen::Vector2d> current_normalized_;
+
+  // Scratch.
+  std::vector<uchar> flow_status_, keep_;
+  std::vector<float> flow_error_;
+  std::vector<size_t> order_;
+  std::vector<cv::Point2f> new_corners_;
+
+  bool has_previous_image_ = false;
+  double previous_timestamp_ = 0.0;
+  double published_timestamp_ = 0.0;
+  int next_id_ = 0;
+};
+
+}  // namespace feature_tracker

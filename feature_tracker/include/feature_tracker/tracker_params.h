@@ -1,0 +1,33 @@
+// Parameters of the feature tracker, read from the VINS config (OpenCV-FileStorage YAML).
+#pragma once
+
+#include <camera_model/camera.h>
+
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace feature_tracker {
+
+struct TrackerParams {
+  std::string image_topic;  // topic of the camera images
+  int max_cnt = 150;        // most features kept per image
+  int min_dist = 30;        // least distance between two features (px)
+  double freq = 10.0;       // publishing rate (Hz); 0 = every image
+  double f_threshold = 1.0; // fundamental-matrix RANSAC threshold (px at the virtual focal length)
+  bool show_track = true;   // publish the image with the tracks drawn
+  bool equalize = true;     // CLAHE before tracking
+  bool fisheye = false;     // apply fisheye_mask
+  int image_width = 0;
+  int image_height = 0;
+  camera_model::CameraConstPtr camera;  // undistortion model (any camera_model type)
+  std::string fisheye_mask_path;        // <vins_folder>/config/fisheye_mask.jpg when fisheye
+  cv::Mat fisheye_mask;                 // CV_8UC1, image size, 0 = never track; empty unless fisheye
+};
+
+// Reads and validates every tracker key of `config_path` (plus the camera block of the same file).
+// `vins_folder` is the folder holding config/fisheye_mask.jpg; only needed when fisheye: 1.
+// Throws camera_model::ConfigError naming the file and the offending key.
+TrackerParams loadTrackerParams(const std::string& config_path,
+                                const std::string& vins_folder = "");
+
+}  // namespace feature_tracker

@@ -1,0 +1,74 @@
+#include "feature_tracker/tracker_params.h"
+
+#include <camera_model/config_file.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace feature_tracker {
+namespace {
+
+// Generous upper bounds: they only catch typos (an extra zero), not tuning choices.
+constexpr int kMaxFeatureCount = 100000;
+constexpr int kMaxImageSide = 100000;
+
+double positiveDouble(const camera_model::ConfigFile& config, const std::string& key) {
+  const double value = config.getDouble(key);
+  if (value <= 0.0) config.fail(key, "must be > 0, got " + std::to_string(value));
+  return value;
+}
+
+cv::Mat loadFisheyeMask(const camera_model::ConfigFile& config, const std::string& mask_path,
+                        int width, int height) {
+  const cv::Mat raw = cv::imread(mask_path, cv::IMREAD_GRAYSCALE);
+  if (raw.empty()) {
+    config.fail("fisheye", "fisheye: 1 but the mask '" + mask_path +
+                               "' is missing or not a readable image");
+  }
+  if (raw.cols != width || raw.rows != height) {
+    config.fail("fisheye", "mask '" + mask_path + "' is " + std::to_string(raw.cols) + "x" +
+                               std::to_string(raw.rows) + ", the images are " +
+                               std::to_string(width) + "x" + std::to_string(height));
+  }
+  // The mask is a JPEG: binarize so compression noise near 0 does not leak in.
+  cv::Mat mask;
+  cv::threshold(raw, mask, 127, 255, cv::THRESH_BINARY);
+  return mask;
+}
+
+}  // namespace
+
+TrackerParams loadTrackerParams(const std::string& config_path, const std::string& vins_folder) {
+  const camera_model::ConfigFile config(config_path);
+  TrackerParams params;
+  params.image_topic = config.getString("image_topic");
+  if (params.image_topic.empty()) config.fail("image_topic", "must not be empty");
+  params.max_cnt = config.getIntInRange("max_cnt", 1, kMaxFeatureCount);
+  params.min_dist = config.getIntInRange("min_dist", 0, kMaxImageSide);
+  params.freq = config.getDoubleInRange("freq", 0.0, 1e6);
+  params.f_threshold = positiveDouble(config, "F_threshold");
+  params.show_track = config.getBool("show_track");
+  params.equalize = config.getBool("equalize");
+  params.fisheye = config.getBool("fisheye");
+  params.image_width = config.getIntInRange("image_width", 1, kMaxImageSide);
+  params.image_height = config.getIntInRange("image_height", 1, kMaxImageSide);
+
+  params.camera = camera_model::loadCameraFromYaml(config_path);
+  if (params.camera->imageWidth() != params.image_width ||
+      params.camera->imageHeight() != params.image_height) {
+    config.fail("image_width", "the camera model reports a different image size");
+  }
+
+  if (params.fisheye) {
+    if (vins_folder.empty()) {
+      config.fail("fisheye", "fisheye: 1 needs vins_folder (the folder holding "
+                             "config/fisheye_mask.jpg)");
+    }
+    params.fisheye_mask_path = vins_folder + "/config/fisheye_mask.jpg";
+    params.fisheye_mask =
+        loadFisheyeMask(config, params.fisheye_mask_path, params.image_width, params.image_height);
+  }
+  return params;
+}
+
+}  // namespace feature_tracker
