@@ -1,0 +1,62 @@
+// Parameters of the sliding-window estimator, loaded and validated in one place
+// (loadEstimatorParams) from the VINS YAML config (e.g. config/euroc/euroc_config.yaml).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+
+namespace vins_estimator {
+
+enum class ExtrinsicMode {
+  kFixed = 0,      // estimate_extrinsic: 0 — trust R_bc, t_bc
+  kRefine = 1,     // estimate_extrinsic: 1 — optimize around the given R_bc, t_bc
+  kCalibrate = 2,  // estimate_extrinsic: 2 — calibrate R_bc from rotations at start, t_bc = 0 guess
+};
+
+struct EstimatorParams {
+  std::string config_file;  // where these came from (for messages)
+
+  // Topics and output.
+  std::string imu_topic;
+  std::string output_path;  // folder; created when missing, always ends with '/'
+  std::string result_csv;   // output_path + "vins_result_no_loop.csv"
+  std::string extrinsic_csv;  // output_path + "extrinsic_parameter.csv"
+
+  // Camera geometry needed by the estimator.
+  int image_width = 0;
+  int image_height = 0;
+  double focal_length = 460.0;  // virtual focal length of the normalized-plane weighting (px)
+
+  // Camera-IMU extrinsic (camera frame -> body frame).
+  ExtrinsicMode extrinsic_mode = ExtrinsicMode::kFixed;
+  Eigen::Matrix3d R_bc = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t_bc = Eigen::Vector3d::Zero();
+
+  // Solver.
+  double max_solver_time = 0.04;  // s
+  int max_num_iterations = 8;
+  double keyframe_parallax_px = 10.0;  // in pixels at focal_length
+  double minParallaxNormalized() const { return keyframe_parallax_px / focal_length; }
+
+  // IMU noise.
+  double acc_n = 0.08, gyr_n = 0.004, acc_w = 4e-5, gyr_w = 2e-6;
+  double g_norm = 9.81;
+
+  // Time offset and rolling shutter.
+  bool estimate_td = false;
+  double td = 0.0;                 // s: image stamp + td = image time on the IMU clock
+  bool rolling_shutter = false;
+  double rolling_shutter_tr = 0.0;  // s, read-out time of a frame
+
+  // Visualization.
+  bool visualize_imu_forward = false;
+  double visualize_camera_size = 0.4;
+};
+
+// Reads and validates every estimator key of `config_file`; creates output_path when missing.
+// Throws camera_model::ConfigError naming the key and the file on any missing, malformed or
+// out-of-range value, or when output_path cannot be created or written.
+EstimatorParams loadEstimatorParams(const std::string& config_file);
+
+}  // namespace vins_estimator

@@ -1,0 +1,85 @@
+#include "vins_estimator/estimator_params.h"
+
+#include <camera_model/config_file.h>
+
+#include <filesystem>
+#include <fstream>
+#include <system_error>
+
+namespace vins_estimator {
+
+namespace {
+
+// Makes sure `folder` exists and a file can be created in it.
+void prepareOutputFolder(const camera_model::ConfigFile& cfg, const std::string& folder) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec || !fs::is_directory(folder)) {
+    cfg.fail("output_path", "cannot create folder '" + folder + "' (" + ec.message() + ")");
+  }
+  const fs::path probe = fs::path(folder) / ".vins_write_test";
+  {
+    std::ofstream out(probe);
+    if (!out.good()) cfg.fail("output_path", "folder '" + folder + "' is not writable");
+  }
+  fs::remove(probe, ec);
+}
+
+Eigen::Matrix3d orthonormalized(const Eigen::Matrix3d& R) {
+  return Eigen::Quaterniond(R).normalized().toRotationMatrix();
+}
+
+}  // namespace
+
+EstimatorParams loadEstimatorParams(const std::string& config_file) {
+  const camera_model::ConfigFile cfg(config_file);
+  EstimatorParams p;
+  p.config_file = config_file;
+
+  p.imu_topic = cfg.getString("imu_topic");
+  if (p.imu_topic.empty()) cfg.fail("imu_topic", "must not be empty");
+  p.output_path = cfg.getString("output_path");
+  if (p.output_path.empty()) cfg.fail("output_path", "must not be empty");
+  if (p.output_path.back() != '/') p.output_path += '/';
+  prepareOutputFolder(cfg, p.output_path);
+  p.result_csv = p.output_path + "vins_result_no_loop.csv";
+  p.extrinsic_csv = p.output_path + "extrinsic_parameter.csv";
+
+  p.image_width = cfg.getIntInRange("image_width", 1, 100000);
+  p.image_height = cfg.getIntInRange("image_height", 1, 100000);
+
+  p.extrinsic_mode = static_cast<ExtrinsicMode>(cfg.getIntInRange("estimate_extrinsic", 0, 2));
+  if (p.extrinsic_mode != ExtrinsicMode::kCalibrate) {
+    const Eigen::Matrix3d R = cfg.getMatrix("extrinsicRotation", 3, 3);
+    const double orthogonality_error = (R * R.transpose() - Eigen::Matrix3d::Identity()).norm();
+    if (orthogonality_error > 1e-3 || R.determinant() < 0.0) {
+      cfg.fail("extrinsicRotation", "not a rotation matrix (|R R^T - I| = " +
+                                        std::to_string(orthogonality_error) + ")");
+    }
+    p.R_bc = orthonormalized(R);
+    p.t_bc = cfg.getMatrix("extrinsicTranslation", 3, 1);
+  }
+
+  p.max_solver_time = cfg.getDoubleInRange("max_solver_time", 1e-4, 10.0);
+  p.max_num_iterations = cfg.getIntInRange("max_num_iterations", 1, 1000);
+  p.keyframe_parallax_px = cfg.getDoubleInRange("keyframe_parallax", 0.1, 1000.0);
+
+  p.acc_n = cfg.getDoubleInRange("acc_n", 1e-9, 100.0);
+  p.gyr_n = cfg.getDoubleInRange("gyr_n", 1e-9, 100.0);
+  p.acc_w = cfg.getDoubleInRange("acc_w", 1e-12, 100.0);
+  p.gyr_w = cfg.getDoubleInRange("gyr_w", 1e-12, 100.0);
+  p.g_norm = cfg.getDoubleInRange("g_norm", 9.0, 10.5);
+
+  p.estimate_td = cfg.getBool("estimate_td");
+  p.td = cfg.getDoubleInRange("td", -1.0, 1.0);
+  p.rolling_shutter = cfg.getBool("rolling_shutter");
+  p.rolling_shutter_tr = p.rolling_shutter ? cfg.getDoubleInRange("rolling_shutter_tr", 0.0, 1.0)
+                                           : cfg.getDouble("rolling_shutter_tr", 0.0);
+
+  p.visualize_imu_forward = cfg.getBool("visualize_imu_forward", false);
+  p.visualize_camera_size = cfg.getDoubleInRange("visualize_camera_size", 0.0, 100.0);
+  return p;
+}
+
+}  // namespace vins_estimator

@@ -1,0 +1,116 @@
+#include "vins_estimator/estimator_params.h"
+
+#include <camera_model/config_file.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+namespace vins_estimator {
+namespace {
+
+const std::string kEurocConfig = std::string(VINS_REPO_DIR) + "/config/euroc/euroc_config.yaml";
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The EuRoC config with `line_regex` replaced by `replacement` and output_path redirected.
+std::string variantConfig(const std::string& name, const std::string& line_regex,
+                          const std::string& replacement,
+                          const std::string& output_path = "/tmp/vins_params_test_out/") {
+  std::string text = readFile(kEurocConfig);
+  text = std::regex_replace(text, std::regex("output_path: .*"),
+                            "output_path: \"" + output_path + "\"");
+  if (!line_regex.empty()) {
+    const std::string before = text;
+    text = std::regex_replace(text, std::regex(line_regex), replacement);
+    EXPECT_NE(before, text) << "pattern not found: " << line_regex;
+  }
+  const std::string path = "/tmp/vins_params_test_" + name + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+void expectKeyError(const std::string& config, const std::string& key) {
+  try {
+    loadEstimatorParams(config);
+    FAIL() << "expected an error naming " << key;
+  } catch (const camera_model::ConfigError& e) {
+    const std::string msg = e.what();
+    std::printf("  error: %s\n", msg.c_str());
+    EXPECT_NE(msg.find("'" + key + "'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(config), std::string::npos) << msg;
+  }
+}
+
+TEST(EstimatorParams, LoadsEurocConfig) {
+  const EstimatorParams p = loadEstimatorParams(variantConfig("ok", "", ""));
+  EXPECT_EQ(p.imu_topic, "/imu0");
+  EXPECT_EQ(p.image_width, 752);
+  EXPECT_EQ(p.extrinsic_mode, ExtrinsicMode::kFixed);
+  EXPECT_NEAR(p.R_bc(1, 0), 0.999557249008, 1e-6);
+  EXPECT_NEAR(p.t_bc.z(), 0.00981073058949, 1e-12);
+  EXPECT_NEAR((p.R_bc * p.R_bc.transpose() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(p.acc_n, 0.08);
+  EXPECT_DOUBLE_EQ(p.g_norm, 9.81007);
+  EXPECT_EQ(p.max_num_iterations, 8);
+  EXPECT_NEAR(p.minParallaxNormalized(), 10.0 / 460.0, 1e-12);
+  EXPECT_EQ(p.result_csv, "/tmp/vins_params_test_out/vins_result_no_loop.csv");
+}
+
+TEST(EstimatorParams, MissingKeyIsNamed) {
+  expectKeyError(variantConfig("missing", "acc_n: .*\n", ""), "acc_n");
+  expectKeyError(variantConfig("missing_rot", "extrinsicRotation: !!opencv-matrix",
+                               "renamedRotation: !!opencv-matrix"),
+                 "extrinsicRotation");
+}
+
+TEST(EstimatorParams, WrongTypeIsNamed) {
+  expectKeyError(variantConfig("type_int", "max_num_iterations: .*", "max_num_iterations: 8.5"),
+                 "max_num_iterations");
+  expectKeyError(variantConfig("type_str", "gyr_n: .*", "gyr_n: \"fast\""), "gyr_n");
+}
+
+TEST(EstimatorParams, OutOfRangeIsNamed) {
+  expectKeyError(variantConfig("range_g", "g_norm: .*", "g_norm: 20.0"), "g_norm");
+  expectKeyError(variantConfig("range_ext", "estimate_extrinsic: .*", "estimate_extrinsic: 3"),
+                 "estimate_extrinsic");
+  expectKeyError(variantConfig("range_time", "max_solver_time: .*", "max_solver_time: -1"),
+                 "max_solver_time");
+}
+
+TEST(EstimatorParams, NonRotationExtrinsicIsNamed) {
+  expectKeyError(variantConfig("bad_rot", "data: \\[0.0148655429818", "data: [2.0148655429818"),
+                 "extrinsicRotation");
+}
+
+TEST(EstimatorParams, CalibrationModeNeedsNoMatrices) {
+  const std::string path = variantConfig("calib", "estimate_extrinsic: .*", "estimate_extrinsic: 2");
+  const EstimatorParams p = loadEstimatorParams(path);
+  EXPECT_EQ(p.extrinsic_mode, ExtrinsicMode::kCalibrate);
+}
+
+TEST(EstimatorParams, OutputPathIsCreated) {
+  const std::string folder = "/tmp/vins_params_test_created/nested/";
+  std::filesystem::remove_all("/tmp/vins_params_test_created");
+  const EstimatorParams p = loadEstimatorParams(variantConfig("create", "", "", folder));
+  EXPECT_TRUE(std::filesystem::is_directory(folder));
+  EXPECT_EQ(p.output_path, folder);
+}
+
+TEST(EstimatorParams, UnwritableOutputPathIsNamed) {
+  // /proc does not accept new folders, even for root.
+  expectKeyError(variantConfig("unwritable", "", "", "/proc/vins_cannot_write_here/"),
+                 "output_path");
+}
+
+}  // namespace
+}  // namespace vins_estimator
