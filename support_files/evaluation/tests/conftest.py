@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-SUPPORT_FILES = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+# realpath: the repository is usually reached through a workspace symlink (src/vins_mono), and
+# ../shared must be taken next to the real checkout, not next to the symlink.
+SUPPORT_FILES = os.path.realpath(os.path.join(os.path.dirname(__file__), "..", ".."))
 REPO_DIR = os.path.dirname(SUPPORT_FILES)
 if SUPPORT_FILES not in sys.path:
     sys.path.insert(0, SUPPORT_FILES)

@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.16)
+project(benchmark_publisher)
+
+find_package(catkin REQUIRED COMPONENTS roscpp nav_msgs geometry_msgs)
+find_package(Eigen3 REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES benchmark_publisher_core
+  CATKIN_DEPENDS roscpp nav_msgs geometry_msgs
+)
+
+# ROS-free core: ground-truth files, time lookup, frame alignment, the odometry follower.
+add_library(benchmark_publisher_core
+  src/ground_truth_loader.cc
+  src/ground_truth_trajectory.cc
+  src/frame_alignment.cc
+  src/aligned_ground_truth_tracker.cc
+  src/benchmark_parameters.cc
+)
+target_include_directories(benchmark_publisher_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(benchmark_publisher_core PUBLIC camera_model)
+
+# Thin roscpp node (message conversion only).
+add_executable(benchmark_publisher src/benchmark_publisher_node.cc)
+target_include_directories(benchmark_publisher PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(benchmark_publisher benchmark_publisher_core ${catkin_LIBRARIES})
+add_dependencies(benchmark_publisher ${catkin_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  foreach(test_name ground_truth_loader ground_truth_trajectory frame_alignment
+                    aligned_ground_truth_tracker benchmark_parameters)
+    vins_add_gtest(benchmark_publisher_test_${test_name} test/test_${test_name}.cc
+      LIBRARIES benchmark_publisher_core)
+  endforeach()
+
+  find_package(rostest REQUIRED)
+  add_rostest(test/publish_path.test DEPENDENCIES benchmark_publisher)
+
+  # The trajectory evaluation tools of support_files/ (pytest, run from the project venv).
+  # Same target as vins_add_pytest(evaluation <tests>) would make, but with the command as ONE
+  # string: catkin's run_tests.py runs every element of a COMMAND list as a separate shell
+  # command, so vins_add_pytest's list form currently fails ("unrecognized arguments: -m ...").
+  set(_evaluation_tests ${CMAKE_CURRENT_SOURCE_DIR}/../support_files/evaluation/tests)
+  set(_evaluation_xunit pytest-evaluation.xml)
+  catkin_run_tests_target(pytest evaluation ${_evaluation_xunit}
+    COMMAND "\"${VINS_PYTHON}\" -m pytest -s -v -p no:cacheprovider \"${_evaluation_tests}\" --junitxml=\"${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${_evaluation_xunit}\""
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
