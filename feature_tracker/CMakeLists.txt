@@ -34,3 +34,18 @@ install(TARGETS feature_tracker_core
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/feature_tracker/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
+
+if(CATKIN_ENABLE_TESTING)
+  vins_add_gtest(feature_tracker_test_params test/test_tracker_params.cc
+    LIBRARIES feature_tracker_core)
+  vins_add_gtest(feature_tracker_test_rate_limiter test/test_publish_rate_limiter.cc
+    LIBRARIES feature_tracker_core)
+  vins_add_gtest(feature_tracker_test_corner_detector test/test_masked_corner_detector.cc
+    LIBRARIES feature_tracker_core)
+  vins_add_gtest(feature_tracker_test_outlier_rejector test/test_fundamental_outlier_rejector.cc
+    LIBRARIES feature_tracker_core)
+  vins_add_gtest(feature_tracker_test_euroc test/test_tracker_euroc.cc
+    LIBRARIES feature_tracker_core)
+  vins_add_gtest(feature_tracker_test_bad_input test/test_tracker_bad_input.cc
+    LIBRARIES feature_tracker_core)
+endif()

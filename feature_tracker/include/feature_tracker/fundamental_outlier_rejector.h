@@ -1,5 +1,5 @@
 // Rejects correspondences that disagree with a single epipolar geometry (fundamental-matrix
-// RANSAC). Points come undistorted on the normalized plane and are reprojected through a virtual
+// RANSAC, then one least-squares refit on its inliers and the same threshold test). Points come undistorted on the normalized plane and are reprojected through a virtual
 // pinhole (focal 460 px, principal point at the image centre), so the pixel threshold means the
 // same for any lens model.
 #pragma once
@@ -30,10 +30,13 @@ class FundamentalOutlierRejector {
 
  private:
   cv::Point2f toVirtualPixel(const Eigen::Vector2d& normalized) const;
+  // Refits F to the RANSAC inliers (least squares) and re-tests every pair against it.
+  void refineAndReclassify(std::vector<uchar>& inliers);
 
   double threshold_px_;
   cv::Point2d principal_point_;
   std::vector<cv::Point2f> previous_px_, current_px_;
+  std::vector<cv::Point2f> inlier_previous_px_, inlier_current_px_;
 };
 
 }  // namespace feature_tracker

@@ -1,0 +1,144 @@
+// FeatureTracker on the 95 real EuRoC V1_01 images with the real cam0 calibration:
+// enough, well-spread, consistently identified features, correctly undistorted.
+#include "feature_tracker/feature_tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+
+#include "euroc_images.h"
+
+namespace feature_tracker {
+namespace {
+
+const std::string kEurocConfig = std::string(VINS_REPO_DIR) + "/config/euroc/euroc_config.yaml";
+
+class EurocTracking : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    images_ = testing::listEurocImages();
+    if (images_.size() < 95) {
+      GTEST_SKIP() << "EuRoC images missing under " << testing::eurocCam0Dir();
+    }
+  }
+  std::vector<testing::EurocImage> images_;
+};
+
+TEST_F(EurocTracking, EveryFramePublishedWithConsistentFeatures) {
+  TrackerParams params = loadTrackerParams(kEurocConfig);
+  params.freq = 0.0;  // every frame
+  params.max_cnt = 150;
+  FeatureTracker tracker(params);
+
+  int published = 0;
+  long total_features = 0, total_tracked = 0;
+  std::map<int, int> final_track_length;   // id -> longest track length seen
+  std::map<int, int> last_seen_frame;      // id -> frame index
+  std::map<int, Feature> previous_frame;   // features of the previous published frame
+  double previous_time = 0.0;
+  int max_id_so_far = -1;
+  double worst_reprojection = 0.0, worst_velocity = 0.0;
+  for (size_t k = 0; k < images_.size(); ++k) {
+    const cv::Mat image = cv::imread(images_[k].path, cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(image.empty()) << images_[k].path;
+    const FrameResult r = tracker.processImage(image, images_[k].timestamp);
+    if (k == 0) {
+      EXPECT_EQ(r.status, FrameStatus::kFirstFrame);
+      EXPECT_TRUE(r.features.empty());
+      EXPECT_GT(tracker.trackedCount(), 100u);
+      previous_time = images_[k].timestamp;
+      continue;
+    }
+    ASSERT_EQ(r.status, FrameStatus::kPublished) << frameStatusName(r.status);
+    EXPECT_FALSE(r.restarted);
+    ++published;
+    std::set<int> ids;
+    int newest_max = max_id_so_far;
+    std::map<int, Feature> this_frame;
+    for (const Feature& f : r.features) {
+      EXPECT_TRUE(ids.insert(f.id).second) << "duplicate id " << f.id << " in frame " << k;
+      EXPECT_GE(f.pixel.x, 0.0f);
+      EXPECT_GE(f.pixel.y, 0.0f);
+      EXPECT_LT(f.pixel.x, 752.0f);
+      EXPECT_LT(f.pixel.y, 480.0f);
+      EXPECT_DOUBLE_EQ(f.normalized.z(), 1.0);
+      // Ids: a feature not seen in the previous frame must be new and get a fresh, larger id;
+      // a vanished id never comes back.
+      if (f.track_length == 1) {
+        EXPECT_GT(f.id, max_id_so_far) << "new feature reuses an old id";
+        EXPECT_EQ(f.velocity.norm(), 0.0);
+      } else {
+        ASSERT_TRUE(previous_frame.count(f.id) || k == 1) << "id " << f.id << " reappeared";
+        if (previous_frame.count(f.id)) {
+          EXPECT_EQ(f.track_length, previous_frame[f.id].track_length + 1);
+          const Eigen::Vector2d expected_velocity =
+              (f.normalized - previous_frame[f.id].normalized).head<2>() /
+              (images_[k].timestamp - previous_time);
+          worst_velocity = std::max(worst_velocity, (f.velocity - expected_velocity).norm());
+        }
+      }
+      newest_max = std::max(newest_max, f.id);
+      // The normalized point projects back onto the tracked pixel.
+      Eigen::Vector2d reprojected;
+      params.camera->spaceToPlane(f.normalized, reprojected);
+      worst_reprojection = std::max(
+          worst_reprojection, (reprojected - Eigen::Vector2d(f.pixel.x, f.pixel.y)).norm());
+      total_tracked += f.track_length >= 2 ? 1 : 0;
+      final_track_length[f.id] = std::max(final_track_length[f.id], f.track_length);
+      last_seen_frame[f.id] = static_cast<int>(k);
+      this_frame[f.id] = f;
+    }
+    max_id_so_far = newest_max;
+    total_features += static_cast<long>(r.features.size());
+    EXPECT_LE(r.features.size(), 150u);
+    previous_frame = std::move(this_frame);
+    previous_time = images_[k].timestamp;
+  }
+  std::vector<int> lengths;
+  for (const auto& kv : final_track_length) lengths.push_back(kv.second);
+  std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+  const int median_length = lengths[lengths.size() / 2];
+  const double mean_features = static_cast<double>(total_features) / published;
+  const double mean_tracked = static_cast<double>(total_tracked) / published;
+
+  std::printf("  figure: published frames = %d (threshold 94)\n", published);
+  std::printf("  figure: mean features per published frame = %.1f (threshold 120)\n",
+              mean_features);
+  std::printf("  figure: mean tracked (length >= 2) features per published frame = %.1f "
+              "(threshold 120)\n", mean_tracked);
+  std::printf("  figure: median track length = %d frames over %zu ids (threshold 5)\n",
+              median_length, lengths.size());
+  std::printf("  figure: worst normalized-point reprojection error = %.2e px (threshold 1e-3)\n",
+              worst_reprojection);
+  std::printf("  figure: worst velocity inconsistency = %.2e 1/s (threshold 1e-9)\n",
+              worst_velocity);
+  EXPECT_EQ(published, 94);
+  EXPECT_GE(mean_features, 120.0);
+  EXPECT_GE(mean_tracked, 120.0);
+  EXPECT_GE(median_length, 5);
+  EXPECT_LT(worst_reprojection, 1e-3);
+  EXPECT_LT(worst_velocity, 1e-9);
+}
+
+TEST_F(EurocTracking, TenHertzOnTheTwentyHertzCamera) {
+  const TrackerParams params = loadTrackerParams(kEurocConfig);  // freq: 10
+  FeatureTracker tracker(params);
+  int published = 0;
+  for (const auto& img : images_) {
+    const FrameResult r = tracker.processImage(cv::imread(img.path, cv::IMREAD_GRAYSCALE),
+                                               img.timestamp);
+    ASSERT_FALSE(isRejected(r.status)) << r.message;
+    published += r.status == FrameStatus::kPublished ? 1 : 0;
+  }
+  const double duration = images_.back().timestamp - images_.front().timestamp;
+  const double rate = published / duration;
+  std::printf("  figure: published rate at freq 10 = %.2f Hz (threshold 10 +- 0.5)\n", rate);
+  EXPECT_NEAR(rate, 10.0, 0.5);
+}
+
+}  // namespace
+}  // namespace feature_tracker
