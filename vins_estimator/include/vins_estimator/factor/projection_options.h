@@ -1,0 +1,34 @@
+// Options shared by the visual factors: which residual, and its weighting.
+#pragma once
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace vins_estimator {
+
+enum class ProjectionResidual {
+  kUnitSphere,       // paper eq. (17): bearing difference in the tangent plane of the observation
+  kNormalizedPlane,  // difference of (x/z, y/z) on the normalized image plane
+};
+
+struct ProjectionOptions {
+  ProjectionResidual residual = ProjectionResidual::kUnitSphere;
+  double focal_length = 460.0;  // virtual focal length (px) turning normalized units into pixels
+  double pixel_sigma = 1.5;     // observation noise (px)
+
+  // Both residuals are in normalized units (radians on the sphere), so their information is
+  // (focal_length / pixel_sigma)^2 I: sqrt_info = focal_length / 1.5 * I as in the original.
+  double sqrtInformation() const { return focal_length / pixel_sigma; }
+
+  void validate() const {
+    if (!(focal_length > 0.0) || !std::isfinite(focal_length) || !(pixel_sigma > 0.0) ||
+        !std::isfinite(pixel_sigma)) {
+      throw std::invalid_argument("ProjectionOptions: focal_length (" +
+                                  std::to_string(focal_length) + ") and pixel_sigma (" +
+                                  std::to_string(pixel_sigma) + ") must be finite and > 0");
+    }
+  }
+};
+
+}  // namespace vins_estimator

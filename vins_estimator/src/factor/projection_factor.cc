@@ -1,0 +1,54 @@
+#include "vins_estimator/factor/projection_factor.h"
+
+#include "projection_geometry.h"
+
+namespace vins_estimator {
+
+namespace pg = projection_geometry;
+
+ProjectionFactor::ProjectionFactor(const Eigen::Vector3d& ray_i, const Eigen::Vector3d& ray_j,
+                                   const ProjectionOptions& options)
+    : ray_i_(ray_i), ray_j_(ray_j), options_(options) {
+  options_.validate();
+  pg::validateRay(options_.residual, ray_i_, "ray_i");
+  pg::validateRay(options_.residual, ray_j_, "ray_j");
+  const pg::ObservationFunction f(options_.residual, ray_j_);
+  tangent_basis_ = f.tangentBasis();
+  observed_value_ = f(ray_j_, nullptr);
+}
+
+bool ProjectionFactor::Evaluate(double const* const* parameters, double* residuals,
+                                double** jacobians) const {
+  const double inverse_depth = parameters[3][0];
+  const Eigen::Vector3d point_camera_i = ray_i_ / inverse_depth;
+  const bool need_jacobians = jacobians != nullptr;
+  pg::TransferJacobians transfer;
+  const Eigen::Vector3d point_camera_j = pg::transferPoint(
+      parameters[0], parameters[1], parameters[2], point_camera_i, need_jacobians ? &transfer : nullptr);
+
+  const pg::ObservationFunction f(options_.residual, tangent_basis_);
+  pg::Matrix23 df;
+  const double sqrt_info = options_.sqrtInformation();
+  Eigen::Map<Eigen::Vector2d> r(residuals);
+  r = sqrt_info * (f(point_camera_j, need_jacobians ? &df : nullptr) - observed_value_);
+  if (!r.allFinite()) return false;
+  if (!need_jacobians) return true;
+
+  const pg::Matrix23 reduce = sqrt_info * df;
+  using JacobianPose = Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor>;
+  const pg::Matrix36* pose_blocks[3] = {&transfer.pose_i, &transfer.pose_j, &transfer.extrinsic};
+  for (int k = 0; k < 3; ++k) {
+    if (jacobians[k] == nullptr) continue;
+    Eigen::Map<JacobianPose> J(jacobians[k]);
+    J.leftCols<kPoseTangentSize>() = reduce * *pose_blocks[k];
+    J.col(kPoseTangentSize).setZero();
+  }
+  if (jacobians[3] != nullptr) {
+    Eigen::Map<Eigen::Vector2d> J(jacobians[3]);
+    J =
+        reduce * transfer.point_i * (-ray_i_ / (inverse_depth * inverse_depth));
+  }
+  return true;
+}
+
+}  // namespace vins_estimator

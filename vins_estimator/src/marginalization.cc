@@ -1,0 +1,260 @@
+#include "vins_estimator/marginalization.h"
+
+#include "vins_estimator/factor/pose_manifold.h"
+#include "vins_estimator/state_layout.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace vins_estimator {
+
+namespace {
+
+// Eigenvalues at or below this are treated as zero (unobservable directions), as the original.
+constexpr double kEigenvalueThreshold = 1e-8;
+
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Ceres' robust-loss correction (Triggs et al., "Bundle adjustment - a modern synthesis"): scales
+// r and J so that 1/2 |r'|^2's gradient and Gauss-Newton Hessian match those of 1/2 rho(|r|^2).
+void applyLoss(const ceres::LossFunction& loss, Eigen::VectorXd* residual,
+               std::vector<Eigen::MatrixXd>* jacobians) {
+  const double sq_norm = residual->squaredNorm();
+  double rho[3];
+  loss.Evaluate(sq_norm, rho);
+  const double sqrt_rho1 = std::sqrt(std::max(rho[1], 0.0));
+  double residual_scale = sqrt_rho1;
+  double alpha_sq_norm = 0.0;
+  if (sq_norm > 0.0 && rho[2] > 0.0 && rho[1] > 0.0) {
+    const double alpha = 1.0 - std::sqrt(1.0 + 2.0 * sq_norm * rho[2] / rho[1]);
+    residual_scale = sqrt_rho1 / (1.0 - alpha);
+    alpha_sq_norm = alpha / sq_norm;
+  }
+  for (Eigen::MatrixXd& J : *jacobians) {
+    const Eigen::RowVectorXd rT_J = residual->transpose() * J;
+    J = sqrt_rho1 * (J - alpha_sq_norm * (*residual) * rT_J);
+  }
+  *residual *= residual_scale;
+}
+
+}  // namespace
+
+MarginalizationInfo::MarginalizationInfo(int num_threads) : num_threads_(std::max(1, num_threads)) {}
+
+void MarginalizationInfo::addResidualBlock(std::shared_ptr<const ceres::CostFunction> cost,
+                                           std::shared_ptr<const ceres::LossFunction> loss,
+                                           std::vector<double*> parameter_blocks,
+                                           std::vector<int> drop_indices) {
+  if (marginalized_) {
+    throw std::logic_error("MarginalizationInfo: addResidualBlock after marginalize()");
+  }
+  if (!cost) throw std::invalid_argument("MarginalizationInfo: null cost function");
+  const std::vector<int32_t>& sizes = cost->parameter_block_sizes();
+  if (sizes.size() != parameter_blocks.size()) {
+    std::ostringstream msg;
+    msg << "MarginalizationInfo: cost function expects " << sizes.size()
+        << " parameter blocks, got " << parameter_blocks.size();
+    throw std::invalid_argument(msg.str());
+  }
+  for (int index : drop_indices) {
+    if (index < 0 || index >= static_cast<int>(parameter_blocks.size())) {
+      throw std::invalid_argument("MarginalizationInfo: drop index " + std::to_string(index) +
+                                  " out of range");
+    }
+  }
+  for (size_t k = 0; k < parameter_blocks.size(); ++k) {
+    double* address = parameter_blocks[k];
+    if (address == nullptr) throw std::invalid_argument("MarginalizationInfo: null parameter block");
+    auto it = blocks_.find(address);
+    if (it == blocks_.end()) {
+      BlockInfo info;
+      info.size = sizes[k];
+      info.tangent_size = sizes[k] == kPoseSize ? kPoseTangentSize : sizes[k];
+      it = blocks_.emplace(address, info).first;
+      block_order_.push_back(address);
+    } else if (it->second.size != sizes[k]) {
+      std::ostringstream msg;
+      msg << "MarginalizationInfo: parameter block " << static_cast<const void*>(address)
+          << " added with size " << sizes[k] << " and before with size " << it->second.size;
+      throw std::invalid_argument(msg.str());
+    }
+  }
+  for (int index : drop_indices) blocks_[parameter_blocks[index]].dropped = true;
+  terms_.push_back(Term{std::move(cost), std::move(loss), std::move(parameter_blocks),
+                        std::move(drop_indices)});
+}
+
+void MarginalizationInfo::accumulateTerms(size_t begin, size_t end, Eigen::MatrixXd* H,
+                                          Eigen::VectorXd* b) const {
+  const PoseManifold pose_manifold;
+  Eigen::Matrix<double, kPoseSize, kPoseTangentSize, Eigen::RowMajor> plus_jacobian;
+  for (size_t t = begin; t < end; ++t) {
+    const Term& term = terms_[t];
+    const std::vector<int32_t>& sizes = term.cost->parameter_block_sizes();
+    const int num_residuals = term.cost->num_residuals();
+    Eigen::VectorXd residual(num_residuals);
+    std::vector<RowMajorMatrix> ambient(sizes.size());
+    std::vector<double*> jacobian_ptrs(sizes.size());
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      ambient[k].resize(num_residuals, sizes[k]);
+      jacobian_ptrs[k] = ambient[k].data();
+    }
+    if (!term.cost->Evaluate(term.blocks.data(), residual.data(), jacobian_ptrs.data()) ||
+        !residual.allFinite()) {
+      throw std::runtime_error("MarginalizationInfo: residual block " + std::to_string(t) +
+                               " failed to evaluate at the linearization point");
+    }
+    // Tangent Jacobians: J_ambient * PlusJacobian for poses.
+    std::vector<Eigen::MatrixXd> tangent(sizes.size());
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      if (sizes[k] == kPoseSize) {
+        pose_manifold.PlusJacobian(term.blocks[k], plus_jacobian.data());
+        tangent[k] = ambient[k] * plus_jacobian;
+      } else {
+        tangent[k] = ambient[k];
+      }
+    }
+    if (term.loss) applyLoss(*term.loss, &residual, &tangent);
+
+    for (size_t i = 0; i < sizes.size(); ++i) {
+      const BlockInfo& bi = blocks_.at(term.blocks[i]);
+      for (size_t j = i; j < sizes.size(); ++j) {
+        const BlockInfo& bj = blocks_.at(term.blocks[j]);
+        const Eigen::MatrixXd Hij = tangent[i].transpose() * tangent[j];
+        H->block(bi.tangent_offset, bj.tangent_offset, bi.tangent_size, bj.tangent_size) += Hij;
+        if (j != i) {
+          H->block(bj.tangent_offset, bi.tangent_offset, bj.tangent_size, bi.tangent_size) +=
+              Hij.transpose();
+        }
+      }
+      b->segment(bi.tangent_offset, bi.tangent_size) -= tangent[i].transpose() * residual;
+    }
+  }
+}
+
+void MarginalizationInfo::marginalize() {
+  if (marginalized_) throw std::logic_error("MarginalizationInfo: marginalize() called twice");
+
+  // Layout: dropped blocks first, then kept, each in first-appearance order.
+  int offset = 0;
+  for (double* address : block_order_) {
+    BlockInfo& info = blocks_[address];
+    if (!info.dropped) continue;
+    info.tangent_offset = offset;
+    offset += info.tangent_size;
+  }
+  dropped_tangent_size_ = offset;
+  kept_blocks_.clear();
+  for (double* address : block_order_) {
+    BlockInfo& info = blocks_[address];
+    if (info.dropped) continue;
+    info.tangent_offset = offset;
+    KeptBlock kept;
+    kept.address = address;
+    kept.size = info.size;
+    kept.tangent_size = info.tangent_size;
+    kept.tangent_offset = offset - dropped_tangent_size_;
+    kept.linearization_point.assign(address, address + info.size);
+    kept_blocks_.push_back(std::move(kept));
+    offset += info.tangent_size;
+  }
+  kept_tangent_size_ = offset - dropped_tangent_size_;
+  if (kept_tangent_size_ == 0) {
+    throw std::logic_error("MarginalizationInfo: every parameter block is dropped; no prior");
+  }
+
+  // H and b in parallel: contiguous chunks per thread, summed in chunk order (deterministic).
+  const int total = offset;
+  const size_t num_terms = terms_.size();
+  const size_t num_threads =
+      std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(num_threads_), num_terms));
+  std::vector<Eigen::MatrixXd> thread_H(num_threads, Eigen::MatrixXd::Zero(total, total));
+  std::vector<Eigen::VectorXd> thread_b(num_threads, Eigen::VectorXd::Zero(total));
+  std::vector<std::exception_ptr> errors(num_threads);
+  std::vector<std::thread> workers;
+  for (size_t t = 0; t < num_threads; ++t) {
+    const size_t begin = t * num_terms / num_threads;
+    const size_t end = (t + 1) * num_terms / num_threads;
+    workers.emplace_back([this, begin, end, t, &thread_H, &thread_b, &errors] {
+      try {
+        accumulateTerms(begin, end, &thread_H[t], &thread_b[t]);
+      } catch (...) {
+        errors[t] = std::current_exception();
+      }
+    });
+  }
+  for (std::thread& w : workers) w.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  Eigen::MatrixXd H = thread_H[0];
+  Eigen::VectorXd b = thread_b[0];
+  for (size_t t = 1; t < num_threads; ++t) {
+    H += thread_H[t];
+    b += thread_b[t];
+  }
+
+  // Schur complement onto the kept blocks, with a pseudo-inverse of the dropped block.
+  const int m = dropped_tangent_size_;
+  const int n = kept_tangent_size_;
+  if (m > 0) {
+    const Eigen::MatrixXd Hmm = 0.5 * (H.topLeftCorner(m, m) + H.topLeftCorner(m, m).transpose());
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_mm(Hmm);
+    const Eigen::VectorXd inv_values =
+        (eig_mm.eigenvalues().array() > kEigenvalueThreshold)
+            .select(eig_mm.eigenvalues().array().inverse(), 0.0);
+    const Eigen::MatrixXd Hmm_inv =
+        eig_mm.eigenvectors() * inv_values.asDiagonal() * eig_mm.eigenvectors().transpose();
+    const Eigen::MatrixXd Hrm_Hmm_inv = H.bottomLeftCorner(n, m) * Hmm_inv;
+    schur_hessian_ = H.bottomRightCorner(n, n) - Hrm_Hmm_inv * H.topRightCorner(m, n);
+    schur_b_ = b.tail(n) - Hrm_Hmm_inv * b.head(m);
+  } else {
+    schur_hessian_ = H;
+    schur_b_ = b;
+  }
+  schur_hessian_ = 0.5 * (schur_hessian_ + schur_hessian_.transpose()).eval();
+
+  // A = V S V^T = J_p^T J_p with J_p = S^1/2 V^T; b' = -J_p^T r_p gives r_p = -S^-1/2 V^T b'.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(schur_hessian_);
+  const Eigen::ArrayXd values = eig.eigenvalues().array();
+  const Eigen::ArrayXd sqrt_values =
+      (values > kEigenvalueThreshold).select(values.sqrt(), 0.0);
+  const Eigen::ArrayXd inv_sqrt_values =
+      (values > kEigenvalueThreshold).select(values.sqrt().inverse(), 0.0);
+  linearized_jacobian_ = sqrt_values.matrix().asDiagonal() * eig.eigenvectors().transpose();
+  linearized_residual_ =
+      -(inv_sqrt_values.matrix().asDiagonal() * (eig.eigenvectors().transpose() * schur_b_));
+  marginalized_ = true;
+}
+
+std::vector<double*> MarginalizationInfo::keptParameterBlocks(const AddressShift& shift) const {
+  std::vector<double*> result;
+  result.reserve(kept_blocks_.size());
+  for (size_t k = 0; k < kept_blocks_.size(); ++k) {
+    const auto it = shift.find(kept_blocks_[k].address);
+    if (it == shift.end()) {
+      std::ostringstream msg;
+      msg << "MarginalizationInfo: kept block #" << k << " (size " << kept_blocks_[k].size
+          << ", address " << static_cast<const void*>(kept_blocks_[k].address)
+          << ") has no entry in the address shift";
+      throw std::out_of_range(msg.str());
+    }
+    result.push_back(it->second);
+  }
+  return result;
+}
+
+std::vector<double*> MarginalizationInfo::keptParameterBlocks() const {
+  std::vector<double*> result;
+  result.reserve(kept_blocks_.size());
+  for (const KeptBlock& kept : kept_blocks_) result.push_back(kept.address);
+  return result;
+}
+
+}  // namespace vins_estimator
