@@ -7,6 +7,7 @@ find_package(catkin REQUIRED COMPONENTS
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core)
+find_package(Threads REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -16,37 +17,22 @@ catkin_package(
 )
 
 # ---------------------------------------------------------------------------------------------
-# ROS-free core library (plain C++17 + Eigen/Ceres/OpenCV). Add new core sources to the lists
-# below (one list per folder of src/).
-set(VINS_ESTIMATOR_CORE_SOURCES
-  src/imu_preintegration.cc
-  src/marginalization.cc
-  src/measurement_buffer.cc
+# ROS-free core library (plain C++17 + Eigen/Ceres/OpenCV): every .cc directly in src/,
+# src/factor/ and src/initial/. Code that needs ROS goes to src/node/ (not part of the core).
+file(GLOB VINS_ESTIMATOR_CORE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/factor/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/initial/*.cc
 )
-set(VINS_ESTIMATOR_FACTOR_SOURCES
-  src/factor/imu_factor.cc
-  src/factor/marginalization_factor.cc
-  src/factor/pose_manifold.cc
-  src/factor/projection_factor.cc
-  src/factor/projection_geometry.cc
-  src/factor/projection_td_factor.cc
-)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/estimator_params.cc)
-  list(APPEND VINS_ESTIMATOR_CORE_SOURCES src/estimator_params.cc)
-endif()
 
-add_library(vins_estimator_core
-  ${VINS_ESTIMATOR_CORE_SOURCES}
-  ${VINS_ESTIMATOR_FACTOR_SOURCES}
-)
+add_library(vins_estimator_core ${VINS_ESTIMATOR_CORE_SOURCES})
 target_include_directories(vins_estimator_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(vins_estimator_core PUBLIC camera_model Ceres::ceres ${OpenCV_LIBS})
-find_package(Threads REQUIRED)
 target_link_libraries(vins_estimator_core PRIVATE Threads::Threads)
 
 # ---------------------------------------------------------------------------------------------
-# ROS node (later): add_executable(vins_estimator_node ...) linking vins_estimator_core and
-# ${catkin_LIBRARIES}, with include_directories(${catkin_INCLUDE_DIRS}) for that target only.
+# ROS node (later): add_executable(vins_estimator_node src/node/...) linking vins_estimator_core
+# and ${catkin_LIBRARIES}, with target_include_directories(... ${catkin_INCLUDE_DIRS}).
 
 # ---------------------------------------------------------------------------------------------
 # Benchmarks (not tests; figures go to docs/benchmarks.md).
