@@ -81,12 +81,20 @@ class BenchmarkPublisherNode {
       ROS_WARN("odometry time went backwards: restarting the alignment and the path");
       path_.poses.clear();
     }
-    if (update.status == TrackerStatus::kCollectingAlignment) {
-      ROS_DEBUG("%s", update.message.c_str());
-    } else if (update.status != TrackerStatus::kPublished) {
-      ROS_WARN_THROTTLE(kLogThrottlePeriod, "%s", update.message.c_str());
+    // One throttled call site per kind of problem, so one kind never hides another.
+    switch (update.status) {
+      case TrackerStatus::kPublished:
+        break;
+      case TrackerStatus::kCollectingAlignment:
+        ROS_DEBUG("%s", update.message.c_str());
+        return;
+      case TrackerStatus::kInvalidEstimate:
+        ROS_WARN_THROTTLE(kLogThrottlePeriod, "%s", update.message.c_str());
+        return;
+      case TrackerStatus::kNoGroundTruth:
+        ROS_WARN_THROTTLE(kLogThrottlePeriod, "%s", update.message.c_str());
+        return;
     }
-    if (update.status != TrackerStatus::kPublished) return;
 
     for (const GroundTruthSample& sample : update.new_path_samples) {
       geometry_msgs::PoseStamped pose;
