@@ -28,7 +28,13 @@ target_include_directories(feature_tracker_core PUBLIC
 target_include_directories(feature_tracker_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(feature_tracker_core PUBLIC camera_model ${OpenCV_LIBS})
 
-install(TARGETS feature_tracker_core
+# Thin ROS node: converts messages, calls the core.
+add_executable(feature_tracker_node src/feature_tracker_node.cc)
+set_target_properties(feature_tracker_node PROPERTIES OUTPUT_NAME feature_tracker)
+target_link_libraries(feature_tracker_node feature_tracker_core ${catkin_LIBRARIES})
+add_dependencies(feature_tracker_node ${catkin_EXPORTED_TARGETS})
+
+install(TARGETS feature_tracker_core feature_tracker_node
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -48,4 +54,6 @@ if(CATKIN_ENABLE_TESTING)
     LIBRARIES feature_tracker_core)
   vins_add_gtest(feature_tracker_test_bad_input test/test_tracker_bad_input.cc
     LIBRARIES feature_tracker_core)
+  vins_add_gtest(feature_tracker_test_synthetic test/test_tracker_synthetic.cc
+    test/synthetic_scene.cc LIBRARIES feature_tracker_core)
 endif()

@@ -1,0 +1,162 @@
+// ROS node: camera images in, /feature_tracker/feature (sensor_msgs/PointCloud),
+// /feature_tracker/feature_img and /feature_tracker/restart out. Only converts messages;
+// the tracking is feature_tracker::FeatureTracker.
+#include <camera_model/config_file.h>
+#include <cv_bridge/cv_bridge.h>
+#include <image_transport/image_transport.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud.h>
+#include <sensor_msgs/image_encodings.h>
+#include <std_msgs/Bool.h>
+
+#include <set>
+#include <string>
+
+#include "feature_tracker/feature_tracker.h"
+#include "feature_tracker/track_drawing.h"
+
+namespace feature_tracker {
+namespace {
+
+namespace enc = sensor_msgs::image_encodings;
+
+bool isSupportedEncoding(const std::string& encoding) {
+  return encoding == enc::MONO8 || encoding == enc::BGR8 || encoding == enc::RGB8 ||
+         encoding == enc::BGRA8 || encoding == enc::RGBA8;
+}
+
+// Empty if the message's size fields agree with its data (cv_bridge trusts them).
+std::string layoutProblem(const sensor_msgs::Image& msg) {
+  const size_t bytes_per_pixel =
+      static_cast<size_t>(enc::numChannels(msg.encoding) * enc::bitDepth(msg.encoding) / 8);
+  if (msg.width == 0 || msg.height == 0) return "empty image";
+  if (msg.step < msg.width * bytes_per_pixel) return "row step shorter than a row";
+  if (msg.data.size() < static_cast<size_t>(msg.step) * msg.height) {
+    return "data holds " + std::to_string(msg.data.size()) + " bytes, step x height needs " +
+           std::to_string(static_cast<size_t>(msg.step) * msg.height);
+  }
+  return "";
+}
+
+class TrackerNode {
+ public:
+  TrackerNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const TrackerParams& params)
+      : tracker_(params), image_transport_(nh), private_transport_(private_nh) {
+    feature_pub_ = private_nh.advertise<sensor_msgs::PointCloud>("feature", 1000);
+    restart_pub_ = private_nh.advertise<std_msgs::Bool>("restart", 1000);
+    track_image_pub_ = private_transport_.advertise("feature_img", 1000);
+    image_sub_ = image_transport_.subscribe(params.image_topic, 100, &TrackerNode::onImage, this);
+    ROS_INFO("feature_tracker: listening on %s (max_cnt %d, min_dist %d, freq %.1f Hz)",
+             params.image_topic.c_str(), params.max_cnt, params.min_dist, params.freq);
+  }
+
+ private:
+  void onImage(const sensor_msgs::ImageConstPtr& msg) {
+    cv_bridge::CvImageConstPtr grey;
+    if (!toGrey(msg, grey)) return;
+    const FrameResult result = tracker_.processImage(grey->image, msg->header.stamp.toSec());
+    if (result.restarted) {
+      ROS_WARN("feature_tracker: %s", result.message.c_str());
+      std_msgs::Bool restart;
+      restart.data = true;
+      restart_pub_.publish(restart);
+    }
+    if (isRejected(result.status)) {
+      ROS_WARN_THROTTLE(1.0, "feature_tracker: image skipped (%s)", result.message.c_str());
+      return;
+    }
+    if (result.status != FrameStatus::kPublished) return;
+    publishFeatures(msg->header, result.features);
+    if (tracker_.params().show_track && track_image_pub_.getNumSubscribers() > 0) {
+      track_image_pub_.publish(
+          cv_bridge::CvImage(msg->header, enc::BGR8, drawTracks(grey->image, result.features))
+              .toImageMsg());
+    }
+  }
+
+  bool toGrey(const sensor_msgs::ImageConstPtr& msg, cv_bridge::CvImageConstPtr& grey) {
+    if (!isSupportedEncoding(msg->encoding)) {
+      // Once per encoding: a misconfigured camera would otherwise flood the log.
+      if (reported_encodings_.insert(msg->encoding).second) {
+        ROS_ERROR("feature_tracker: images on %s have encoding '%s'; expected mono8, bgr8, rgb8, "
+                  "bgra8 or rgba8. These images are skipped.",
+                  tracker_.params().image_topic.c_str(), msg->encoding.c_str());
+      }
+      return false;
+    }
+    const std::string problem = layoutProblem(*msg);
+    if (!problem.empty()) {
+      ROS_ERROR_THROTTLE(1.0, "feature_tracker: malformed image skipped (%s)", problem.c_str());
+      return false;
+    }
+    try {
+      grey = cv_bridge::toCvShare(msg, enc::MONO8);
+    } catch (const cv_bridge::Exception& e) {
+      ROS_ERROR_THROTTLE(1.0, "feature_tracker: image conversion failed: %s", e.what());
+      return false;
+    }
+    return true;
+  }
+
+  void publishFeatures(const std_msgs::Header& image_header, const std::vector<Feature>& features) {
+    sensor_msgs::PointCloud cloud;
+    cloud.header = image_header;
+    cloud.header.frame_id = "world";
+    cloud.channels.resize(5);
+    const char* names[5] = {"id_of_point", "u_of_point", "v_of_point", "velocity_x_of_point",
+                            "velocity_y_of_point"};
+    for (int c = 0; c < 5; ++c) {
+      cloud.channels[c].name = names[c];
+      cloud.channels[c].values.reserve(features.size());
+    }
+    cloud.points.reserve(features.size());
+    for (const Feature& f : features) {
+      geometry_msgs::Point32 p;
+      p.x = static_cast<float>(f.normalized.x());
+      p.y = static_cast<float>(f.normalized.y());
+      p.z = 1.0f;
+      cloud.points.push_back(p);
+      cloud.channels[0].values.push_back(static_cast<float>(f.id));
+      cloud.channels[1].values.push_back(f.pixel.x);
+      cloud.channels[2].values.push_back(f.pixel.y);
+      cloud.channels[3].values.push_back(static_cast<float>(f.velocity.x()));
+      cloud.channels[4].values.push_back(static_cast<float>(f.velocity.y()));
+    }
+    feature_pub_.publish(cloud);
+  }
+
+  FeatureTracker tracker_;
+  image_transport::ImageTransport image_transport_;
+  image_transport::ImageTransport private_transport_;
+  image_transport::Subscriber image_sub_;
+  image_transport::Publisher track_image_pub_;
+  ros::Publisher feature_pub_;
+  ros::Publisher restart_pub_;
+  std::set<std::string> reported_encodings_;
+};
+
+}  // namespace
+}  // namespace feature_tracker
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "feature_tracker");
+  ros::NodeHandle nh;
+  ros::NodeHandle private_nh("~");
+  std::string config_file, vins_folder;
+  if (!private_nh.getParam("config_file", config_file)) {
+    ROS_FATAL("feature_tracker: private parameter ~config_file (the VINS YAML config) is not set");
+    return 1;
+  }
+  private_nh.param<std::string>("vins_folder", vins_folder, "");
+  try {
+    const feature_tracker::TrackerParams params =
+        feature_tracker::loadTrackerParams(config_file, vins_folder);
+    feature_tracker::TrackerNode node(nh, private_nh, params);
+    ros::spin();
+  } catch (const camera_model::ConfigError& e) {
+    ROS_FATAL("feature_tracker: bad configuration: %s", e.what());
+    return 1;
+  }
+  return 0;
+}
