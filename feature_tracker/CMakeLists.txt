@@ -56,4 +56,7 @@ if(CATKIN_ENABLE_TESTING)
     LIBRARIES feature_tracker_core)
   vins_add_gtest(feature_tracker_test_synthetic test/test_tracker_synthetic.cc
     test/synthetic_scene.cc LIBRARIES feature_tracker_core)
+
+  find_package(rostest REQUIRED)
+  add_rostest(test/feature_tracker_node.test DEPENDENCIES feature_tracker_node)
 endif()
