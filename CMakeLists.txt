@@ -16,8 +16,12 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 # Real EuRoC material used by tests and benchmarks (see ../shared/data/README.md).
-set(VINS_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
-    "Folder with euroc_gt/ and euroc_v101_micro/ (tests that need it skip when absent)")
+# The checkout may be reached through a link (.ws/src/vins_mono): resolve it before going up.
+get_filename_component(_vins_real_source_dir "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
+if(NOT VINS_SHARED_DATA_DIR OR NOT EXISTS "${VINS_SHARED_DATA_DIR}")
+  set(VINS_SHARED_DATA_DIR "${_vins_real_source_dir}/../shared/data" CACHE PATH
+      "Folder with euroc_gt/ and euroc_v101_micro/ (tests that need it skip when absent)" FORCE)
+endif()
 get_filename_component(VINS_SHARED_DATA_DIR "${VINS_SHARED_DATA_DIR}" ABSOLUTE)
 
 set(VINS_REPO_DIR "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -38,12 +38,5 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/publish_path.test DEPENDENCIES benchmark_publisher)
 
   # The trajectory evaluation tools of support_files/ (pytest, run from the project venv).
-  # Same target as vins_add_pytest(evaluation <tests>) would make, but with the command as ONE
-  # string: catkin's run_tests.py runs every element of a COMMAND list as a separate shell
-  # command, so vins_add_pytest's list form currently fails ("unrecognized arguments: -m ...").
-  set(_evaluation_tests ${CMAKE_CURRENT_SOURCE_DIR}/../support_files/evaluation/tests)
-  set(_evaluation_xunit pytest-evaluation.xml)
-  catkin_run_tests_target(pytest evaluation ${_evaluation_xunit}
-    COMMAND "\"${VINS_PYTHON}\" -m pytest -s -v -p no:cacheprovider \"${_evaluation_tests}\" --junitxml=\"${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${_evaluation_xunit}\""
-    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  vins_add_pytest(evaluation ${CMAKE_CURRENT_SOURCE_DIR}/../support_files/evaluation/tests)
 endif()

@@ -28,8 +28,8 @@ set(VINS_PYTHON "${_vins_default_python}" CACHE FILEPATH "Python of the project'
 
 function(vins_add_pytest name path)
   set(xunit "pytest-${name}.xml")
+  # catkin's run_tests.py takes each COMMAND list item as a separate shell command: pass one string.
   catkin_run_tests_target(pytest ${name} ${xunit}
-    COMMAND ${VINS_PYTHON} -m pytest -s -v -p no:cacheprovider ${path}
-      --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${xunit}
+    COMMAND "\"${VINS_PYTHON}\" -m pytest -s -v -p no:cacheprovider \"${path}\" --junitxml=\"${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${xunit}\""
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
