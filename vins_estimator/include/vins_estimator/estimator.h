@@ -1,0 +1,52 @@
+// The sliding-window visual-inertial estimator (paper sections V and VI): initialization,
+// nonlinear optimization of a window of kWindowSize + 1 frames with IMU and visual factors,
+// marginalization, failure detection. ROS-free: feed it synchronized measurements
+// (MeasurementBuffer), read its state and outputs.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "vins_estimator/estimator_outputs.h"
+#include "vins_estimator/estimator_params.h"
+#include "vins_estimator/measurements.h"
+
+namespace vins_estimator {
+
+class Estimator {
+ public:
+  explicit Estimator(const EstimatorParams& params);
+  ~Estimator();
+  Estimator(const Estimator&) = delete;
+  Estimator& operator=(const Estimator&) = delete;
+
+  // Integrates the IMU samples of `m` (which end at the frame's time + td) and processes its frame.
+  FrameReport process(const SynchronizedMeasurement& m);
+
+  // Back to the uninitialized state (keeps the parameters and the calibrated extrinsic/td).
+  void reset();
+
+  bool initialized() const;
+  // The newest frame's state (valid when initialized()).
+  BodyState latestState() const;
+  // States of all frames currently in the window, oldest first.
+  std::vector<BodyState> windowStates() const;
+  // Triangulated features of the window in the world frame (the original's point_cloud).
+  std::vector<Eigen::Vector3d> windowPoints() const;
+  // Points whose first observation left the window with the last marginalization (history_cloud).
+  std::vector<Eigen::Vector3d> marginalizedPoints() const;
+  // Set when the last process() marginalized the oldest frame and the window is initialized.
+  std::optional<KeyframeOutput> newKeyframe() const;
+
+  Eigen::Matrix3d extrinsicRotation() const;     // R_bc
+  Eigen::Vector3d extrinsicTranslation() const;  // t_bc
+  double timeOffset() const;                      // td (s)
+  const EstimatorParams& params() const;
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vins_estimator

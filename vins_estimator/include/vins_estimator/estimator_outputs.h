@@ -1,0 +1,55 @@
+// What the estimator reports after each frame, free of ROS types: the node turns these into
+// messages, the offline runner into files.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+namespace vins_estimator {
+
+// Body (IMU) state in the world frame.
+struct BodyState {
+  double timestamp = 0.0;  // s, IMU clock (image stamp + td)
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
+};
+
+// A 3-D point of a keyframe, with its observation in that keyframe (for the pose graph).
+struct KeyframePoint {
+  int feature_id = -1;
+  Eigen::Vector3d world = Eigen::Vector3d::Zero();
+  Eigen::Vector2d normalized = Eigen::Vector2d::Zero();  // (x, y) on the normalized plane
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();       // (u, v)
+};
+
+// The keyframe that the last marginalization made final (the original publishes the frame at
+// window index kWindowSize - 2 when the oldest frame is marginalized).
+struct KeyframeOutput {
+  BodyState state;
+  std::vector<KeyframePoint> points;
+};
+
+enum class FrameOutcome {
+  kInitializing,    // collecting frames / initialization not yet successful
+  kInitialized,     // initialization succeeded with this frame
+  kTracking,        // sliding-window optimization ran
+  kFailureReset,    // failure detected: the estimator was reset (see message)
+};
+
+const char* toString(FrameOutcome outcome);
+
+struct FrameReport {
+  FrameOutcome outcome = FrameOutcome::kInitializing;
+  std::string message;           // why initialization was refused / what failed
+  bool keyframe = false;         // the 2nd newest frame was kept (oldest frame marginalized)
+  double solve_ms = 0.0;         // Ceres solve time of this frame
+  double total_ms = 0.0;         // everything the estimator did for this frame
+  int features_in_window = 0;    // features with a depth estimate
+};
+
+}  // namespace vins_estimator
