@@ -1,0 +1,97 @@
+"""Command line of support_files/scripts/simulate_euroc.py."""
+import argparse
+import os
+import sys
+
+from .sensor_config import DEFAULT_CAMERA_CONFIG, SensorConfigError
+from .simulation import DEFAULT_BUILTIN_DURATION, SimulationError, SimulationOptions, run
+from .trajectory_io import TrajectoryFormatError
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        description="Simulate a EuRoC-format visual-inertial dataset (ROS bag + ASL folder + TUM "
+                    "ground truth) along the builtin or a given trajectory.")
+    io = parser.add_argument_group("input / output")
+    io.add_argument("--out", required=True, help="output folder (created)")
+    io.add_argument("--trajectory", help="ground truth: EuRoC state csv or TUM text "
+                                         "(default: builtin procedural trajectory)")
+    io.add_argument("--real-imu", help="EuRoC imu0/data.csv to use instead of a synthesized IMU "
+                                       "(images then at the ground truth's stamps)")
+    io.add_argument("--start", type=float, default=0.0, help="start offset (s)")
+    io.add_argument("--duration", type=float, help=f"length (s); default: the whole trajectory "
+                                                   f"(builtin: {DEFAULT_BUILTIN_DURATION:g} s)")
+    io.add_argument("--seed", type=int, default=0, help="scene, texture and noise seed")
+    io.add_argument("--camera-config", default=DEFAULT_CAMERA_CONFIG,
+                    help="estimator config or EuRoC cam0/sensor.yaml (default: %(default)s)")
+    io.add_argument("--gt-topic", choices=["auto", "vicon", "leica", "none"], default="auto",
+                    help="ground-truth topic: Vicon TransformStamped or Leica PointStamped "
+                         "(auto: leica for MH* trajectories, else vicon)")
+    io.add_argument("--no-bag", action="store_true", help="skip the ROS bag")
+    io.add_argument("--no-asl", action="store_true", help="skip the ASL folder (mav0/)")
+    io.add_argument("--bag-name", help="bag file name (default: <out folder name>.bag)")
+    io.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
+                    help="rendering processes (default: %(default)s)")
+    imu = parser.add_argument_group("IMU")
+    imu.add_argument("--imu-noise-yaml", help="EuRoC imu0/sensor.yaml with noise densities "
+                                              "(default: the real ADIS16448 figures)")
+    imu.add_argument("--imu-noise-scale", type=float, default=1.0,
+                     help="scale white noise and bias random walks (0 = none)")
+    imu.add_argument("--no-imu-noise", action="store_true",
+                     help="perfect IMU: no noise, no random walk, zero initial biases")
+    imu.add_argument("--gyro-bias", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                     help="initial gyroscope bias (rad/s; default: random, sigma 0.01)")
+    imu.add_argument("--accel-bias", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                     help="initial accelerometer bias (m/s^2; default: random, sigma 0.05)")
+    imu.add_argument("--gravity", type=float, default=9.81, help="gravity magnitude (m/s^2)")
+    image = parser.add_argument_group("images and scene")
+    image.add_argument("--pixel-noise", type=float, default=2.0, help="grey-level sigma")
+    image.add_argument("--vignetting", type=float, default=0.3,
+                       help="darkening at the image corners, 0..1 (0 = off)")
+    image.add_argument("--edge-supersampling", type=int, default=3,
+                       help="n x n samples in pixels on geometric edges")
+    image.add_argument("--texel-budget", type=float, default=40.0,
+                       help="texture size budget (million texels)")
+    image.add_argument("--clearance", type=float, default=1.0,
+                       help="free distance between boxes and the path (m)")
+    image.add_argument("--knot-spacing", type=float, default=0.1,
+                       help="trajectory smoothing resolution (s)")
+    return parser
+
+
+def options_from_args(args):
+    no_noise = args.no_imu_noise
+    return SimulationOptions(
+        output_dir=args.out,
+        trajectory_path=args.trajectory,
+        seed=args.seed,
+        start_offset=args.start,
+        duration=args.duration,
+        real_imu_path=args.real_imu,
+        imu_noise_path=args.imu_noise_yaml,
+        imu_noise_scale=0.0 if no_noise else args.imu_noise_scale,
+        initial_gyro_bias=(0.0, 0.0, 0.0) if no_noise else args.gyro_bias,
+        initial_accel_bias=(0.0, 0.0, 0.0) if no_noise else args.accel_bias,
+        gravity=args.gravity,
+        camera_config_path=args.camera_config,
+        knot_spacing=args.knot_spacing,
+        pixel_noise_sigma=args.pixel_noise,
+        vignetting=args.vignetting,
+        edge_supersampling=args.edge_supersampling,
+        texel_budget=args.texel_budget * 1e6,
+        clearance=args.clearance,
+        ground_truth_topic=args.gt_topic,
+        write_bag=not args.no_bag,
+        write_asl=not args.no_asl,
+        bag_name=args.bag_name,
+        workers=args.workers)
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    try:
+        run(options_from_args(args))
+    except (SimulationError, SensorConfigError, TrajectoryFormatError, ValueError) as error:
+        print(f"simulate_euroc: error: {error}", file=sys.stderr)
+        return 2
+    return 0
