@@ -20,6 +20,7 @@ APT_PACKAGES=(
   libceres-dev libopencv-dev python3-opencv libeigen3-dev libsuitesparse-dev libgoogle-glog-dev
   libgtest-dev googletest
   python3-numpy python3-scipy python3-yaml python3-matplotlib python3-venv python3-pip
+  python3-skimage
 )
 
 SUDO=""
