@@ -67,7 +67,9 @@ def seconds_text_to_ns(text):
         value = int(round(float(text) * 1e9))
         return -value if negative else value
     whole, _, fraction = text.partition(".")
-    if not whole.isdigit() and whole != "" or (fraction and not fraction.isdigit()):
+    whole_ok = whole == "" or whole.isdigit()
+    fraction_ok = fraction == "" or fraction.isdigit()
+    if not (whole_ok and fraction_ok) or (whole == "" and fraction == ""):
         raise ValueError(f"not a decimal number: '{text}'")
     fraction = (fraction + "000000000")[:9]
     value = int(whole or "0") * 1_000_000_000 + int(fraction)
