@@ -4,7 +4,8 @@ import sys
 
 import pytest
 
-REPO_DIR = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+# realpath: the workspace reaches the checkout through a symlink, shared/ sits beside the checkout.
+REPO_DIR = os.path.realpath(os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", ".."))
 sys.path.insert(0, os.path.join(REPO_DIR, "support_files"))
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
