@@ -34,6 +34,14 @@ set_target_properties(feature_tracker_node PROPERTIES OUTPUT_NAME feature_tracke
 target_link_libraries(feature_tracker_node feature_tracker_core ${catkin_LIBRARIES})
 add_dependencies(feature_tracker_node ${catkin_EXPORTED_TARGETS})
 
+# Speed benchmark (not a test): ms per frame on the real images and on rendered frames.
+add_executable(feature_tracker_benchmark benchmark/feature_tracker_benchmark.cc
+  test/synthetic_scene.cc)
+target_include_directories(feature_tracker_benchmark PRIVATE test)
+target_link_libraries(feature_tracker_benchmark feature_tracker_core)
+target_compile_definitions(feature_tracker_benchmark PRIVATE
+  VINS_SHARED_DATA_DIR="${VINS_SHARED_DATA_DIR}" VINS_REPO_DIR="${VINS_REPO_DIR}")
+
 install(TARGETS feature_tracker_core feature_tracker_node
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

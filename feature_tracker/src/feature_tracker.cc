@@ -3,6 +3,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -16,6 +17,15 @@ constexpr int kClaheTiles = 8;
 constexpr double kCornerQuality = 0.01;
 // Rays this close to the image plane's horizon cannot be put on the z = 1 plane.
 constexpr double kMinRayDepth = 1e-6;
+
+using Clock = std::chrono::steady_clock;
+
+// Adds the time since `start` to `total_ms` and restarts `start`.
+void lap(Clock::time_point& start, double& total_ms) {
+  const Clock::time_point now = Clock::now();
+  total_ms += std::chrono::duration<double, std::milli>(now - start).count();
+  start = now;
+}
 
 template <typename T>
 void keepSelected(std::vector<T>& values, const std::vector<uchar>& keep) {
@@ -127,25 +137,42 @@ FrameResult FeatureTracker::processImage(const cv::Mat& image, double timestamp)
     restart();
   }
 
-  prepareImage(image);
   FrameStats& stats = result.stats;
+  StageTimes& times = result.times;
+  Clock::time_point clock = Clock::now();
+  equalize(image);
+  lap(clock, times.equalize);
+  // Built once per image, with gradients: next image this is the flow's "previous" pyramid.
+  cv::buildOpticalFlowPyramid(working_image_, current_pyramid_, cv::Size(kFlowWindow, kFlowWindow),
+                              kFlowMaxLevel, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT,
+                              false);
+  lap(clock, times.pyramid);
   if (!has_previous_image_) {
     // First image of a track: only detection; velocities need a second published frame.
     pruneByMinimumDistance(stats);
+    lap(clock, times.mask);
     detectNewFeatures(stats);
+    lap(clock, times.detect);
     stats.failed_undistortion += liftCurrentFeatures(0);
+    lap(clock, times.undistort);
     rememberPublishedState(timestamp);
     rate_limiter_.reset(timestamp);
     result.status = FrameStatus::kFirstFrame;
   } else {
     trackFromPreviousImage(stats);
+    lap(clock, times.flow);
     if (rate_limiter_.shouldPublish(timestamp)) {
       stats.failed_undistortion += liftCurrentFeatures(0);
+      lap(clock, times.undistort);
       rejectEpipolarOutliers(stats);
+      lap(clock, times.ransac);
       pruneByMinimumDistance(stats);
+      lap(clock, times.mask);
       const size_t first_new = ids_.size();
       detectNewFeatures(stats);
+      lap(clock, times.detect);
       stats.failed_undistortion += liftCurrentFeatures(first_new);
+      lap(clock, times.undistort);
       fillPublishedFeatures(timestamp, result.features);
       rememberPublishedState(timestamp);
       result.status = FrameStatus::kPublished;
@@ -162,18 +189,13 @@ FrameResult FeatureTracker::processImage(const cv::Mat& image, double timestamp)
   return result;
 }
 
-void FeatureTracker::prepareImage(const cv::Mat& image) {
+void FeatureTracker::equalize(const cv::Mat& image) {
   if (params_.equalize) {
     clahe_->apply(image, equalized_);
     working_image_ = equalized_;
   } else {
     working_image_ = image;
   }
-  // Built once per image with derivatives: next image, it is the optical flow's "previous"
-  // pyramid, whose gradients the flow needs.
-  cv::buildOpticalFlowPyramid(working_image_, current_pyramid_, cv::Size(kFlowWindow, kFlowWindow),
-                              kFlowMaxLevel, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT,
-                              false);
 }
 
 bool FeatureTracker::insideImage(const cv::Point2f& p) const {

@@ -3,19 +3,28 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace feature_tracker {
 namespace {
 
-// cornerMinEigenVal's 3x3 box filter mirrors at the edge of the area it is given; responses
-// within this many pixels of a cut that is not the image border are recomputed from a larger area.
-constexpr int kResponsePad = 3;
-constexpr int kBlockSize = 3;
-constexpr int kSobelSize = 3;
+// Index of the BORDER_REFLECT_101 neighbour (what the Sobel and box filters of
+// cornerMinEigenVal use at the image edge) for i in [-1, n].
+inline int reflect101(int i, int n) { return i < 0 ? 1 : (i >= n ? n - 2 : i); }
 
-cv::Rect grow(const cv::Rect& r, int by, const cv::Rect& bounds) {
-  return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by) & bounds;
+// First x in [x, end) with row[x] != 0 (end if none); skips zero bytes eight at a time, since
+// masks are mostly zero.
+inline int nextNonZero(const uchar* row, int x, int end) {
+  while (x + 8 <= end) {
+    uint64_t word;
+    std::memcpy(&word, row + x, sizeof(word));
+    if (word != 0) break;
+    x += 8;
+  }
+  while (x < end && !row[x]) ++x;
+  return x;
 }
 
 }  // namespace
@@ -26,9 +35,6 @@ MaskedCornerDetector::MaskedCornerDetector(const Options& options) : options_(op
   }
   if (!(options.min_distance >= 0.0)) {
     throw std::invalid_argument("MaskedCornerDetector: min_distance must be >= 0");
-  }
-  if (options.tile_size < 8) {
-    throw std::invalid_argument("MaskedCornerDetector: tile_size must be >= 8");
   }
 }
 
@@ -41,81 +47,100 @@ void MaskedCornerDetector::detect(const cv::Mat& image, const cv::Mat& mask, int
   if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != image.size())) {
     throw std::invalid_argument("MaskedCornerDetector: mask must be CV_8UC1 of the image size");
   }
-  if (max_corners <= 0) return;
+  // Corners need a pixel on each side.
+  if (max_corners <= 0 || image.rows < 3 || image.cols < 3) return;
 
-  computeResponseInOpenTiles(image, mask);
-  if (open_tiles_.empty()) return;
-  const float threshold = static_cast<float>(largestOpenResponse(mask) * options_.quality_level);
+  cv::spatialGradient(image, grad_x_, grad_y_, 3, cv::BORDER_REFLECT_101);
+  const float largest = computeResponse(mask);
+  const float threshold = static_cast<float>(largest * options_.quality_level);
   collectLocalMaxima(mask, threshold);
   selectSpreadCorners(max_corners, corners);
 }
 
-void MaskedCornerDetector::computeResponseInOpenTiles(const cv::Mat& image, const cv::Mat& mask) {
-  const int tile = options_.tile_size;
-  const int tiles_x = (image.cols + tile - 1) / tile;
-  const cv::Rect bounds(0, 0, image.cols, image.rows);
-  response_.create(image.size(), CV_32F);
-  open_tiles_.clear();
-  for (int y0 = 0; y0 < image.rows; y0 += tile) {
-    // Consecutive open tiles of a row are handled as one strip: fewer, larger filter calls.
-    int run_start = -1;
-    for (int tx = 0; tx <= tiles_x; ++tx) {  // tx == tiles_x closes the last strip
-      const int x0 = tx * tile;
-      bool open = false;
-      if (tx < tiles_x) {
-        const cv::Rect r = cv::Rect(x0, y0, tile, tile) & bounds;
-        open = mask.empty() || cv::countNonZero(mask(r)) > 0;
-        if (open) open_tiles_.push_back(r);
-      }
-      if (open && run_start < 0) run_start = x0;
-      if (!open && run_start >= 0) {
-        const cv::Rect run = cv::Rect(run_start, y0, x0 - run_start, tile) & bounds;
-        const cv::Rect needed = grow(run, 1, bounds);  // the local-maximum test reads 1 px around
-        const cv::Rect computed = grow(run, kResponsePad, bounds);
-        cv::cornerMinEigenVal(image(computed), tile_response_, kBlockSize, kSobelSize);
-        tile_response_(needed - computed.tl()).copyTo(response_(needed));
-        run_start = -1;
-      }
-    }
-  }
-}
-
-float MaskedCornerDetector::largestOpenResponse(const cv::Mat& mask) const {
+float MaskedCornerDetector::computeResponse(const cv::Mat& mask) {
+  const int rows = grad_x_.rows, cols = grad_x_.cols;
+  response_.create(rows, cols, CV_32F);
+  column_xx_.resize(cols);
+  column_xy_.resize(cols);
+  column_yy_.resize(cols);
   float largest = 0.0f;
-  for (const cv::Rect& r : open_tiles_) {
-    for (int y = r.y; y < r.y + r.height; ++y) {
-      const float* row = response_.ptr<float>(y);
-      const uchar* mask_row = mask.empty() ? nullptr : mask.ptr<uchar>(y);
-      for (int x = r.x; x < r.x + r.width; ++x) {
-        if ((!mask_row || mask_row[x]) && row[x] > largest) largest = row[x];
-      }
+  if (mask.empty()) {
+    for (int y = 0; y < rows; ++y) computeRowSpan(y, 0, cols, nullptr, largest);
+    return largest;
+  }
+  cv::dilate(mask, needed_, cv::Mat());  // the local-maximum test reads the 8 neighbours
+  for (int y = 0; y < rows; ++y) {
+    const uchar* needed_row = needed_.ptr<uchar>(y);
+    const uchar* mask_row = mask.ptr<uchar>(y);
+    int x = 0;
+    while (x < cols) {
+      x = nextNonZero(needed_row, x, cols);
+      const int begin = x;
+      while (x < cols && needed_row[x]) ++x;
+      if (x > begin) computeRowSpan(y, begin, x, mask_row, largest);
     }
   }
   return largest;
 }
 
+void MaskedCornerDetector::computeRowSpan(int y, int begin, int end, const uchar* mask_row,
+                                          float& largest) {
+  const int rows = grad_x_.rows, cols = grad_x_.cols;
+  const short* gx[3] = {grad_x_.ptr<short>(reflect101(y - 1, rows)), grad_x_.ptr<short>(y),
+                        grad_x_.ptr<short>(reflect101(y + 1, rows))};
+  const short* gy[3] = {grad_y_.ptr<short>(reflect101(y - 1, rows)), grad_y_.ptr<short>(y),
+                        grad_y_.ptr<short>(reflect101(y + 1, rows))};
+  // Column sums over the 3 rows for the span and one column each side (exact in 32 bits:
+  // |gradient| <= 1020, so a 3x3 sum of products is below 1e7).
+  const int c_begin = std::max(begin - 1, 0), c_end = std::min(end + 1, cols);
+  for (int x = c_begin; x < c_end; ++x) {
+    int32_t xx = 0, xy = 0, yy = 0;
+    for (int r = 0; r < 3; ++r) {
+      const int32_t a = gx[r][x], b = gy[r][x];
+      xx += a * a;
+      xy += a * b;
+      yy += b * b;
+    }
+    column_xx_[x] = xx;
+    column_xy_[x] = xy;
+    column_yy_[x] = yy;
+  }
+  float* out = response_.ptr<float>(y);
+  for (int x = begin; x < end; ++x) {
+    const int l = reflect101(x - 1, cols), r = reflect101(x + 1, cols);
+    const int64_t a = column_xx_[l] + column_xx_[x] + column_xx_[r];
+    const int64_t b = column_xy_[l] + column_xy_[x] + column_xy_[r];
+    const int64_t c = column_yy_[l] + column_yy_[x] + column_yy_[r];
+    // Smaller eigenvalue of [a b; b c]; the discriminant is exact in 64 bits and in a double.
+    const double discriminant = static_cast<double>((a - c) * (a - c) + 4 * b * b);
+    const float value = static_cast<float>(0.5 * (static_cast<double>(a + c) -
+                                                  std::sqrt(discriminant)));
+    out[x] = value;
+    if ((!mask_row || mask_row[x]) && value > largest) largest = value;
+  }
+}
+
 void MaskedCornerDetector::collectLocalMaxima(const cv::Mat& mask, float threshold) {
   candidates_.clear();
-  const int last_x = response_.cols - 1;
-  const int last_y = response_.rows - 1;
-  for (const cv::Rect& r : open_tiles_) {
-    // The outermost image pixels are never corners (as in goodFeaturesToTrack).
-    const int y_begin = std::max(r.y, 1), y_end = std::min(r.y + r.height, last_y);
-    const int x_begin = std::max(r.x, 1), x_end = std::min(r.x + r.width, last_x);
-    for (int y = y_begin; y < y_end; ++y) {
-      const float* above = response_.ptr<float>(y - 1);
-      const float* row = response_.ptr<float>(y);
-      const float* below = response_.ptr<float>(y + 1);
-      const uchar* mask_row = mask.empty() ? nullptr : mask.ptr<uchar>(y);
-      for (int x = x_begin; x < x_end; ++x) {
-        const float v = row[x];
-        if (!(v > threshold) || (mask_row && !mask_row[x])) continue;
-        if (v < row[x - 1] || v < row[x + 1] || v < above[x - 1] || v < above[x] ||
-            v < above[x + 1] || v < below[x - 1] || v < below[x] || v < below[x + 1]) {
-          continue;
-        }
-        candidates_.push_back({v, y, x});
+  // The outermost image pixels are never corners (as in goodFeaturesToTrack).
+  for (int y = 1; y < response_.rows - 1; ++y) {
+    const float* above = response_.ptr<float>(y - 1);
+    const float* row = response_.ptr<float>(y);
+    const float* below = response_.ptr<float>(y + 1);
+    const uchar* mask_row = mask.empty() ? nullptr : mask.ptr<uchar>(y);
+    const int end = response_.cols - 1;
+    for (int x = 1; x < end; ++x) {
+      if (mask_row) {
+        x = nextNonZero(mask_row, x, end);
+        if (x >= end) break;
       }
+      const float v = row[x];
+      if (!(v > threshold)) continue;
+      if (v < row[x - 1] || v < row[x + 1] || v < above[x - 1] || v < above[x] ||
+          v < above[x + 1] || v < below[x - 1] || v < below[x] || v < below[x + 1]) {
+        continue;
+      }
+      candidates_.push_back({v, y, x});
     }
   }
 }

@@ -87,6 +87,7 @@ TEST(MaskedCornerDetector, MatchesGoodFeaturesToTrackOnRealImages) {
               agreement, identical, compared, opencv_total, ours_total);
   std::printf("  figure: worst single-call agreement = %.3f (threshold 0.9)\n",
               worst_frame_agreement);
+  EXPECT_GT(compared, 1000);
   EXPECT_GE(agreement, 0.98);
   EXPECT_GE(worst_frame_agreement, 0.9);
 }
@@ -133,9 +134,9 @@ TEST(MaskedCornerDetector, FindsTheCornersOfASquare) {
 }
 
 TEST(MaskedCornerDetector, RejectsBadInput) {
-  EXPECT_THROW(MaskedCornerDetector({0.0, 30.0, 32}), std::invalid_argument);
-  EXPECT_THROW(MaskedCornerDetector({0.01, -1.0, 32}), std::invalid_argument);
-  EXPECT_THROW(MaskedCornerDetector({0.01, 30.0, 2}), std::invalid_argument);
+  EXPECT_THROW(MaskedCornerDetector({0.0, 30.0}), std::invalid_argument);
+  EXPECT_THROW(MaskedCornerDetector({1.0, 30.0}), std::invalid_argument);
+  EXPECT_THROW(MaskedCornerDetector({0.01, -1.0}), std::invalid_argument);
   MaskedCornerDetector detector(MaskedCornerDetector::Options{});
   std::vector<cv::Point2f> corners;
   EXPECT_THROW(detector.detect(cv::Mat(), cv::Mat(), 5, corners), std::invalid_argument);

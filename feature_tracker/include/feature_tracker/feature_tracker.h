@@ -45,7 +45,7 @@ class FeatureTracker {
 
  private:
   FrameStatus checkInput(const cv::Mat& image, double timestamp, std::string& message) const;
-  void prepareImage(const cv::Mat& image);
+  void equalize(const cv::Mat& image);
   void trackFromPreviousImage(FrameStats& stats);
   // Undistorts features [first, end) to the normalized plane; drops and counts the failures.
   int liftCurrentFeatures(size_t first);

@@ -43,6 +43,17 @@ struct FrameStats {
   int detected = 0;                 // new corners
 };
 
+// Wall time (ms) of the stages of one image (for the benchmark's breakdown).
+struct StageTimes {
+  double equalize = 0.0;    // CLAHE
+  double pyramid = 0.0;     // optical-flow pyramid of the new image
+  double flow = 0.0;        // optical flow of the previous image's features
+  double undistort = 0.0;   // lifting features to the normalized plane
+  double ransac = 0.0;      // fundamental-matrix outlier rejection
+  double mask = 0.0;        // minimum-distance mask
+  double detect = 0.0;      // new corners
+};
+
 struct FrameResult {
   FrameStatus status = FrameStatus::kRejectedEmpty;
   bool restarted = false;   // a jump in the time stamps restarted tracking at this image
@@ -50,6 +61,7 @@ struct FrameResult {
   std::string message;      // why the image was rejected or tracking restarted
   std::vector<Feature> features;  // filled when status == kPublished
   FrameStats stats;
+  StageTimes times;
 };
 
 }  // namespace feature_tracker

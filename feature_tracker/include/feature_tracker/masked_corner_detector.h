@@ -1,13 +1,15 @@
 // Shi-Tomasi corner selection that only pays for the image parts a mask leaves open.
 //
-// Selects the same corners as cv::goodFeaturesToTrack(image, corners, max_corners, quality_level,
-// min_distance, mask) with its defaults (3x3 block, 3x3 Sobel, no Harris): minimum-eigenvalue
-// response, threshold = quality_level x the largest response inside the mask, 3x3 local maxima,
-// strongest first, greedy minimum distance. The response is computed only in the tiles that hold
-// an unmasked pixel; in tracking most of the image is masked by the existing features, so this
-// costs a fraction of the full-image response (the dominant cost of goodFeaturesToTrack).
+// Selects the corners cv::goodFeaturesToTrack(image, corners, max_corners, quality_level,
+// min_distance, mask) selects with its defaults (3x3 Sobel, 3x3 block, no Harris): minimum
+// eigenvalue of the gradient covariance, threshold = quality_level x the largest value inside the
+// mask, 3x3 local maxima, strongest first, greedy minimum distance. The difference is cost: the
+// eigenvalue is computed only at unmasked pixels and their neighbours, from exact integer
+// gradient sums. In tracking the existing features mask most of the image, and the full-image
+// eigenvalue map is the dominant cost of goodFeaturesToTrack.
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -18,7 +20,6 @@ class MaskedCornerDetector {
   struct Options {
     double quality_level = 0.01;  // fraction of the strongest response a corner must exceed
     double min_distance = 30.0;   // least distance (px) between two returned corners
-    int tile_size = 32;           // granularity (px) at which masked-out areas are skipped
   };
 
   explicit MaskedCornerDetector(const Options& options);
@@ -38,15 +39,17 @@ class MaskedCornerDetector {
     int x;
   };
 
-  void computeResponseInOpenTiles(const cv::Mat& image, const cv::Mat& mask);
-  float largestOpenResponse(const cv::Mat& mask) const;
+  // Minimum eigenvalue at every pixel of `needed_`; returns the largest one at an open pixel.
+  float computeResponse(const cv::Mat& mask);
+  void computeRowSpan(int y, int begin, int end, const uchar* mask_row, float& largest);
   void collectLocalMaxima(const cv::Mat& mask, float threshold);
   void selectSpreadCorners(int max_corners, std::vector<cv::Point2f>& corners);
 
   Options options_;
-  cv::Mat response_;                  // CV_32F, image size; valid in open tiles (+1 px)
-  cv::Mat tile_response_;             // scratch for one run of open tiles
-  std::vector<cv::Rect> open_tiles_;  // tiles with at least one unmasked pixel
+  cv::Mat grad_x_, grad_y_;  // CV_16S Sobel gradients
+  cv::Mat needed_;           // CV_8U: open pixels and their 8 neighbours
+  cv::Mat response_;         // CV_32F: valid where needed_
+  std::vector<int32_t> column_xx_, column_xy_, column_yy_;  // 3-row sums of gradient products
   std::vector<Candidate> candidates_;
   std::vector<int> cell_first_;    // per grid cell: index of a kept corner, -1 = none
   std::vector<int> next_in_cell_;  // per kept corner: next kept corner in its cell
