@@ -6,7 +6,7 @@ find_package(catkin REQUIRED COMPONENTS
   tf2 tf2_ros cv_bridge camera_model rosbag)
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core)
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 find_package(Threads REQUIRED)
 
 catkin_package(
