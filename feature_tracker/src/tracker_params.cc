@@ -2,6 +2,7 @@
 
 #include <camera_model/config_file.h>
 
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -20,7 +21,8 @@ double positiveDouble(const camera_model::ConfigFile& config, const std::string&
 
 cv::Mat loadFisheyeMask(const camera_model::ConfigFile& config, const std::string& mask_path,
                         int width, int height) {
-  const cv::Mat raw = cv::imread(mask_path, cv::IMREAD_GRAYSCALE);
+  const cv::Mat raw = std::ifstream(mask_path).good() ? cv::imread(mask_path, cv::IMREAD_GRAYSCALE)
+                                                      : cv::Mat();
   if (raw.empty()) {
     config.fail("fisheye", "fisheye: 1 but the mask '" + mask_path +
                                "' is missing or not a readable image");

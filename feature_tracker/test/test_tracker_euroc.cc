@@ -128,16 +128,84 @@ TEST_F(EurocTracking, TenHertzOnTheTwentyHertzCamera) {
   const TrackerParams params = loadTrackerParams(kEurocConfig);  // freq: 10
   FeatureTracker tracker(params);
   int published = 0;
+  std::map<int, Eigen::Vector3d> previous;  // id -> normalized point at the previous publication
+  double previous_time = 0.0, worst_velocity = 0.0;
   for (const auto& img : images_) {
     const FrameResult r = tracker.processImage(cv::imread(img.path, cv::IMREAD_GRAYSCALE),
                                                img.timestamp);
     ASSERT_FALSE(isRejected(r.status)) << r.message;
-    published += r.status == FrameStatus::kPublished ? 1 : 0;
+    if (r.status != FrameStatus::kPublished) continue;
+    ++published;
+    std::map<int, Eigen::Vector3d> now;
+    for (const Feature& f : r.features) {
+      now[f.id] = f.normalized;
+      if (!previous.count(f.id)) continue;
+      // Velocity spans the two published frames (0.1 s), not the skipped frame between.
+      const Eigen::Vector2d expected =
+          (f.normalized - previous[f.id]).head<2>() / (img.timestamp - previous_time);
+      worst_velocity = std::max(worst_velocity, (f.velocity - expected).norm());
+    }
+    previous = std::move(now);
+    previous_time = img.timestamp;
   }
   const double duration = images_.back().timestamp - images_.front().timestamp;
   const double rate = published / duration;
   std::printf("  figure: published rate at freq 10 = %.2f Hz (threshold 10 +- 0.5)\n", rate);
+  std::printf("  figure: worst velocity inconsistency at freq 10 = %.2e 1/s (threshold 1e-9)\n",
+              worst_velocity);
   EXPECT_NEAR(rate, 10.0, 0.5);
+  EXPECT_LT(worst_velocity, 1e-9);
+}
+
+TEST_F(EurocTracking, FisheyeMaskKeepsFeaturesInside) {
+  TrackerParams params = loadTrackerParams(kEurocConfig);
+  params.freq = 0.0;
+  params.fisheye = true;
+  params.fisheye_mask = cv::Mat::zeros(480, 752, CV_8UC1);
+  cv::circle(params.fisheye_mask, cv::Point(376, 240), 200, cv::Scalar(255), cv::FILLED);
+  FeatureTracker tracker(params);
+  int outside = 0, total = 0;
+  for (size_t k = 0; k < 20; ++k) {
+    const FrameResult r = tracker.processImage(
+        cv::imread(images_[k].path, cv::IMREAD_GRAYSCALE), images_[k].timestamp);
+    for (const Feature& f : r.features) {
+      ++total;
+      outside += params.fisheye_mask.at<uchar>(cv::Point(f.pixel)) == 0 ? 1 : 0;
+    }
+  }
+  std::printf("  figure: features outside the fisheye mask = %d of %d (threshold 0)\n", outside,
+              total);
+  EXPECT_EQ(outside, 0);
+  EXPECT_GT(total, 19 * 40);
+}
+
+TEST_F(EurocTracking, ExtremeButValidParameters) {
+  struct Case {
+    int max_cnt, min_dist;
+  };
+  for (const Case c : {Case{1, 30}, Case{2000, 0}, Case{150, 0}, Case{150, 200}}) {
+    TrackerParams params = loadTrackerParams(kEurocConfig);
+    params.freq = 0.0;
+    params.max_cnt = c.max_cnt;
+    params.min_dist = c.min_dist;
+    FeatureTracker tracker(params);
+    size_t most = 0;
+    for (size_t k = 0; k < 5; ++k) {
+      const FrameResult r = tracker.processImage(
+          cv::imread(images_[k].path, cv::IMREAD_GRAYSCALE), images_[k].timestamp);
+      ASSERT_FALSE(isRejected(r.status));
+      EXPECT_LE(r.features.size(), static_cast<size_t>(c.max_cnt));
+      std::set<std::pair<int, int>> pixels;
+      for (const Feature& f : r.features) {
+        EXPECT_TRUE(pixels.insert({cvRound(f.pixel.x), cvRound(f.pixel.y)}).second)
+            << "two features on one pixel";
+      }
+      most = std::max(most, r.features.size());
+    }
+    std::printf("  figure: max_cnt %d, min_dist %d: most features in a frame = %zu "
+                "(threshold <= %d, > 0)\n", c.max_cnt, c.min_dist, most, c.max_cnt);
+    EXPECT_GT(most, 0u);
+  }
 }
 
 }  // namespace
