@@ -58,7 +58,14 @@ class TextureSources:
 
     def load(self, path):
         if path not in self._cache:
-            image = cv2.imread(path, cv2.IMREAD_GRAYSCALE)
+            try:  # Pillow (a matplotlib dependency) reads these PNGs without libpng's ICC chatter
+                from PIL import Image
+                with Image.open(path) as source:
+                    image = np.asarray(source.convert("L"))
+            except ImportError:
+                image = cv2.imread(path, cv2.IMREAD_GRAYSCALE)
+            except OSError as error:
+                raise ValueError(f"texture source '{path}' is unreadable: {error}") from error
             if image is None:
                 raise ValueError(f"texture source '{path}' is unreadable")
             self._cache[path] = image.astype(np.float32) / 255.0
