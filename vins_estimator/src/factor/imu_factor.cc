@@ -84,7 +84,8 @@ bool ImuFactor::Evaluate(double const* const* parameters, double* residuals,
     J.block<3, 3>(kOffsetR, 3) = -M.bottomRightCorner<3, 3>();
     J.block<3, 3>(kOffsetV, 3) = skewSymmetric(Ri_inv * velocity_term);
     Eigen::Map<JacobianPose> out(jacobians[0]);
-    out.leftCols<kPoseTangentSize>() = sqrt_information_ * J;
+    // Only the P, R, V rows of J are non-zero.
+    out.leftCols<kPoseTangentSize>() = sqrt_information_.leftCols<9>() * J.topRows<9>();
     out.col(kPoseTangentSize).setZero();
   }
   if (jacobians[1] != nullptr) {
@@ -110,7 +111,8 @@ bool ImuFactor::Evaluate(double const* const* parameters, double* residuals,
     // m (x) [1, dtheta/2]  ->  d(2 vec m)/d dtheta = [L(m)]_vec.
     J.block<3, 3>(kOffsetR, 3) = quaternionLeftVectorBlock(error_q);
     Eigen::Map<JacobianPose> out(jacobians[2]);
-    out.leftCols<kPoseTangentSize>() = sqrt_information_ * J;
+    // Only the P, R rows of J are non-zero.
+    out.leftCols<kPoseTangentSize>() = sqrt_information_.leftCols<6>() * J.topRows<6>();
     out.col(kPoseTangentSize).setZero();
   }
   if (jacobians[3] != nullptr) {
@@ -119,7 +121,8 @@ bool ImuFactor::Evaluate(double const* const* parameters, double* residuals,
     J.block<3, 3>(kOffsetBa, 3) = Matrix3d::Identity();
     J.block<3, 3>(kOffsetBg, 6) = Matrix3d::Identity();
     Eigen::Map<JacobianSpeedBias> out(jacobians[3]);
-    out = sqrt_information_ * J;
+    // Only the V, BA, BG rows of J are non-zero.
+    out = sqrt_information_.rightCols<9>() * J.bottomRows<9>();
   }
   return true;
 }
