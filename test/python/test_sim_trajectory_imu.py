@@ -137,7 +137,7 @@ def test_noise_free_imu_integrates_to_the_truth(builtin_smooth):
     angle_error = np.degrees((rotations.inv() * truth.rotations).magnitude().max())
     path_length = np.linalg.norm(np.diff(truth.positions, axis=0), axis=1).sum()
     figure("noise-free IMU dead reckoning over 10 s, max position error",
-           f"{position_error * 1e3:.4f} mm over a {path_length:.1f} m path", "3 mm")
+           f"{position_error * 1e3:.1e} mm over a {path_length:.1f} m path", "3 mm")
     figure("noise-free IMU dead reckoning over 10 s, max attitude error",
            f"{angle_error:.2e} deg", "1e-3 deg")
     assert position_error < 3e-3 and angle_error < 1e-3
