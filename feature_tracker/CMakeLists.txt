@@ -27,6 +27,9 @@ target_include_directories(feature_tracker_core PUBLIC
   include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_include_directories(feature_tracker_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(feature_tracker_core PUBLIC camera_model ${OpenCV_LIBS})
+# The per-pixel corner-response loops need full auto-vectorization (and sqrt without errno).
+set_source_files_properties(src/masked_corner_detector.cc PROPERTIES
+  COMPILE_OPTIONS "-O3;-fno-math-errno")
 
 # Thin ROS node: converts messages, calls the core.
 add_executable(feature_tracker_node src/feature_tracker_node.cc)

@@ -254,6 +254,36 @@ std::vector<cv::Mat> renderSyntheticFrames(const TrackerParams& params,
   return frames;
 }
 
+// Detection alone on a tracking-like mask (discs of min_dist around 140 corners, 10 wanted) and
+// on an open image (first frame, 150 wanted): MaskedCornerDetector against goodFeaturesToTrack.
+void reportDetection(const TrackerParams& params, const std::vector<cv::Mat>& frames) {
+  MaskedCornerDetector detector({0.01, static_cast<double>(params.min_dist)});
+  for (const bool masked : {true, false}) {
+    std::vector<double> ours_cpu, ours_wall, opencv_cpu, opencv_wall;
+    for (size_t k = 0; k < frames.size(); k += 3) {
+      cv::Mat mask;
+      const int wanted = masked ? 10 : params.max_cnt;
+      if (masked) {
+        std::vector<cv::Point2f> existing;
+        cv::goodFeaturesToTrack(frames[k], existing, 140, 0.01, params.min_dist);
+        mask = cv::Mat(frames[k].size(), CV_8UC1, cv::Scalar(255));
+        for (const auto& p : existing) cv::circle(mask, p, params.min_dist, 0, cv::FILLED);
+      }
+      std::vector<cv::Point2f> corners;
+      const FrameTimer ours;
+      detector.detect(frames[k], mask, wanted, corners);
+      ours.stop(ours_cpu, ours_wall);
+      const FrameTimer opencv;
+      cv::goodFeaturesToTrack(frames[k], corners, wanted, 0.01, params.min_dist, mask);
+      opencv.stop(opencv_cpu, opencv_wall);
+    }
+    std::printf("detection %-40s CPU median: MaskedCornerDetector %5.2f ms, "
+                "goodFeaturesToTrack %5.2f ms\n",
+                masked ? "(tracking mask, 10 corners)" : "(open image, 150 corners)",
+                percentile(ours_cpu, 0.5), percentile(opencv_cpu, 0.5));
+  }
+}
+
 void report(const char* what, const Timing& t, bool stages) {
   std::printf("%-50s CPU median %5.2f ms p95 %5.2f ms | wall median %5.2f ms p95 %5.2f ms | "
               "%.1f features/frame\n",
@@ -295,6 +325,7 @@ int run(int argc, char** argv) {
          true);
   report("synthetic 752x480, plain OpenCV pipeline", timePlainOpenCv(params, synthetic, passes),
          false);
+  reportDetection(params, synthetic);
   return 0;
 }
 

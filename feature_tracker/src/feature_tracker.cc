@@ -1,5 +1,6 @@
 #include "feature_tracker/feature_tracker.h"
 
+#include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include <algorithm>

@@ -55,7 +55,13 @@ class TrackerNode {
   void onImage(const sensor_msgs::ImageConstPtr& msg) {
     cv_bridge::CvImageConstPtr grey;
     if (!toGrey(msg, grey)) return;
-    const FrameResult result = tracker_.processImage(grey->image, msg->header.stamp.toSec());
+    FrameResult result;
+    try {
+      result = tracker_.processImage(grey->image, msg->header.stamp.toSec());
+    } catch (const std::exception& e) {  // not expected: the core reports bad input by status
+      ROS_ERROR_THROTTLE(1.0, "feature_tracker: image skipped, tracking failed: %s", e.what());
+      return;
+    }
     if (result.restarted) {
       ROS_WARN("feature_tracker: %s", result.message.c_str());
       std_msgs::Bool restart;

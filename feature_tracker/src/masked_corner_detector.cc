@@ -27,6 +27,19 @@ inline int nextNonZero(const uchar* row, int x, int end) {
   return x;
 }
 
+// First x in [x, end) with row[x] == 0 (end if none), eight bytes at a time while none is zero.
+inline int nextZero(const uchar* row, int x, int end) {
+  constexpr uint64_t kOnes = 0x0101010101010101ull, kHighs = 0x8080808080808080ull;
+  while (x + 8 <= end) {
+    uint64_t word;
+    std::memcpy(&word, row + x, sizeof(word));
+    if (((word - kOnes) & ~word & kHighs) != 0) break;  // some byte is zero
+    x += 8;
+  }
+  while (x < end && row[x]) ++x;
+  return x;
+}
+
 }  // namespace
 
 MaskedCornerDetector::MaskedCornerDetector(const Options& options) : options_(options) {
@@ -74,9 +87,8 @@ float MaskedCornerDetector::computeResponse(const cv::Mat& mask) {
     const uchar* mask_row = mask.ptr<uchar>(y);
     int x = 0;
     while (x < cols) {
-      x = nextNonZero(needed_row, x, cols);
-      const int begin = x;
-      while (x < cols && needed_row[x]) ++x;
+      const int begin = nextNonZero(needed_row, x, cols);
+      x = nextZero(needed_row, begin, cols);
       if (x > begin) computeRowSpan(y, begin, x, mask_row, largest);
     }
   }
@@ -91,56 +103,74 @@ void MaskedCornerDetector::computeRowSpan(int y, int begin, int end, const uchar
   const short* gy[3] = {grad_y_.ptr<short>(reflect101(y - 1, rows)), grad_y_.ptr<short>(y),
                         grad_y_.ptr<short>(reflect101(y + 1, rows))};
   // Column sums over the 3 rows for the span and one column each side (exact in 32 bits:
-  // |gradient| <= 1020, so a 3x3 sum of products is below 1e7).
+  // |gradient| <= 1020, so a 3x3 sum of products is below 1e7). Plain loops: vectorized.
   const int c_begin = std::max(begin - 1, 0), c_end = std::min(end + 1, cols);
+  int32_t* xx = column_xx_.data();
+  int32_t* xy = column_xy_.data();
+  int32_t* yy = column_yy_.data();
   for (int x = c_begin; x < c_end; ++x) {
-    int32_t xx = 0, xy = 0, yy = 0;
-    for (int r = 0; r < 3; ++r) {
-      const int32_t a = gx[r][x], b = gy[r][x];
-      xx += a * a;
-      xy += a * b;
-      yy += b * b;
-    }
-    column_xx_[x] = xx;
-    column_xy_[x] = xy;
-    column_yy_[x] = yy;
+    const int32_t a0 = gx[0][x], a1 = gx[1][x], a2 = gx[2][x];
+    const int32_t b0 = gy[0][x], b1 = gy[1][x], b2 = gy[2][x];
+    xx[x] = a0 * a0 + a1 * a1 + a2 * a2;
+    xy[x] = a0 * b0 + a1 * b1 + a2 * b2;
+    yy[x] = b0 * b0 + b1 * b1 + b2 * b2;
   }
+  // The image edge mirrors (x = -1 is x = 1): handle the edge pixels apart so the main loop
+  // reads x - 1 and x + 1 directly.
   float* out = response_.ptr<float>(y);
-  for (int x = begin; x < end; ++x) {
+  auto eigenvalue = [](int32_t a, int32_t b, int32_t c) {
+    // Smaller eigenvalue of [a b; b c]: every term below is exact in a double (< 2^53).
+    const double d = static_cast<double>(a) - c;
+    const double discriminant = d * d + 4.0 * static_cast<double>(b) * b;
+    return static_cast<float>(0.5 * (static_cast<double>(a) + c - __builtin_sqrt(discriminant)));
+  };
+  auto at = [&](int x) {
     const int l = reflect101(x - 1, cols), r = reflect101(x + 1, cols);
-    const int64_t a = column_xx_[l] + column_xx_[x] + column_xx_[r];
-    const int64_t b = column_xy_[l] + column_xy_[x] + column_xy_[r];
-    const int64_t c = column_yy_[l] + column_yy_[x] + column_yy_[r];
-    // Smaller eigenvalue of [a b; b c]; the discriminant is exact in 64 bits and in a double.
-    const double discriminant = static_cast<double>((a - c) * (a - c) + 4 * b * b);
-    const float value = static_cast<float>(0.5 * (static_cast<double>(a + c) -
-                                                  std::sqrt(discriminant)));
-    out[x] = value;
-    if ((!mask_row || mask_row[x]) && value > largest) largest = value;
+    return eigenvalue(xx[l] + xx[x] + xx[r], xy[l] + xy[x] + xy[r], yy[l] + yy[x] + yy[r]);
+  };
+  const int inner_begin = std::max(begin, 1), inner_end = std::min(end, cols - 1);
+  if (begin == 0) out[0] = at(0);
+  for (int x = inner_begin; x < inner_end; ++x) {
+    out[x] = eigenvalue(xx[x - 1] + xx[x] + xx[x + 1], xy[x - 1] + xy[x] + xy[x + 1],
+                        yy[x - 1] + yy[x] + yy[x + 1]);
+  }
+  if (end == cols) out[cols - 1] = at(cols - 1);
+  // Largest response at an open pixel (the quality threshold's reference).
+  for (int x = begin; x < end; ++x) {
+    if ((!mask_row || mask_row[x]) && out[x] > largest) largest = out[x];
   }
 }
 
 void MaskedCornerDetector::collectLocalMaxima(const cv::Mat& mask, float threshold) {
   candidates_.clear();
+  above_threshold_.resize(response_.cols);
   // The outermost image pixels are never corners (as in goodFeaturesToTrack).
+  const int end = response_.cols - 1;
   for (int y = 1; y < response_.rows - 1; ++y) {
     const float* above = response_.ptr<float>(y - 1);
     const float* row = response_.ptr<float>(y);
     const float* below = response_.ptr<float>(y + 1);
     const uchar* mask_row = mask.empty() ? nullptr : mask.ptr<uchar>(y);
-    const int end = response_.cols - 1;
-    for (int x = 1; x < end; ++x) {
-      if (mask_row) {
-        x = nextNonZero(mask_row, x, end);
-        if (x >= end) break;
+    int x = 1;
+    while (x < end) {
+      const int begin = mask_row ? nextNonZero(mask_row, x, end) : x;
+      x = mask_row ? nextZero(mask_row, begin, end) : end;
+      // Branch-free gathering of the pixels above the threshold (a coin flip per pixel in
+      // textured areas), then the local-maximum test on those only.
+      int count = 0;
+      for (int i = begin; i < x; ++i) {
+        above_threshold_[count] = i;
+        count += row[i] > threshold ? 1 : 0;
       }
-      const float v = row[x];
-      if (!(v > threshold)) continue;
-      if (v < row[x - 1] || v < row[x + 1] || v < above[x - 1] || v < above[x] ||
-          v < above[x + 1] || v < below[x - 1] || v < below[x] || v < below[x + 1]) {
-        continue;
+      for (int k = 0; k < count; ++k) {
+        const int i = above_threshold_[k];
+        const float v = row[i];
+        if (v < row[i - 1] || v < row[i + 1] || v < above[i - 1] || v < above[i] ||
+            v < above[i + 1] || v < below[i - 1] || v < below[i] || v < below[i + 1]) {
+          continue;
+        }
+        candidates_.push_back({v, y, i});
       }
-      candidates_.push_back({v, y, x});
     }
   }
 }

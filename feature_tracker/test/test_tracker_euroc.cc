@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 #include "euroc_images.h"
