@@ -14,7 +14,6 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <memory>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -151,10 +150,11 @@ class Reconstruction {
     }
   }
 
-  // Triangulates every remaining feature from all its views with known poses.
-  void triangulateRemaining() {
+  // Triangulates every feature (only the untriangulated ones unless `redo`) from all its views
+  // with known poses. A redone point that fails the checks keeps its previous position.
+  void triangulateFromAllViews(bool redo) {
     for (size_t f = 0; f < features_.size(); ++f) {
-      if (points_[f]) continue;
+      if (points_[f] && !redo) continue;
       std::vector<std::pair<int, Eigen::Vector2d>> views;
       for (const SfmObservation& o : features_[f].observations) {
         if (has_pose_[o.frame]) views.emplace_back(o.frame, o.point);
@@ -292,6 +292,8 @@ bool Reconstruction::bundleAdjust(int reference, int newest, SfmResult* result) 
   solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
+  result->ba_converged = summary.termination_type == ceres::CONVERGENCE;
+  result->ba_iterations = static_cast<int>(summary.iterations.size()) - 1;
   if (!summary.IsSolutionUsable()) {
     result->reason = "bundle adjustment failed: " + summary.message;
     return false;
@@ -413,7 +415,9 @@ SfmResult InitialSfM::reconstruct(int frame_count, const std::vector<SfmFeature>
     rec.setPose(i, pnp.R_lc, pnp.p_lc);
     rec.triangulatePair(i, reference);
   }
-  rec.triangulateRemaining();
+  // Every point again from all its views: a much better start for the adjustment than the
+  // two-view points of the incremental stage.
+  rec.triangulateFromAllViews(true);
 
   // 3. Global bundle adjustment.
   if (!rec.bundleAdjust(reference, newest, &result)) return result;

@@ -29,7 +29,10 @@ RelativePoseResult estimateRelativePose(
   cv::Mat mask;
   cv::Mat E;
   try {
-    E = cv::findEssentialMat(first, second, 1.0, cv::Point2d(0.0, 0.0), cv::RANSAC,
+    // USAC rather than plain RANSAC: its local optimization refines the model on the inliers,
+    // which the SfM's bundle adjustment needs as a start (plain RANSAC returns the best
+    // minimal-sample model and left the adjustment many iterations in a shallow valley).
+    E = cv::findEssentialMat(first, second, 1.0, cv::Point2d(0.0, 0.0), cv::USAC_DEFAULT,
                              options.ransac_confidence, options.ransac_threshold, mask);
   } catch (const cv::Exception& e) {
     result.reason = std::string("findEssentialMat failed: ") + e.what();

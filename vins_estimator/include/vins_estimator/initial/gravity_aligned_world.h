@@ -13,7 +13,9 @@ namespace vins_estimator {
 
 class FeatureManager;
 
-// Yaw of R in the z-y-x (yaw-pitch-roll) convention: atan2(R(1,0), R(0,0)).
+// Yaw of R in the z-y-x (yaw-pitch-roll) convention: atan2(R(1,0), R(0,0)), the heading of the
+// body x axis. Ill-conditioned near pitch +-90 deg (body x vertical, as the EuRoC IMU): the
+// world's yaw is then arbitrary, which is still a valid gauge (yaw is unobservable).
 double yawOf(const Eigen::Matrix3d& R);
 
 // R_{w c0} with R_{w c0} gravity_c0 = |gravity_c0| e_z and yawOf(R_{w c0} R_c0_b0) = 0.

@@ -8,8 +8,8 @@
 //  2. Triangulate the features of l and the newest frame; PnP (iterative, initialized with the
 //     neighbour's pose) for frames l+1 .. newest-1, each followed by triangulation with the
 //     newest frame; triangulate l with l+1 .. newest-1; PnP backwards for l-1 .. 0, each followed
-//     by triangulation with l; finally triangulate every remaining feature from all its views.
-//     A new point is kept only when it lies in front of, and reprojects within
+//     by triangulation with l; finally (re-)triangulate every feature from all its views.
+//     A point is kept only when it lies in front of, and reprojects within
 //     max_triangulation_error_px in, every view used.
 //  3. Bundle adjustment (Ceres, analytic Jacobians, rotations on QuaternionRightManifold, Huber
 //     loss): frame l fixed, the newest camera's position kept on the unit sphere around l
@@ -52,9 +52,9 @@ struct SfmOptions {
   int min_pnp_points = 10;
   double max_pnp_rms_px = 5.0;  // a PnP whose inlier reprojection RMS exceeds this has failed
   double max_triangulation_error_px = 3.0;
-  double robust_loss_px = 2.0;  // Huber threshold of the bundle adjustment
+  double robust_loss_px = 3.0;  // Huber threshold of the bundle adjustment (0: plain squares)
   int ba_max_iterations = 50;
-  double ba_max_time = 0.2;     // s
+  double ba_max_time = 0.5;     // s (typically ~10 iterations, well under 0.1 s)
   double max_final_rms_px = 3.0;   // RMS of the inlier observations after the adjustment
   double max_outlier_ratio = 0.2;  // outliers: beyond max_triangulation_error_px after it
 
@@ -73,6 +73,8 @@ struct SfmResult {
   int outlier_count = 0;                  // of those, beyond max_triangulation_error_px after it
   double initial_rms_px = 0.0;            // inlier reprojection RMS before / after the adjustment
   double final_rms_px = 0.0;
+  bool ba_converged = false;  // Ceres converged (else it hit the iteration or time budget)
+  int ba_iterations = 0;
 };
 
 // Camera pose from 2-D/3-D matches (OpenCV iterative PnP from a guess). Also usable by the

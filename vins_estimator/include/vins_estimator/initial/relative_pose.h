@@ -1,5 +1,6 @@
 // Relative pose of two calibrated views from normalized point pairs: the five-point method
-// (OpenCV findEssentialMat, RANSAC) followed by recoverPose's cheirality test. Used by the
+// (OpenCV findEssentialMat with USAC, i.e. RANSAC with local optimization) followed by
+// recoverPose's cheirality test. Used by the
 // vision-only SfM (reference frame vs newest frame) and by the extrinsic rotation calibration.
 #pragma once
 

@@ -44,7 +44,9 @@ struct AlignmentOptions {
   double max_gravity_norm_error = 1.0;  // m/s^2, linear solution before refinement
   int gyro_bias_iterations = 2;         // Gauss-Newton passes, each followed by repropagation
   int gravity_refinement_iterations = 4;
-  double max_scale_relative_std = 0.1;
+  // Simulated windows: ~0.004 with hand-held excitation, ~0.012 with a third of it, 0.12-0.22
+  // at constant velocity (where the scale comes out 30-60 % wrong).
+  double max_scale_relative_std = 0.05;
 
   void validate() const;  // throws std::invalid_argument naming the bad field
 };
