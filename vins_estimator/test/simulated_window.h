@@ -141,9 +141,16 @@ inline SimulationOptions SimulationOptions::stationary() {
   return o;
 }
 
-// The real EuRoC cam0 -> body extrinsic from config/euroc/euroc_config.yaml.
+// The real EuRoC cam0 -> body extrinsic from config/euroc/euroc_config.yaml (found through
+// VINS_REPO_DIR in tests, relative to this header elsewhere, e.g. in benchmarks).
 inline void eurocExtrinsic(Eigen::Matrix3d* R_bc, Eigen::Vector3d* t_bc) {
-  const camera_model::ConfigFile cfg(std::string(VINS_REPO_DIR) + "/config/euroc/euroc_config.yaml");
+#ifdef VINS_REPO_DIR
+  const std::string repo = VINS_REPO_DIR;
+#else
+  const std::string header = __FILE__;
+  const std::string repo = header.substr(0, header.find_last_of('/')) + "/../..";
+#endif
+  const camera_model::ConfigFile cfg(repo + "/config/euroc/euroc_config.yaml");
   *R_bc = Eigen::Quaterniond(Eigen::Matrix3d(cfg.getMatrix("extrinsicRotation", 3, 3)))
               .normalized()
               .toRotationMatrix();
