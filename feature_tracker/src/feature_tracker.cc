@@ -221,8 +221,9 @@ void FeatureTracker::trackFromPreviousImage(FrameStats& stats) {
     current_pixels_.clear();
     return;
   }
+  // No error output: it is unused, and asking for it costs one more window pass per feature.
   cv::calcOpticalFlowPyrLK(previous_pyramid_, current_pyramid_, previous_pixels_, current_pixels_,
-                           flow_status_, flow_error_, cv::Size(kFlowWindow, kFlowWindow),
+                           flow_status_, cv::noArray(), cv::Size(kFlowWindow, kFlowWindow),
                            kFlowMaxLevel);
   const size_t n = previous_pixels_.size();
   keep_.assign(n, 0);

@@ -119,10 +119,11 @@ void MaskedCornerDetector::computeRowSpan(int y, int begin, int end, const uchar
   // reads x - 1 and x + 1 directly.
   float* out = response_.ptr<float>(y);
   auto eigenvalue = [](int32_t a, int32_t b, int32_t c) {
-    // Smaller eigenvalue of [a b; b c]: every term below is exact in a double (< 2^53).
-    const double d = static_cast<double>(a) - c;
-    const double discriminant = d * d + 4.0 * static_cast<double>(b) * b;
-    return static_cast<float>(0.5 * (static_cast<double>(a) + c - __builtin_sqrt(discriminant)));
+    // Smaller eigenvalue of [a b; b c], in float like cornerMinEigenVal (a, b, c < 2^24 are
+    // exact in a float).
+    const float d = static_cast<float>(a - c);
+    const float fb = static_cast<float>(b);
+    return 0.5f * (static_cast<float>(a + c) - __builtin_sqrtf(d * d + 4.0f * fb * fb));
   };
   auto at = [&](int x) {
     const int l = reflect101(x - 1, cols), r = reflect101(x + 1, cols);

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Writes the feature_tracker rostest bag from the real EuRoC V1_01 cam0 images.
 
 The bag plays the images at their 20 Hz rate; header stamps jump forward by JUMP_S at image

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """rostest: plays a bag of the real EuRoC images (with a time jump and bad messages) to the
 feature_tracker node and checks its output: rate, message layout, restart, survival."""
 import os

@@ -81,7 +81,6 @@ class FeatureTracker {
 
   // Scratch.
   std::vector<uchar> flow_status_, keep_;
-  std::vector<float> flow_error_;
   std::vector<size_t> order_;
   std::vector<cv::Point2f> new_corners_;
 
