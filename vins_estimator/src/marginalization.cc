@@ -45,7 +45,8 @@ void applyLoss(const ceres::LossFunction& loss, Eigen::VectorXd* residual,
 
 }  // namespace
 
-MarginalizationInfo::MarginalizationInfo(int num_threads) : num_threads_(std::max(1, num_threads)) {}
+MarginalizationInfo::MarginalizationInfo(int num_threads)
+    : num_threads_(std::max(1, num_threads)) {}
 
 void MarginalizationInfo::addResidualBlock(std::shared_ptr<const ceres::CostFunction> cost,
                                            std::shared_ptr<const ceres::LossFunction> loss,
@@ -70,7 +71,9 @@ void MarginalizationInfo::addResidualBlock(std::shared_ptr<const ceres::CostFunc
   }
   for (size_t k = 0; k < parameter_blocks.size(); ++k) {
     double* address = parameter_blocks[k];
-    if (address == nullptr) throw std::invalid_argument("MarginalizationInfo: null parameter block");
+    if (address == nullptr) {
+      throw std::invalid_argument("MarginalizationInfo: null parameter block");
+    }
     auto it = blocks_.find(address);
     if (it == blocks_.end()) {
       BlockInfo info;

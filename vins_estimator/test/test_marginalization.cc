@@ -286,12 +286,13 @@ struct NonlinearWindow {
     const Eigen::Vector3d t_bc(0.02, -0.06, 0.01);
     writePose(t_bc, q_bc, extrinsic);
     // Priors on frame 0 (as left by an earlier marginalization).
-    marginalized_terms.push_back({std::make_shared<PosePriorFactor>(pose[0], 100.0), nullptr, {pose[0]}, {0}});
+    marginalized_terms.push_back(
+        {std::make_shared<PosePriorFactor>(pose[0], 100.0), nullptr, {pose[0]}, {0}});
     {
       const Eigen::MatrixXd W = 10.0 * Eigen::MatrixXd::Identity(9, 9);
       const Eigen::VectorXd ref = Eigen::Map<Eigen::VectorXd>(speed_bias[0], 9);
-      marginalized_terms.push_back(
-          {std::make_shared<LinearFactor>(std::vector<Eigen::MatrixXd>{W}, W * ref), nullptr, {speed_bias[0]}, {0}});
+      marginalized_terms.push_back({std::make_shared<LinearFactor>(std::vector<Eigen::MatrixXd>{W}, W * ref),
+                                    nullptr, {speed_bias[0]}, {0}});
     }
     // IMU factor 0-1 from the noise-free IMU of the trajectory.
     {
@@ -447,7 +448,8 @@ TEST(Marginalization, NonlinearWindowPriorIsTheGaussNewtonMarginal) {
   const Eigen::VectorXd eigenvalues =
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H.topLeftCorner(m, m)).eigenvalues();
   std::printf("  figure: condition number of H_mm = %.2e\n", eigenvalues.maxCoeff() / eigenvalues.minCoeff());
-  const Eigen::MatrixXd schur = H.bottomRightCorner(n, n) - H.bottomLeftCorner(n, m) * Hmm_inv * H.topRightCorner(m, n);
+  const Eigen::MatrixXd schur =
+      H.bottomRightCorner(n, n) - H.bottomLeftCorner(n, m) * Hmm_inv * H.topRightCorner(m, n);
   const Eigen::VectorXd schur_g = g.tail(n) - H.bottomLeftCorner(n, m) * Hmm_inv * g.head(m);
 
   const Eigen::MatrixXd& Jp = info->linearizedJacobian();
@@ -523,11 +525,17 @@ TEST(Marginalization, PriorGradientMatchesNonlinearMarginalWithRobustLoss) {
   EXPECT_LT(gradient_error, 1e-6);
 
   // Numeric gradient of phi: perturb one kept tangent coordinate, re-optimize the dropped ones.
+  // Each evaluation of phi restarts the inner solve from the same dropped values.
+  const std::vector<double*> dropped = window.droppedBlocks();
   std::vector<std::vector<double>> dropped_start;
-  for (double* p : window.droppedBlocks()) dropped_start.emplace_back(p, p + (p == window.pose[0] ? 7 : p == window.speed_bias[0] ? 9 : 1));
+  for (double* p : dropped) {
+    const int size = p == window.pose[0] ? 7 : p == window.speed_bias[0] ? 9 : 1;
+    dropped_start.emplace_back(p, p + size);
+  }
   auto restoreDropped = [&] {
-    const auto blocks = window.droppedBlocks();
-    for (size_t k = 0; k < blocks.size(); ++k) std::copy(dropped_start[k].begin(), dropped_start[k].end(), blocks[k]);
+    for (size_t k = 0; k < dropped.size(); ++k) {
+      std::copy(dropped_start[k].begin(), dropped_start[k].end(), dropped[k]);
+    }
   };
   auto phi = [&]() {
     window.optimizeDroppedGivenKept();

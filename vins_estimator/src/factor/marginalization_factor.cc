@@ -33,7 +33,9 @@ bool MarginalizationFactor::Evaluate(double const* const* parameters, double* re
     if (block.size == kPoseSize) {
       double dx[kPoseTangentSize];
       pose_manifold.Minus(x, x0, dx);
-      for (int c = 0; c < kPoseTangentSize; ++c) r += jacobian_.col(block.tangent_offset + c) * dx[c];
+      for (int c = 0; c < kPoseTangentSize; ++c) {
+        r += jacobian_.col(block.tangent_offset + c) * dx[c];
+      }
     } else {
       for (int c = 0; c < block.size; ++c) {
         r += jacobian_.col(block.tangent_offset + c) * (x[c] - x0[c]);
@@ -52,8 +54,8 @@ bool MarginalizationFactor::Evaluate(double const* const* parameters, double* re
       const Eigen::Matrix<double, kPoseTangentSize, kPoseTangentSize> minus_jacobian =
           PoseManifold::minusTangentJacobian(parameters[k], block.linearization_point.data());
       J.leftCols<3>() = jacobian_.middleCols<3>(block.tangent_offset);
-      J.middleCols<3>(3).noalias() =
-          jacobian_.middleCols<3>(block.tangent_offset + 3) * minus_jacobian.bottomRightCorner<3, 3>();
+      J.middleCols<3>(3).noalias() = jacobian_.middleCols<3>(block.tangent_offset + 3) *
+                                     minus_jacobian.bottomRightCorner<3, 3>();
       J.col(kPoseTangentSize).setZero();
     } else {
       J = jacobian_.middleCols(block.tangent_offset, block.size);

@@ -23,8 +23,9 @@ bool ProjectionFactor::Evaluate(double const* const* parameters, double* residua
   const Eigen::Vector3d point_camera_i = ray_i_ / inverse_depth;
   const bool need_jacobians = jacobians != nullptr;
   pg::TransferJacobians transfer;
-  const Eigen::Vector3d point_camera_j = pg::transferPoint(
-      parameters[0], parameters[1], parameters[2], point_camera_i, need_jacobians ? &transfer : nullptr);
+  const Eigen::Vector3d point_camera_j =
+      pg::transferPoint(parameters[0], parameters[1], parameters[2], point_camera_i,
+                        need_jacobians ? &transfer : nullptr);
 
   const pg::ObservationFunction f(options_.residual, tangent_basis_);
   pg::Matrix23 df;
