@@ -87,47 +87,43 @@ void FeatureTracker::restart() {
   rate_limiter_ = PublishRateLimiter(params_.freq);
 }
 
-FrameStatus FeatureTracker::checkInput(const cv::Mat& image, double timestamp,
-                                       std::string& message) const {
+bool FeatureTracker::acceptInput(const cv::Mat& image, double timestamp,
+                                 FrameResult& result) const {
   std::ostringstream why;
-  FrameStatus status = FrameStatus::kPublished;  // placeholder for "accepted"
+  why.precision(17);
   if (image.empty()) {
-    status = FrameStatus::kRejectedEmpty;
+    result.status = FrameStatus::kRejectedEmpty;
     why << "empty image";
   } else if (image.type() != CV_8UC1) {
-    status = FrameStatus::kRejectedWrongType;
+    result.status = FrameStatus::kRejectedWrongType;
     why << "image has " << image.channels() << " channel(s) of depth code " << image.depth()
         << ", expected 8-bit grey";
   } else if (image.cols != params_.image_width || image.rows != params_.image_height) {
-    status = FrameStatus::kRejectedWrongSize;
+    result.status = FrameStatus::kRejectedWrongSize;
     why << "image is " << image.cols << "x" << image.rows << ", expected " << params_.image_width
         << "x" << params_.image_height;
   } else if (!std::isfinite(timestamp)) {
-    status = FrameStatus::kRejectedBadTimestamp;
+    result.status = FrameStatus::kRejectedBadTimestamp;
     why << "time stamp is not a finite number";
   } else if (has_previous_image_ && timestamp == previous_timestamp_) {
-    status = FrameStatus::kRejectedRepeatedTimestamp;
-    why.precision(17);
+    result.status = FrameStatus::kRejectedRepeatedTimestamp;
     why << "time stamp " << timestamp << " s repeats the previous image's";
   } else if (has_previous_image_ && timestamp < previous_timestamp_ &&
              previous_timestamp_ - timestamp <= kMaxTimeGap) {
-    status = FrameStatus::kRejectedOutOfOrder;
-    why.precision(17);
+    result.status = FrameStatus::kRejectedOutOfOrder;
     why << "time stamp " << timestamp << " s is older than the previous image's ("
         << previous_timestamp_ << " s)";
+  } else {
+    return true;
   }
-  message = why.str();
-  return status;
+  result.message = why.str();
+  return false;
 }
 
 FrameResult FeatureTracker::processImage(const cv::Mat& image, double timestamp) {
   FrameResult result;
   result.timestamp = timestamp;
-  const FrameStatus input_status = checkInput(image, timestamp, result.message);
-  if (isRejected(input_status)) {
-    result.status = input_status;
-    return result;
-  }
+  if (!acceptInput(image, timestamp, result)) return result;
   if (has_previous_image_ && std::abs(timestamp - previous_timestamp_) > kMaxTimeGap) {
     std::ostringstream why;
     why.precision(17);

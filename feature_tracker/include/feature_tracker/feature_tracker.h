@@ -44,7 +44,8 @@ class FeatureTracker {
   size_t trackedCount() const { return current_pixels_.size(); }
 
  private:
-  FrameStatus checkInput(const cv::Mat& image, double timestamp, std::string& message) const;
+  // False (with the rejection status and message set) if the image or its time stamp is unusable.
+  bool acceptInput(const cv::Mat& image, double timestamp, FrameResult& result) const;
   void equalize(const cv::Mat& image);
   void trackFromPreviousImage(FrameStats& stats);
   // Undistorts features [first, end) to the normalized plane; drops and counts the failures.
