@@ -52,6 +52,11 @@ struct EstimatorParams {
   // Visualization.
   bool visualize_imu_forward = false;
   double visualize_camera_size = 0.4;
+
+  // Run-time options (not config keys). A wall-clock solver budget makes results depend on the
+  // machine's load: offline runs turn it off so two runs give identical trajectories.
+  bool use_solver_time_limit = true;
+  int solver_threads = 1;
 };
 
 // Reads and validates every estimator key of `config_file`; creates output_path when missing.

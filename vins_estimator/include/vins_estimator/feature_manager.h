@@ -160,7 +160,13 @@ class FeatureManager {
   // index. Throws std::invalid_argument when newest_frame is outside 1..kWindowSize.
   void removeSecondNewestFrame(int newest_frame);
 
-  void clear() { tracks_.clear(); }
+  // Forgets every track (estimator reset).
+  void clear() {
+    tracks_.clear();
+    index_.clear();
+    last_tracked_count_ = 0;
+    last_mean_parallax_.reset();
+  }
 
   const std::list<FeatureTrack>& tracks() const { return tracks_; }
   const FeatureTrack* findTrack(int feature_id) const;

@@ -1,0 +1,39 @@
+// Visual-inertial initialization of a full window (paper V): vision-only SfM, visual-inertial
+// alignment (gyro bias, velocities, gravity, scale) and the move into the gravity-aligned world.
+#pragma once
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "vins_estimator/feature_manager.h"
+#include "vins_estimator/initial/initial_sfm.h"
+#include "vins_estimator/initial/visual_inertial_alignment.h"
+#include "vins_estimator/sliding_window.h"
+
+namespace vins_estimator {
+
+struct InitializationResult {
+  bool success = false;
+  std::string reason;  // why it was refused
+  double scale = 0.0;
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
+  double sfm_rms_px = 0.0;
+};
+
+class WindowInitializer {
+ public:
+  WindowInitializer(const SfmOptions& sfm_options, const AlignmentOptions& alignment_options);
+
+  // On success the window's states (R, p, v, bg of every frame) are in the world frame, its
+  // preintegrations repropagated with the estimated gyro bias, and `features` holds metric
+  // depths. On failure nothing observable changed except feature depths (cleared).
+  InitializationResult initialize(SlidingWindow& window, FeatureManager& features,
+                                  const Eigen::Matrix3d& R_bc, const Eigen::Vector3d& t_bc) const;
+
+ private:
+  InitialSfM sfm_;
+  AlignmentOptions alignment_options_;
+};
+
+}  // namespace vins_estimator

@@ -1,0 +1,99 @@
+// The nonlinear optimization of the sliding window (paper VI): IMU factors between consecutive
+// frames, visual factors of every optimizable feature, the marginalization prior, solved with
+// Ceres (DENSE_SCHUR, inverse depths eliminated first); and the marginalization (VI-D, Fig. 7)
+// that turns the terms of a frame leaving the window into the prior for the next solve.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "vins_estimator/factor/pose_manifold.h"
+#include "vins_estimator/factor/projection_options.h"
+#include "vins_estimator/feature_manager.h"
+#include "vins_estimator/marginalization.h"
+#include "vins_estimator/sliding_window.h"
+
+namespace ceres {
+class CostFunction;
+class LossFunction;
+}  // namespace ceres
+
+namespace vins_estimator {
+
+struct WindowOptimizerOptions {
+  int max_iterations = 8;
+  double max_solver_time = 0.04;  // s; <= 0: no time limit (deterministic offline runs)
+  int num_threads = 1;
+  ProjectionOptions projection;
+  double visual_huber = 1.0;      // Huber threshold on the whitened visual residual
+  bool estimate_extrinsic = false;
+  bool estimate_td = false;
+  bool rolling_shutter = false;
+  double rolling_shutter_tr = 0.0;  // s
+  int image_height = 480;
+  // Preintegration intervals longer than this (s) carry too little information to be trusted.
+  double max_imu_interval = 10.0;
+};
+
+struct SolveSummary {
+  bool usable = false;
+  int iterations = 0;
+  double solve_ms = 0.0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  int visual_residuals = 0;
+  std::string message;
+};
+
+class WindowOptimizer {
+ public:
+  explicit WindowOptimizer(const WindowOptimizerOptions& options);
+  ~WindowOptimizer();
+
+  // Optimizes frames 0 .. window.newest() together with the feature inverse depths, the
+  // extrinsic (R_bc, t_bc) and the time offset td (each fixed unless the options estimate it).
+  // Reads the states from and writes them back to `window` and `features`.
+  SolveSummary optimize(SlidingWindow& window, FeatureManager& features, Eigen::Matrix3d& R_bc,
+                        Eigen::Vector3d& t_bc, double& td);
+
+  // Marginalization of a full window, at the values of the last optimize(), to be called right
+  // before the matching SlidingWindow/FeatureManager removal.
+  // Oldest frame: its IMU factor, the visual factors of the features it first observes and the
+  // prior terms on it become the new prior.
+  void marginalizeOldest(SlidingWindow& window, const FeatureManager& features);
+  // Second newest frame (a non-keyframe): only its part of the prior is marginalized; its
+  // visual measurements are simply dropped, as the paper does.
+  void marginalizeSecondNewest(SlidingWindow& window);
+
+  // Forgets the prior (estimator reset).
+  void clearPrior();
+  bool hasPrior() const { return prior_ != nullptr; }
+
+ private:
+  // The visual factor of feature observations i (first) and j, for the configured residual.
+  std::shared_ptr<ceres::CostFunction> makeVisualFactor(const FeatureObservation& obs_i,
+                                                        const FeatureObservation& obs_j) const;
+  void writeExtrinsicAndTd(const Eigen::Matrix3d& R_bc, const Eigen::Vector3d& t_bc, double td);
+  bool usesTimeOffsetFactor() const { return options_.estimate_td || options_.rolling_shutter; }
+
+  WindowOptimizerOptions options_;
+  PoseManifold pose_manifold_;
+  std::shared_ptr<ceres::LossFunction> visual_loss_shared_;
+
+  // Parameter blocks owned here (stable addresses, seen by the prior across solves).
+  double extrinsic_block_[7] = {0, 0, 0, 0, 0, 0, 1};
+  double td_block_[1] = {0};
+  std::vector<double> inverse_depths_;
+
+  // Pointers into the window's blocks, refreshed by optimize().
+  std::vector<double*> pose_blocks_, speed_bias_blocks_;
+
+  std::unique_ptr<MarginalizationInfo> prior_;
+  std::vector<double*> prior_blocks_;
+};
+
+}  // namespace vins_estimator

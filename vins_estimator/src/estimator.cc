@@ -1,0 +1,415 @@
+#include "vins_estimator/estimator.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "vins_estimator/feature_manager.h"
+#include "vins_estimator/initial/initial_extrinsic_rotation.h"
+#include "vins_estimator/sliding_window.h"
+#include "vins_estimator/window_initializer.h"
+#include "vins_estimator/window_optimizer.h"
+
+namespace vins_estimator {
+
+const char* toString(FrameOutcome outcome) {
+  switch (outcome) {
+    case FrameOutcome::kInitializing: return "initializing";
+    case FrameOutcome::kInitialized: return "initialized";
+    case FrameOutcome::kTracking: return "tracking";
+    case FrameOutcome::kFailureReset: return "failure reset";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Failure detection (paper VI-G): beyond these the estimate is not trusted and the estimator
+// starts over. Generous, since a false alarm costs a re-initialization.
+constexpr double kMaxAccBiasNorm = 2.5;    // m/s^2
+constexpr double kMaxGyroBiasNorm = 1.0;   // rad/s
+constexpr double kMaxFramePositionJump = 5.0;  // m between consecutive frames
+constexpr double kMaxFrameHeightJump = 1.0;    // m
+constexpr double kMaxFrameRotationJumpDeg = 50.0;
+// Time between two initialization attempts (s): the SfM is costly and the window changes little.
+constexpr double kInitializationRetryInterval = 0.1;
+// A feature whose mean reprojection error in the window exceeds this (px) is an outlier.
+constexpr double kOutlierReprojectionPx = 3.0;
+
+FrameFeatures toFrameFeatures(const FeatureFrame& frame) {
+  FrameFeatures features;
+  for (const FeaturePoint& p : frame.points) {
+    FeatureMeasurement m;
+    m.point = p.normalized;
+    m.pixel = p.pixel;
+    m.velocity = p.velocity;
+    features[p.id] = m;
+  }
+  return features;
+}
+
+BodyState toBodyState(const FrameState& f) {
+  BodyState s;
+  s.timestamp = f.timestamp;
+  s.p = f.p;
+  s.q = Eigen::Quaterniond(f.R).normalized();
+  s.v = f.v;
+  s.ba = f.ba;
+  s.bg = f.bg;
+  return s;
+}
+
+double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle() * 180.0 / M_PI;
+}
+
+}  // namespace
+
+class Estimator::Impl {
+ public:
+  explicit Impl(const EstimatorParams& params);
+
+  FrameReport process(const SynchronizedMeasurement& m);
+  void reset();
+
+  // Feature `track` in the world frame (its depth must be known).
+  Eigen::Vector3d worldPoint(const FeatureTrack& track) const;
+
+  EstimatorParams params_;
+  SlidingWindow window_;
+  FeatureManager features_;
+  WindowOptimizer optimizer_;
+  WindowInitializer initializer_;
+  InitialExtrinsicRotation extrinsic_calibration_;
+
+  Eigen::Matrix3d R_bc_;
+  Eigen::Vector3d t_bc_;
+  double td_;
+  bool extrinsic_rotation_known_;
+
+  bool initialized_ = false;
+  double last_initialization_attempt_ = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d last_p_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d last_R_ = Eigen::Matrix3d::Identity();
+
+  std::optional<KeyframeOutput> new_keyframe_;
+  std::vector<Eigen::Vector3d> marginalized_points_;
+
+ private:
+  std::string detectFailure() const;
+  void rejectOutliers();
+  // Removes the oldest frame (keyframe) or the second newest (non-keyframe) of a full window,
+  // marginalizing it first when the window is initialized.
+  void slideWindow(bool marginalize_oldest);
+  void collectKeyframe();
+};
+
+namespace {
+
+FeatureManagerOptions featureManagerOptions(const EstimatorParams& p) {
+  FeatureManagerOptions o;
+  o.min_parallax = p.minParallaxNormalized();
+  return o;
+}
+
+WindowOptimizerOptions optimizerOptions(const EstimatorParams& p) {
+  WindowOptimizerOptions o;
+  o.max_iterations = p.max_num_iterations;
+  o.max_solver_time = p.use_solver_time_limit ? p.max_solver_time : 0.0;
+  o.num_threads = p.solver_threads;
+  o.projection.focal_length = p.focal_length;
+  o.estimate_extrinsic = p.extrinsic_mode != ExtrinsicMode::kFixed;
+  o.estimate_td = p.estimate_td;
+  o.rolling_shutter = p.rolling_shutter;
+  o.rolling_shutter_tr = p.rolling_shutter_tr;
+  o.image_height = p.image_height;
+  return o;
+}
+
+SfmOptions sfmOptions(const EstimatorParams& p) {
+  SfmOptions o;
+  o.focal_length = p.focal_length;
+  return o;
+}
+
+AlignmentOptions alignmentOptions(const EstimatorParams& p) {
+  AlignmentOptions o;
+  o.g_norm = p.g_norm;
+  return o;
+}
+
+ImuNoise imuNoise(const EstimatorParams& p) {
+  ImuNoise n;
+  n.acc_n = p.acc_n;
+  n.gyr_n = p.gyr_n;
+  n.acc_w = p.acc_w;
+  n.gyr_w = p.gyr_w;
+  return n;
+}
+
+}  // namespace
+
+Estimator::Impl::Impl(const EstimatorParams& params)
+    : params_(params),
+      window_(imuNoise(params), params.g_norm),
+      features_(featureManagerOptions(params)),
+      optimizer_(optimizerOptions(params)),
+      initializer_(sfmOptions(params), alignmentOptions(params)),
+      R_bc_(params.R_bc),
+      t_bc_(params.t_bc),
+      td_(params.td),
+      extrinsic_rotation_known_(params.extrinsic_mode != ExtrinsicMode::kCalibrate) {
+  if (!extrinsic_rotation_known_) {
+    R_bc_.setIdentity();
+    t_bc_.setZero();
+  }
+  features_.setExtrinsicRotation(R_bc_);
+}
+
+void Estimator::Impl::reset() {
+  window_.clear();
+  features_.clear();
+  optimizer_.clearPrior();
+  initialized_ = false;
+  last_initialization_attempt_ = -std::numeric_limits<double>::infinity();
+  new_keyframe_.reset();
+  marginalized_points_.clear();
+  if (!extrinsic_rotation_known_) extrinsic_calibration_.reset();
+}
+
+Eigen::Vector3d Estimator::Impl::worldPoint(const FeatureTrack& track) const {
+  const FrameState& f = window_.frame(track.start_frame);
+  const Eigen::Vector3d in_camera = track.observations.front().point * track.depth;
+  return f.R * (R_bc_ * in_camera + t_bc_) + f.p;
+}
+
+FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
+  const auto start = std::chrono::steady_clock::now();
+  FrameReport report;
+  new_keyframe_.reset();
+  marginalized_points_.clear();
+
+  const double t = m.frame.timestamp + td_;
+  if (window_.newest() < 0) {
+    window_.startFirstFrame(t);
+  } else {
+    window_.addFrame(t, m.imu);
+  }
+  const int slot = window_.newest();
+  std::optional<Eigen::Quaterniond> gyro_rotation;
+  if (slot >= 2 && window_.preintegration(slot - 1)) {
+    gyro_rotation = window_.preintegration(slot - 1)->deltaQ();
+  }
+  const bool keyframe =
+      features_.addFeaturesCheckParallax(slot, toFrameFeatures(m.frame), td_, gyro_rotation);
+  report.keyframe = keyframe;
+
+  if (!extrinsic_rotation_known_ && slot > 0 && window_.preintegration(slot)) {
+    const ExtrinsicRotationEstimate estimate = extrinsic_calibration_.addFramePair(
+        features_.getCorresponding(slot - 1, slot), window_.preintegration(slot)->deltaQ());
+    if (estimate.converged) {
+      R_bc_ = estimate.R_bc;
+      extrinsic_rotation_known_ = true;
+      features_.setExtrinsicRotation(R_bc_);
+      report.message = "camera-IMU rotation calibrated from " +
+                       std::to_string(estimate.pair_count) + " frame pairs";
+    }
+  }
+
+  if (!initialized_) {
+    report.outcome = FrameOutcome::kInitializing;
+    if (window_.full()) {
+      if (!extrinsic_rotation_known_) {
+        report.message = "waiting for the camera-IMU rotation calibration (rotate the sensor)";
+      } else if (t - last_initialization_attempt_ >= kInitializationRetryInterval) {
+        last_initialization_attempt_ = t;
+        const InitializationResult init = initializer_.initialize(window_, features_, R_bc_, t_bc_);
+        if (init.success) {
+          initialized_ = true;
+          features_.triangulate(window_.cameraPoses(R_bc_, t_bc_));
+          const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_);
+          report.solve_ms = solve.solve_ms;
+          report.outcome = FrameOutcome::kInitialized;
+          std::ostringstream msg;
+          msg << "initialized: scale " << init.scale << ", gyro bias "
+              << init.gyro_bias.transpose() << ", SfM RMS " << init.sfm_rms_px << " px";
+          report.message = msg.str();
+        } else {
+          report.message = init.reason;
+        }
+      }
+      slideWindow(keyframe);
+      if (initialized_) {
+        features_.removeFailures();
+        last_p_ = window_.frame(window_.newest()).p;
+        last_R_ = window_.frame(window_.newest()).R;
+      }
+    }
+  } else {
+    features_.triangulate(window_.cameraPoses(R_bc_, t_bc_));
+    const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_);
+    report.solve_ms = solve.solve_ms;
+    const std::string failure = detectFailure();
+    if (!failure.empty()) {
+      reset();
+      report.outcome = FrameOutcome::kFailureReset;
+      report.message = "failure detected (" + failure + "): estimator reset";
+    } else {
+      report.outcome = FrameOutcome::kTracking;
+      rejectOutliers();
+      slideWindow(keyframe);
+      features_.removeFailures();
+      last_p_ = window_.frame(window_.newest()).p;
+      last_R_ = window_.frame(window_.newest()).R;
+    }
+  }
+
+  for (const FeatureTrack& track : features_.tracks()) {
+    if (track.depth_status == DepthStatus::kOk) ++report.features_in_window;
+  }
+  report.total_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+std::string Estimator::Impl::detectFailure() const {
+  const FrameState& f = window_.frame(window_.newest());
+  std::ostringstream why;
+  if (!f.p.allFinite() || !f.R.allFinite() || !f.v.allFinite() || !f.ba.allFinite() ||
+      !f.bg.allFinite()) {
+    why << "non-finite state";
+  } else if (f.ba.norm() > kMaxAccBiasNorm) {
+    why << "accelerometer bias " << f.ba.norm() << " m/s^2 > " << kMaxAccBiasNorm;
+  } else if (f.bg.norm() > kMaxGyroBiasNorm) {
+    why << "gyroscope bias " << f.bg.norm() << " rad/s > " << kMaxGyroBiasNorm;
+  } else if ((f.p - last_p_).norm() > kMaxFramePositionJump) {
+    why << "position jump " << (f.p - last_p_).norm() << " m";
+  } else if (std::abs(f.p.z() - last_p_.z()) > kMaxFrameHeightJump) {
+    why << "height jump " << std::abs(f.p.z() - last_p_.z()) << " m";
+  } else if (rotationAngleDeg(last_R_, f.R) > kMaxFrameRotationJumpDeg) {
+    why << "rotation jump " << rotationAngleDeg(last_R_, f.R) << " deg";
+  }
+  return why.str();
+}
+
+void Estimator::Impl::rejectOutliers() {
+  std::set<int> outliers;
+  const std::vector<CameraPose> cameras = window_.cameraPoses(R_bc_, t_bc_);
+  for (const FeatureTrack& track : features_.tracks()) {
+    if (!FeatureManager::isOptimizable(track) || track.depth_status != DepthStatus::kOk) continue;
+    const Eigen::Vector3d world = worldPoint(track);
+    double error_sum = 0.0;
+    int count = 0;
+    for (size_t k = 1; k < track.observations.size(); ++k) {
+      const int frame = track.start_frame + static_cast<int>(k);
+      if (frame > window_.newest()) break;
+      const CameraPose& cam = cameras[frame];
+      const Eigen::Vector3d in_camera = cam.R_wc.transpose() * (world - cam.p_wc);
+      if (in_camera.z() <= 0.0) {
+        error_sum += 1e6;
+      } else {
+        const Eigen::Vector2d predicted = in_camera.head<2>() / in_camera.z();
+        error_sum += (predicted - track.observations[k].point.head<2>()).norm() *
+                     params_.focal_length;
+      }
+      ++count;
+    }
+    if (count > 0 && error_sum / count > kOutlierReprojectionPx) outliers.insert(track.id);
+  }
+  if (!outliers.empty()) features_.removeOutliers(outliers);
+}
+
+void Estimator::Impl::slideWindow(bool marginalize_oldest) {
+  if (!window_.full()) return;
+  if (marginalize_oldest) {
+    if (initialized_) {
+      optimizer_.marginalizeOldest(window_, features_);
+      for (const FeatureTrack& track : features_.tracks()) {
+        if (track.start_frame == 0 && track.depth_status == DepthStatus::kOk) {
+          marginalized_points_.push_back(worldPoint(track));
+        }
+      }
+      const std::vector<CameraPose> cameras = window_.cameraPoses(R_bc_, t_bc_);
+      window_.removeOldest();
+      features_.removeOldestFrameShiftDepths(cameras[0], cameras[1]);
+      collectKeyframe();
+    } else {
+      window_.removeOldest();
+      features_.removeOldestFrame();
+    }
+  } else {
+    if (initialized_) optimizer_.marginalizeSecondNewest(window_);
+    window_.removeSecondNewest();
+    features_.removeSecondNewestFrame(kWindowSize);
+  }
+}
+
+void Estimator::Impl::collectKeyframe() {
+  // The frame two before the newest is final: no later solve will move it much.
+  const int index = window_.newest() - 1;
+  if (index < 0) return;
+  KeyframeOutput keyframe;
+  keyframe.state = toBodyState(window_.frame(index));
+  for (const FeatureTrack& track : features_.tracks()) {
+    if (track.depth_status != DepthStatus::kOk || track.start_frame >= index ||
+        !track.observedIn(index)) {
+      continue;
+    }
+    KeyframePoint point;
+    point.feature_id = track.id;
+    point.world = worldPoint(track);
+    const FeatureObservation& obs = track.observationIn(index);
+    point.normalized = obs.point.head<2>();
+    point.pixel = obs.pixel;
+    keyframe.points.push_back(point);
+  }
+  new_keyframe_ = std::move(keyframe);
+}
+
+// --- public interface -------------------------------------------------------------------
+
+Estimator::Estimator(const EstimatorParams& params) : impl_(std::make_unique<Impl>(params)) {}
+Estimator::~Estimator() = default;
+
+FrameReport Estimator::process(const SynchronizedMeasurement& m) { return impl_->process(m); }
+void Estimator::reset() { impl_->reset(); }
+bool Estimator::initialized() const { return impl_->initialized_; }
+
+BodyState Estimator::latestState() const {
+  if (impl_->window_.newest() < 0) return BodyState();
+  return toBodyState(impl_->window_.frame(impl_->window_.newest()));
+}
+
+std::vector<BodyState> Estimator::windowStates() const {
+  std::vector<BodyState> states;
+  for (int i = 0; i <= impl_->window_.newest(); ++i) {
+    states.push_back(toBodyState(impl_->window_.frame(i)));
+  }
+  return states;
+}
+
+std::vector<Eigen::Vector3d> Estimator::windowPoints() const {
+  std::vector<Eigen::Vector3d> points;
+  if (!impl_->initialized_) return points;
+  for (const FeatureTrack& track : impl_->features_.tracks()) {
+    if (FeatureManager::isOptimizable(track) && track.depth_status == DepthStatus::kOk &&
+        track.start_frame <= impl_->window_.newest()) {
+      points.push_back(impl_->worldPoint(track));
+    }
+  }
+  return points;
+}
+
+std::vector<Eigen::Vector3d> Estimator::marginalizedPoints() const {
+  return impl_->marginalized_points_;
+}
+
+std::optional<KeyframeOutput> Estimator::newKeyframe() const { return impl_->new_keyframe_; }
+Eigen::Matrix3d Estimator::extrinsicRotation() const { return impl_->R_bc_; }
+Eigen::Vector3d Estimator::extrinsicTranslation() const { return impl_->t_bc_; }
+double Estimator::timeOffset() const { return impl_->td_; }
+const EstimatorParams& Estimator::params() const { return impl_->params_; }
+
+}  // namespace vins_estimator

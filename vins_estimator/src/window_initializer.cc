@@ -1,0 +1,73 @@
+#include "vins_estimator/window_initializer.h"
+
+#include "vins_estimator/initial/gravity_aligned_world.h"
+
+#include <memory>
+
+namespace vins_estimator {
+
+WindowInitializer::WindowInitializer(const SfmOptions& sfm_options,
+                                     const AlignmentOptions& alignment_options)
+    : sfm_(sfm_options), alignment_options_(alignment_options) {
+  alignment_options_.validate();
+}
+
+InitializationResult WindowInitializer::initialize(SlidingWindow& window,
+                                                   FeatureManager& features,
+                                                   const Eigen::Matrix3d& R_bc,
+                                                   const Eigen::Vector3d& t_bc) const {
+  InitializationResult result;
+  const int frame_count = window.newest() + 1;
+
+  const SfmResult sfm = sfm_.reconstruct(frame_count, sfmFeaturesFrom(features));
+  if (!sfm.success) {
+    result.reason = "vision-only SfM: " + sfm.reason;
+    return result;
+  }
+  result.sfm_rms_px = sfm.final_rms_px;
+
+  // Preintegrations are repropagated in place by the gyro-bias step: work on copies so that a
+  // refused alignment leaves the window untouched.
+  std::vector<std::unique_ptr<ImuPreintegration>> preintegrations(frame_count);
+  std::vector<AlignmentFrame> frames(frame_count);
+  for (int k = 0; k < frame_count; ++k) {
+    if (k > 0) {
+      const ImuPreintegration* p = window.preintegration(k);
+      if (!p) {
+        result.reason = "frame " + std::to_string(k) + " has no IMU preintegration";
+        return result;
+      }
+      preintegrations[k] = std::make_unique<ImuPreintegration>(*p);
+    }
+    frames[k].R_c0_b = sfm.R_lc[k] * R_bc.transpose();
+    frames[k].p_c0_c = sfm.p_lc[k];
+    frames[k].preintegration = preintegrations[k].get();
+  }
+  const AlignmentResult alignment = alignVisualInertial(frames, t_bc, alignment_options_);
+  if (!alignment.success) {
+    result.reason = "visual-inertial alignment: " + alignment.reason;
+    return result;
+  }
+
+  // Depths in the SfM frame (up to scale), from the SfM camera poses; scaled to metric below.
+  std::vector<CameraPose> sfm_cameras(frame_count);
+  for (int k = 0; k < frame_count; ++k) sfm_cameras[k] = CameraPose{sfm.R_lc[k], sfm.p_lc[k]};
+  features.clearDepths();
+  features.triangulate(sfm_cameras);
+  const WorldWindow world = alignWindowToWorld(frames, alignment, t_bc, &features);
+
+  for (int k = 0; k < frame_count; ++k) {
+    FrameState& f = window.frame(k);
+    f.R = world.R_wb[k];
+    f.p = world.p_wb[k];
+    f.v = world.v_wb[k];
+    f.bg = alignment.gyro_bias;
+    if (k > 0) *window.preintegration(k) = *preintegrations[k];
+  }
+  result.success = true;
+  result.scale = alignment.scale;
+  result.gyro_bias = alignment.gyro_bias;
+  return result;
+}
+
+}  // namespace vins_estimator

@@ -1,0 +1,288 @@
+#include "vins_estimator/window_optimizer.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+#include "vins_estimator/factor/imu_factor.h"
+#include "vins_estimator/factor/marginalization_factor.h"
+#include "vins_estimator/factor/projection_factor.h"
+#include "vins_estimator/factor/projection_td_factor.h"
+
+namespace vins_estimator {
+
+namespace {
+
+TimedObservation timedObservation(const FeatureObservation& obs, double rolling_shutter_tr,
+                                  int image_height) {
+  TimedObservation t;
+  t.ray = obs.point;
+  t.velocity = Eigen::Vector3d(obs.velocity.x(), obs.velocity.y(), 0.0);
+  t.td = obs.td;
+  // Rows are read out top to bottom; the frame's stamp is taken as the middle row's time.
+  t.row_time = rolling_shutter_tr * (obs.pixel.y() - 0.5 * image_height) / image_height;
+  return t;
+}
+
+}  // namespace
+
+WindowOptimizer::WindowOptimizer(const WindowOptimizerOptions& options)
+    : options_(options), visual_loss_shared_(std::make_shared<ceres::HuberLoss>(options.visual_huber)) {
+  options_.projection.validate();
+  if (options_.max_iterations < 1) {
+    throw std::invalid_argument("WindowOptimizer: max_iterations must be >= 1");
+  }
+}
+
+WindowOptimizer::~WindowOptimizer() = default;
+
+void WindowOptimizer::clearPrior() {
+  prior_.reset();
+  prior_blocks_.clear();
+}
+
+std::shared_ptr<ceres::CostFunction> WindowOptimizer::makeVisualFactor(
+    const FeatureObservation& obs_i, const FeatureObservation& obs_j) const {
+  if (usesTimeOffsetFactor()) {
+    const double tr = options_.rolling_shutter ? options_.rolling_shutter_tr : 0.0;
+    return std::make_shared<ProjectionTdFactor>(
+        timedObservation(obs_i, tr, options_.image_height),
+        timedObservation(obs_j, tr, options_.image_height), options_.projection);
+  }
+  return std::make_shared<ProjectionFactor>(obs_i.point, obs_j.point, options_.projection);
+}
+
+void WindowOptimizer::writeExtrinsicAndTd(const Eigen::Matrix3d& R_bc,
+                                          const Eigen::Vector3d& t_bc, double td) {
+  const Eigen::Quaterniond q(R_bc);
+  extrinsic_block_[0] = t_bc.x();
+  extrinsic_block_[1] = t_bc.y();
+  extrinsic_block_[2] = t_bc.z();
+  extrinsic_block_[3] = q.x();
+  extrinsic_block_[4] = q.y();
+  extrinsic_block_[5] = q.z();
+  extrinsic_block_[6] = q.w();
+  td_block_[0] = td;
+}
+
+SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& features,
+                                       Eigen::Matrix3d& R_bc, Eigen::Vector3d& t_bc, double& td) {
+  const auto start = std::chrono::steady_clock::now();
+  const int newest = window.newest();
+  window.writeParameterBlocks();
+  writeExtrinsicAndTd(R_bc, t_bc, td);
+  pose_blocks_.assign(newest + 1, nullptr);
+  speed_bias_blocks_.assign(newest + 1, nullptr);
+
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  std::vector<std::shared_ptr<ceres::CostFunction>> factors;  // alive for the solve
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+
+  for (int i = 0; i <= newest; ++i) {
+    pose_blocks_[i] = window.poseBlock(i);
+    speed_bias_blocks_[i] = window.speedBiasBlock(i);
+    problem.AddParameterBlock(pose_blocks_[i], kPoseSize, &pose_manifold_);
+    problem.AddParameterBlock(speed_bias_blocks_[i], kSpeedBiasSize);
+    ordering->AddElementToGroup(pose_blocks_[i], 1);
+    ordering->AddElementToGroup(speed_bias_blocks_[i], 1);
+  }
+  problem.AddParameterBlock(extrinsic_block_, kPoseSize, &pose_manifold_);
+  ordering->AddElementToGroup(extrinsic_block_, 1);
+  if (!options_.estimate_extrinsic) problem.SetParameterBlockConstant(extrinsic_block_);
+  if (usesTimeOffsetFactor()) {
+    problem.AddParameterBlock(td_block_, kTimeOffsetSize);
+    ordering->AddElementToGroup(td_block_, 1);
+    if (!options_.estimate_td) problem.SetParameterBlockConstant(td_block_);
+  }
+
+  if (prior_) {
+    auto prior = std::make_shared<MarginalizationFactor>(*prior_);
+    factors.push_back(prior);
+    problem.AddResidualBlock(prior.get(), nullptr, prior_blocks_);
+  }
+
+  for (int j = 1; j <= newest; ++j) {
+    const ImuPreintegration* preintegration = window.preintegration(j);
+    if (!preintegration || preintegration->sumDt() <= 0.0 ||
+        preintegration->sumDt() > options_.max_imu_interval) {
+      continue;
+    }
+    auto imu = std::make_shared<ImuFactor>(*preintegration);
+    factors.push_back(imu);
+    problem.AddResidualBlock(imu.get(), nullptr, pose_blocks_[j - 1], speed_bias_blocks_[j - 1],
+                             pose_blocks_[j], speed_bias_blocks_[j]);
+  }
+
+  const Eigen::VectorXd initial_inverse_depths = features.inverseDepths();
+  inverse_depths_.assign(initial_inverse_depths.data(),
+                         initial_inverse_depths.data() + initial_inverse_depths.size());
+  int visual_residuals = 0;
+  int feature_index = -1;
+  for (const FeatureTrack& track : features.tracks()) {
+    if (!FeatureManager::isOptimizable(track)) continue;
+    ++feature_index;
+    if (track.start_frame > newest) continue;
+    double* inverse_depth = &inverse_depths_[feature_index];
+    const FeatureObservation& obs_i = track.observations.front();
+    for (size_t k = 1; k < track.observations.size(); ++k) {
+      const int j = track.start_frame + static_cast<int>(k);
+      if (j > newest) break;
+      auto factor = makeVisualFactor(obs_i, track.observations[k]);
+      factors.push_back(factor);
+      if (usesTimeOffsetFactor()) {
+        problem.AddResidualBlock(factor.get(), visual_loss_shared_.get(),
+                                 pose_blocks_[track.start_frame], pose_blocks_[j],
+                                 extrinsic_block_, inverse_depth, td_block_);
+      } else {
+        problem.AddResidualBlock(factor.get(), visual_loss_shared_.get(),
+                                 pose_blocks_[track.start_frame], pose_blocks_[j],
+                                 extrinsic_block_, inverse_depth);
+      }
+      ++visual_residuals;
+    }
+    if (problem.HasParameterBlock(inverse_depth)) ordering->AddElementToGroup(inverse_depth, 0);
+  }
+
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
+  solver_options.trust_region_strategy_type = ceres::DOGLEG;
+  solver_options.max_num_iterations = options_.max_iterations;
+  if (options_.max_solver_time > 0.0) {
+    solver_options.max_solver_time_in_seconds = options_.max_solver_time;
+  }
+  solver_options.num_threads = options_.num_threads;
+  solver_options.minimizer_progress_to_stdout = false;
+  solver_options.logging_type = ceres::SILENT;
+  if (visual_residuals > 0) solver_options.linear_solver_ordering = ordering;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+
+  SolveSummary result;
+  result.usable = summary.IsSolutionUsable();
+  result.iterations = static_cast<int>(summary.iterations.size());
+  result.initial_cost = summary.initial_cost;
+  result.final_cost = summary.final_cost;
+  result.visual_residuals = visual_residuals;
+  result.message = summary.message;
+  if (result.usable) {
+    window.readParameterBlocks(/*keep_first_frame_gauge=*/true);
+    features.setInverseDepths(
+        Eigen::Map<const Eigen::VectorXd>(inverse_depths_.data(), inverse_depths_.size()));
+    t_bc = Eigen::Vector3d(extrinsic_block_[0], extrinsic_block_[1], extrinsic_block_[2]);
+    R_bc = Eigen::Quaterniond(extrinsic_block_[6], extrinsic_block_[3], extrinsic_block_[4],
+                              extrinsic_block_[5])
+               .normalized()
+               .toRotationMatrix();
+    td = td_block_[0];
+  }
+  result.solve_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+void WindowOptimizer::marginalizeOldest(SlidingWindow& window, const FeatureManager& features) {
+  if (!window.full() || pose_blocks_.size() != static_cast<size_t>(kWindowFrames)) {
+    throw std::logic_error("WindowOptimizer::marginalizeOldest needs a full, optimized window");
+  }
+  // Linearize at the states as they are now (after the gauge fix of the last solve).
+  window.writeParameterBlocks();
+  auto info = std::make_unique<MarginalizationInfo>(options_.num_threads);
+  double* pose0 = pose_blocks_[0];
+  double* speed_bias0 = speed_bias_blocks_[0];
+
+  if (prior_) {
+    std::vector<int> drop;
+    for (size_t k = 0; k < prior_blocks_.size(); ++k) {
+      if (prior_blocks_[k] == pose0 || prior_blocks_[k] == speed_bias0) drop.push_back(int(k));
+    }
+    info->addResidualBlock(std::make_shared<MarginalizationFactor>(*prior_), nullptr,
+                           prior_blocks_, drop);
+  }
+
+  const ImuPreintegration* preintegration = window.preintegration(1);
+  if (preintegration && preintegration->sumDt() > 0.0 &&
+      preintegration->sumDt() <= options_.max_imu_interval) {
+    info->addResidualBlock(std::make_shared<ImuFactor>(*preintegration), nullptr,
+                           {pose0, speed_bias0, pose_blocks_[1], speed_bias_blocks_[1]}, {0, 1});
+  }
+
+  int feature_index = -1;
+  for (const FeatureTrack& track : features.tracks()) {
+    if (!FeatureManager::isOptimizable(track)) continue;
+    ++feature_index;
+    if (track.start_frame != 0) continue;
+    double* inverse_depth = &inverse_depths_[feature_index];
+    // A feature the solve pushed behind the camera cannot be linearized: it is removed anyway.
+    if (!(*inverse_depth > 0.0)) continue;
+    const FeatureObservation& obs_i = track.observations.front();
+    for (size_t k = 1; k < track.observations.size(); ++k) {
+      const int j = static_cast<int>(k);
+      auto factor = makeVisualFactor(obs_i, track.observations[k]);
+      if (usesTimeOffsetFactor()) {
+        info->addResidualBlock(factor, visual_loss_shared_,
+                               {pose0, pose_blocks_[j], extrinsic_block_, inverse_depth, td_block_},
+                               {0, 3});
+      } else {
+        info->addResidualBlock(factor, visual_loss_shared_,
+                               {pose0, pose_blocks_[j], extrinsic_block_, inverse_depth}, {0, 3});
+      }
+    }
+  }
+
+  if (info->numResidualBlocks() == 0) {
+    clearPrior();
+    return;
+  }
+  info->marginalize();
+  // After the slide, the state of frame i lives in the blocks of frame i - 1.
+  MarginalizationInfo::AddressShift shift;
+  for (int i = 1; i <= kWindowSize; ++i) {
+    shift[pose_blocks_[i]] = pose_blocks_[i - 1];
+    shift[speed_bias_blocks_[i]] = speed_bias_blocks_[i - 1];
+  }
+  shift[extrinsic_block_] = extrinsic_block_;
+  shift[td_block_] = td_block_;
+  prior_blocks_ = info->keptParameterBlocks(shift);
+  prior_ = std::move(info);
+}
+
+void WindowOptimizer::marginalizeSecondNewest(SlidingWindow& window) {
+  if (!prior_ || pose_blocks_.size() != static_cast<size_t>(kWindowFrames)) return;
+  window.writeParameterBlocks();
+  double* dropped_pose = pose_blocks_[kWindowSize - 1];
+  double* dropped_speed_bias = speed_bias_blocks_[kWindowSize - 1];
+  const bool involves_dropped =
+      std::find(prior_blocks_.begin(), prior_blocks_.end(), dropped_pose) != prior_blocks_.end();
+  if (!involves_dropped) return;  // the prior is untouched by dropping this frame
+
+  auto info = std::make_unique<MarginalizationInfo>(options_.num_threads);
+  std::vector<int> drop;
+  for (size_t k = 0; k < prior_blocks_.size(); ++k) {
+    if (prior_blocks_[k] == dropped_pose || prior_blocks_[k] == dropped_speed_bias) {
+      drop.push_back(static_cast<int>(k));
+    }
+  }
+  info->addResidualBlock(std::make_shared<MarginalizationFactor>(*prior_), nullptr, prior_blocks_,
+                         drop);
+  info->marginalize();
+  // The newest frame moves into the dropped frame's slot; all others stay.
+  MarginalizationInfo::AddressShift shift;
+  for (int i = 0; i <= kWindowSize; ++i) {
+    if (i == kWindowSize - 1) continue;
+    const int target = i == kWindowSize ? kWindowSize - 1 : i;
+    shift[pose_blocks_[i]] = pose_blocks_[target];
+    shift[speed_bias_blocks_[i]] = speed_bias_blocks_[target];
+  }
+  shift[extrinsic_block_] = extrinsic_block_;
+  shift[td_block_] = td_block_;
+  prior_blocks_ = info->keptParameterBlocks(shift);
+  prior_ = std::move(info);
+}
+
+}  // namespace vins_estimator

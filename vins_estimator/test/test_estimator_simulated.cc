@@ -1,0 +1,187 @@
+// End-to-end test of the ROS-free estimator on a simulated sequence: a smooth trajectory with
+// rotation and acceleration excitation in front of a wall of landmarks, noisy 200 Hz IMU with
+// biases and noisy feature observations at 10 Hz, fed through the MeasurementBuffer exactly as
+// the node does. Checks initialization time, accuracy (ATE after a rigid alignment), that no
+// failure reset happens, and that a reset in the middle recovers.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "simulated_window.h"
+#include "vins_estimator/estimator.h"
+#include "vins_estimator/measurement_buffer.h"
+
+namespace vins_estimator {
+namespace {
+
+using testing::SimulationOptions;
+
+struct Sequence {
+  std::vector<ImuSample> imu;
+  std::vector<FeatureFrame> frames;
+  std::vector<Eigen::Vector3d> true_positions;  // body, at frame times
+};
+
+Sequence simulateSequence(double duration, unsigned seed) {
+  SimulationOptions motion;  // the initialization tests' trajectory, run for longer
+  motion.drift_velocity = Eigen::Vector3d(0.0, 0.25, 0.05);
+  Eigen::Matrix3d R_bc;
+  Eigen::Vector3d t_bc;
+  testing::eurocExtrinsic(&R_bc, &t_bc);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> unit(0.0, 1.0);
+
+  // Landmarks 5-9 m in front (world +x), spread along the path: ~150 in view, like the tracker.
+  std::vector<Eigen::Vector3d> landmarks;
+  std::uniform_real_distribution<double> depth(5.0, 9.0), lateral(-5.0, 12.0), height(-4.0, 4.0);
+  for (int i = 0; i < 300; ++i) landmarks.emplace_back(depth(rng), lateral(rng), height(rng));
+
+  Sequence seq;
+  const double imu_rate = 200.0, frame_rate = 10.0, g = 9.81;
+  const Eigen::Vector3d acc_bias(0.05, -0.04, 0.03), gyr_bias(0.01, -0.008, 0.005);
+  const double acc_sigma = 2.0e-3 * std::sqrt(imu_rate), gyr_sigma = 1.7e-4 * std::sqrt(imu_rate);
+  for (int k = 0; k <= static_cast<int>(duration * imu_rate); ++k) {
+    const double t = k / imu_rate;
+    const auto s = testing::detail::trajectoryAt(motion, t);
+    ImuSample sample;
+    sample.t = 100.0 + t;
+    sample.acc = s.R_wb.transpose() * (s.a + Eigen::Vector3d(0, 0, g)) + acc_bias;
+    sample.gyr = s.omega_b + gyr_bias;
+    for (int i = 0; i < 3; ++i) {
+      sample.acc(i) += acc_sigma * unit(rng);
+      sample.gyr(i) += gyr_sigma * unit(rng);
+    }
+    seq.imu.push_back(sample);
+  }
+  const double pixel_sigma = 0.5, focal = 460.0;
+  std::vector<Eigen::Vector2d> previous(landmarks.size(), Eigen::Vector2d::Constant(NAN));
+  for (int f = 0; f <= static_cast<int>(duration * frame_rate) - 1; ++f) {
+    const double t = f / frame_rate + 0.0025;  // between IMU samples, as a real camera
+    const auto s = testing::detail::trajectoryAt(motion, t);
+    const Eigen::Matrix3d R_wc = s.R_wb * R_bc;
+    const Eigen::Vector3d p_wc = s.p + s.R_wb * t_bc;
+    FeatureFrame frame;
+    frame.timestamp = 100.0 + t;
+    for (size_t id = 0; id < landmarks.size(); ++id) {
+      const Eigen::Vector3d c = R_wc.transpose() * (landmarks[id] - p_wc);
+      Eigen::Vector2d xy(c.x() / c.z(), c.y() / c.z());
+      if (c.z() < 0.5 || std::abs(xy.x()) > 376.0 / focal || std::abs(xy.y()) > 240.0 / focal) {
+        previous[id].setConstant(NAN);
+        continue;
+      }
+      xy += Eigen::Vector2d(unit(rng), unit(rng)) * pixel_sigma / focal;
+      FeaturePoint p;
+      p.id = static_cast<int>(id);
+      p.normalized = Eigen::Vector3d(xy.x(), xy.y(), 1.0);
+      p.pixel = Eigen::Vector2d(focal * xy.x() + 376.0, focal * xy.y() + 240.0);
+      p.velocity = previous[id].allFinite() ? Eigen::Vector2d((xy - previous[id]) * frame_rate)
+                                            : Eigen::Vector2d::Zero();
+      previous[id] = xy;
+      frame.points.push_back(p);
+    }
+    seq.frames.push_back(frame);
+    seq.true_positions.push_back(s.p);
+  }
+  return seq;
+}
+
+EstimatorParams simulationParams() {
+  EstimatorParams p;
+  testing::eurocExtrinsic(&p.R_bc, &p.t_bc);
+  p.image_width = 752;
+  p.image_height = 480;
+  p.g_norm = 9.81;
+  p.max_num_iterations = 8;
+  p.use_solver_time_limit = false;  // deterministic
+  return p;
+}
+
+double rigidAlignedRmse(const std::vector<Eigen::Vector3d>& estimate,
+                        const std::vector<Eigen::Vector3d>& truth) {
+  Eigen::Matrix3Xd est(3, estimate.size()), gt(3, truth.size());
+  for (size_t i = 0; i < estimate.size(); ++i) {
+    est.col(i) = estimate[i];
+    gt.col(i) = truth[i];
+  }
+  const Eigen::Matrix4d T = Eigen::umeyama(est, gt, /*with_scaling=*/false);
+  const Eigen::Matrix3Xd aligned = (T.topLeftCorner<3, 3>() * est).colwise() + T.topRightCorner<3, 1>();
+  return std::sqrt((aligned - gt).colwise().squaredNorm().mean());
+}
+
+struct RunResult {
+  int initialized_frame = -1;
+  int failure_resets = 0;
+  std::vector<Eigen::Vector3d> estimate, truth;
+  double median_solve_ms = 0.0;
+};
+
+RunResult run(const Sequence& seq, const EstimatorParams& params, int reset_at_frame = -1) {
+  Estimator estimator(params);
+  MeasurementBuffer buffer;
+  RunResult result;
+  std::vector<double> solve_ms;
+  size_t imu_index = 0;
+  for (size_t f = 0; f < seq.frames.size(); ++f) {
+    // Deliver IMU up to a little past the frame, as it would arrive in real time.
+    while (imu_index < seq.imu.size() && seq.imu[imu_index].t <= seq.frames[f].timestamp + 0.01) {
+      buffer.addImu(seq.imu[imu_index++]);
+    }
+    buffer.addFrame(seq.frames[f]);
+    if (static_cast<int>(f) == reset_at_frame) {
+      estimator.reset();
+    }
+    while (auto m = buffer.pop(estimator.timeOffset())) {
+      const FrameReport report = estimator.process(*m);
+      if (report.outcome == FrameOutcome::kFailureReset) ++result.failure_resets;
+      if (report.outcome == FrameOutcome::kInitialized && result.initialized_frame < 0) {
+        result.initialized_frame = static_cast<int>(f);
+        std::printf("  initialized at frame %zu: %s\n", f, report.message.c_str());
+      }
+      if (report.outcome == FrameOutcome::kTracking) {
+        solve_ms.push_back(report.solve_ms);
+        result.estimate.push_back(estimator.latestState().p);
+        result.truth.push_back(seq.true_positions[f]);
+      }
+    }
+  }
+  if (!solve_ms.empty()) {
+    std::nth_element(solve_ms.begin(), solve_ms.begin() + solve_ms.size() / 2, solve_ms.end());
+    result.median_solve_ms = solve_ms[solve_ms.size() / 2];
+  }
+  return result;
+}
+
+TEST(EstimatorSimulated, InitializesAndTracksAccurately) {
+  const Sequence seq = simulateSequence(30.0, 3);
+  const RunResult r = run(seq, simulationParams());
+  ASSERT_GE(r.initialized_frame, 0) << "never initialized";
+  const double ate = rigidAlignedRmse(r.estimate, r.truth);
+  std::printf("  figure: initialized after %.1f s (threshold 3 s)\n", r.initialized_frame / 10.0);
+  std::printf("  figure: ATE RMSE over %zu frames = %.4f m (threshold 0.05)\n", r.estimate.size(),
+              ate);
+  std::printf("  figure: failure resets = %d (threshold 0)\n", r.failure_resets);
+  std::printf("  figure: median window solve = %.1f ms\n", r.median_solve_ms);
+  EXPECT_LE(r.initialized_frame, 30);
+  EXPECT_LT(ate, 0.05);
+  EXPECT_EQ(r.failure_resets, 0);
+  EXPECT_GT(r.estimate.size(), seq.frames.size() * 3 / 4);
+}
+
+TEST(EstimatorSimulated, RecoversAfterReset) {
+  const Sequence seq = simulateSequence(20.0, 5);
+  const RunResult r = run(seq, simulationParams(), /*reset_at_frame=*/100);
+  ASSERT_GE(r.initialized_frame, 0);
+  // Tracking frames after the reset (frame 100) show that it re-initialized.
+  int frames_after_reset = 0;
+  for (size_t i = 0; i < r.truth.size(); ++i) {
+    if (r.truth[i] == seq.true_positions.back()) frames_after_reset = 1;
+  }
+  std::printf("  figure: tracked frames = %zu of %zu\n", r.estimate.size(), seq.frames.size());
+  EXPECT_EQ(frames_after_reset, 1) << "no tracking output at the end after the reset";
+}
+
+}  // namespace
+}  // namespace vins_estimator
