@@ -136,15 +136,19 @@ void MaskedCornerDetector::computeRowSpan(int y, int begin, int end, const uchar
                         yy[x - 1] + yy[x] + yy[x + 1]);
   }
   if (end == cols) out[cols - 1] = at(cols - 1);
-  // Largest response at an open pixel (the quality threshold's reference).
+  // Largest response at an open pixel (the quality threshold's reference). Written as a
+  // select-and-max so that it vectorizes (responses are finite).
+  float span_largest = largest;
   for (int x = begin; x < end; ++x) {
-    if ((!mask_row || mask_row[x]) && out[x] > largest) largest = out[x];
+    const float v = (!mask_row || mask_row[x]) ? out[x] : 0.0f;
+    span_largest = v > span_largest ? v : span_largest;
   }
+  largest = span_largest;
 }
 
 void MaskedCornerDetector::collectLocalMaxima(const cv::Mat& mask, float threshold) {
   candidates_.clear();
-  above_threshold_.resize(response_.cols);
+  local_maximum_.resize(response_.cols);
   // The outermost image pixels are never corners (as in goodFeaturesToTrack).
   const int end = response_.cols - 1;
   for (int y = 1; y < response_.rows - 1; ++y) {
@@ -156,21 +160,17 @@ void MaskedCornerDetector::collectLocalMaxima(const cv::Mat& mask, float thresho
     while (x < end) {
       const int begin = mask_row ? nextNonZero(mask_row, x, end) : x;
       x = mask_row ? nextZero(mask_row, begin, end) : end;
-      // Branch-free gathering of the pixels above the threshold (a coin flip per pixel in
-      // textured areas), then the local-maximum test on those only.
-      int count = 0;
+      // Local-maximum flags in one branch-free (vectorized) pass; in textured areas the
+      // outcome per pixel is a coin flip, which branches pay for dearly.
+      uchar* flags = local_maximum_.data();
       for (int i = begin; i < x; ++i) {
-        above_threshold_[count] = i;
-        count += row[i] > threshold ? 1 : 0;
-      }
-      for (int k = 0; k < count; ++k) {
-        const int i = above_threshold_[k];
         const float v = row[i];
-        if (v < row[i - 1] || v < row[i + 1] || v < above[i - 1] || v < above[i] ||
-            v < above[i + 1] || v < below[i - 1] || v < below[i] || v < below[i + 1]) {
-          continue;
-        }
-        candidates_.push_back({v, y, i});
+        flags[i] = (v > threshold) & (v >= row[i - 1]) & (v >= row[i + 1]) &
+                   (v >= above[i - 1]) & (v >= above[i]) & (v >= above[i + 1]) &
+                   (v >= below[i - 1]) & (v >= below[i]) & (v >= below[i + 1]);
+      }
+      for (int i = begin; i < x; ++i) {
+        if (flags[i]) candidates_.push_back({row[i], y, i});
       }
     }
   }
@@ -179,15 +179,28 @@ void MaskedCornerDetector::collectLocalMaxima(const cv::Mat& mask, float thresho
 void MaskedCornerDetector::selectSpreadCorners(int max_corners,
                                                std::vector<cv::Point2f>& corners) {
   // Strongest first; equal responses in the same order as goodFeaturesToTrack (later pixel first).
-  std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) {
+  const auto stronger = [](const Candidate& a, const Candidate& b) {
     if (a.response != b.response) return a.response > b.response;
     if (a.y != b.y) return a.y > b.y;
     return a.x > b.x;
-  });
+  };
+  // Candidates are sorted in batches, as far as the selection gets: in weak textures there are
+  // tens of thousands of them and only the first few hundred are ever looked at.
+  size_t sorted_end = 0;
+  auto candidateAt = [&](size_t k) -> const Candidate& {
+    if (k >= sorted_end) {
+      const size_t batch = std::max<size_t>(256, 8 * static_cast<size_t>(max_corners));
+      sorted_end = std::min(candidates_.size(), k + batch);
+      std::partial_sort(candidates_.begin() + k, candidates_.begin() + sorted_end,
+                        candidates_.end(), stronger);
+    }
+    return candidates_[k];
+  };
   const double min_distance = options_.min_distance;
   if (min_distance < 1.0) {  // distinct pixels are always >= 1 px apart
-    for (const Candidate& c : candidates_) {
+    for (size_t k = 0; k < candidates_.size(); ++k) {
       if (static_cast<int>(corners.size()) >= max_corners) break;
+      const Candidate& c = candidateAt(k);
       corners.emplace_back(static_cast<float>(c.x), static_cast<float>(c.y));
     }
     return;
@@ -200,7 +213,8 @@ void MaskedCornerDetector::selectSpreadCorners(int max_corners,
   const int grid_h = (response_.rows + cell - 1) / cell;
   cell_first_.assign(static_cast<size_t>(grid_w) * grid_h, -1);
   next_in_cell_.clear();
-  for (const Candidate& c : candidates_) {
+  for (size_t k = 0; k < candidates_.size(); ++k) {
+    const Candidate& c = candidateAt(k);
     const int cx = c.x / cell, cy = c.y / cell;
     bool far_enough = true;
     for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, grid_h - 1) && far_enough; ++gy) {

@@ -50,7 +50,7 @@ class MaskedCornerDetector {
   cv::Mat needed_;           // CV_8U: open pixels and their 8 neighbours
   cv::Mat response_;         // CV_32F: valid where needed_
   std::vector<int32_t> column_xx_, column_xy_, column_yy_;  // 3-row sums of gradient products
-  std::vector<int> above_threshold_;  // scratch: columns of one span above the threshold
+  std::vector<uchar> local_maximum_;  // scratch: per column of a row, 1 = candidate
   std::vector<Candidate> candidates_;
   std::vector<int> cell_first_;    // per grid cell: index of a kept corner, -1 = none
   std::vector<int> next_in_cell_;  // per kept corner: next kept corner in its cell
