@@ -3,7 +3,7 @@ project(vins_estimator)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs sensor_msgs nav_msgs geometry_msgs visualization_msgs
-  tf2 tf2_ros cv_bridge camera_model rosbag)
+  tf2 tf2_ros cv_bridge camera_model rosbag feature_tracker)
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
@@ -23,6 +23,7 @@ file(GLOB VINS_ESTIMATOR_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/factor/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/initial/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/output/*.cc
 )
 
 add_library(vins_estimator_core ${VINS_ESTIMATOR_CORE_SOURCES})
@@ -31,8 +32,30 @@ target_link_libraries(vins_estimator_core PUBLIC camera_model Ceres::ceres ${Ope
 target_link_libraries(vins_estimator_core PRIVATE Threads::Threads)
 
 # ---------------------------------------------------------------------------------------------
-# ROS node (later): add_executable(vins_estimator_node src/node/...) linking vins_estimator_core
-# and ${catkin_LIBRARIES}, with target_include_directories(... ${catkin_INCLUDE_DIRS}).
+# ROS side: message conversion and publishing (vins_estimator_ros, headers in src/node/), the
+# node `vins_estimator`, and the offline bag runner `vins_offline` (src/offline/: rosbag, no roscore).
+add_library(vins_estimator_ros
+  src/node/message_conversion.cc
+  src/node/camera_frustum_marker.cc
+  src/node/estimator_publisher.cc
+)
+target_include_directories(vins_estimator_ros PUBLIC src)
+target_include_directories(vins_estimator_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(vins_estimator_ros PUBLIC vins_estimator_core ${catkin_LIBRARIES})
+add_dependencies(vins_estimator_ros ${catkin_EXPORTED_TARGETS})
+
+add_executable(vins_estimator_node src/node/estimator_node.cc)
+set_target_properties(vins_estimator_node PROPERTIES OUTPUT_NAME vins_estimator)
+target_link_libraries(vins_estimator_node vins_estimator_ros Threads::Threads)
+
+add_library(vins_estimator_offline
+  src/offline/bag_runner.cc
+  src/offline/run_statistics.cc
+)
+target_include_directories(vins_estimator_offline PUBLIC src)
+target_link_libraries(vins_estimator_offline PUBLIC vins_estimator_ros feature_tracker_core)
+add_executable(vins_offline src/offline/vins_offline.cc)
+target_link_libraries(vins_offline vins_estimator_offline)
 
 # ---------------------------------------------------------------------------------------------
 # Benchmarks (not tests; figures go to docs/benchmarks.md).
@@ -54,4 +77,36 @@ if(CATKIN_ENABLE_TESTING)
     vins_add_gtest(vins_estimator_test_${test_name} ${test_source}
       LIBRARIES vins_estimator_core)
   endforeach()
+
+  # ROS side (test/node/): message conversion and the offline runner's statistics.
+  vins_add_gtest(vins_estimator_test_message_conversion test/node/test_message_conversion.cc
+    LIBRARIES vins_estimator_ros)
+  vins_add_gtest(vins_estimator_test_run_statistics test/node/test_run_statistics.cc
+    LIBRARIES vins_estimator_offline)
+
+  # rostests of launch/euroc.launch (+ the offline runner) and of bad input, on the short
+  # simulated bag (generated into the build folder on first use: test/short_bag.py). They run
+  # the real EuRoC config with output_path redirected into the build folder.
+  find_package(rostest REQUIRED)
+  set(VINS_ROSTEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/rostest)
+  set(_vins_euroc_config ${VINS_REPO_DIR}/config/euroc/euroc_config.yaml)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_vins_euroc_config})
+  file(READ ${_vins_euroc_config} _vins_euroc_config_text)
+  foreach(rostest_name euroc_launch bad_input)
+    string(REGEX REPLACE "output_path: *\"[^\"]*\""
+      "output_path: \"${VINS_ROSTEST_DIR}/${rostest_name}_output/\""
+      _vins_rostest_config_text "${_vins_euroc_config_text}")
+    file(WRITE ${VINS_ROSTEST_DIR}/${rostest_name}_config.yaml "${_vins_rostest_config_text}")
+  endforeach()
+  # One argument only (catkin names the test target after its arguments): the folder with the
+  # configs and the checkers' settings.
+  file(WRITE ${VINS_ROSTEST_DIR}/settings.yaml
+    "work_dir: \"${VINS_ROSTEST_DIR}\"\n"
+    "python: \"${VINS_PYTHON}\"\n"
+    "repo_dir: \"${VINS_REPO_DIR}\"\n"
+    "offline_exe: \"${CATKIN_DEVEL_PREFIX}/lib/vins_estimator/vins_offline\"\n")
+  add_rostest(test/euroc_launch.test ARGS dir:=${VINS_ROSTEST_DIR}
+    DEPENDENCIES vins_estimator_node vins_offline feature_tracker_node)
+  add_rostest(test/bad_input.test ARGS dir:=${VINS_ROSTEST_DIR}
+    DEPENDENCIES vins_estimator_node feature_tracker_node)
 endif()

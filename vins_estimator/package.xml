@@ -20,6 +20,8 @@
   <depend>cv_bridge</depend>
   <depend>camera_model</depend>
   <depend>rosbag</depend>
+  <depend>feature_tracker</depend>
+  <exec_depend>rviz</exec_depend>
   <test_depend>rosunit</test_depend>
   <test_depend>rostest</test_depend>
 </package>

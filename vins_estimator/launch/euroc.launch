@@ -1,0 +1,20 @@
+<!-- Visual-inertial odometry on EuRoC data (bags or live): feature tracker + estimator.
+     roslaunch vins_estimator euroc.launch [config_path:=...] ; then rosbag play <bag> -->
+<launch>
+  <arg name="config_path" default="$(find feature_tracker)/../config/euroc/euroc_config.yaml"/>
+  <!-- Folder holding config/ (fisheye mask and other support files). -->
+  <arg name="vins_path" default="$(find feature_tracker)/../config/../"/>
+
+  <node name="feature_tracker" pkg="feature_tracker" type="feature_tracker" output="log">
+    <param name="config_file" type="string" value="$(arg config_path)"/>
+    <param name="vins_folder" type="string" value="$(arg vins_path)"/>
+  </node>
+
+  <node name="vins_estimator" pkg="vins_estimator" type="vins_estimator" output="screen">
+    <param name="config_file" type="string" value="$(arg config_path)"/>
+    <param name="vins_folder" type="string" value="$(arg vins_path)"/>
+  </node>
+
+  <!-- Loop closure: the pose_graph node (config_file, visualization_shift_x/y, skip_cnt,
+       skip_dis) is added here once the pose_graph package lands. -->
+</launch>

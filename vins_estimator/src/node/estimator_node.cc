@@ -1,0 +1,255 @@
+// ROS node `vins_estimator`: IMU and tracked features in, the estimator's state out.
+// Callbacks only convert messages and queue them; one worker thread feeds the queue, in arrival
+// order, to an EstimationLoop (the same loop the offline runner uses) and publishes after each
+// frame. The IMU callback also advances the IMU-rate propagation (imu_propagate), so that output
+// does not wait for the optimization.
+#include <camera_model/config_file.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/PointCloud.h>
+#include <std_msgs/Bool.h>
+
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <variant>
+
+#include "node/estimator_publisher.h"
+#include "node/message_conversion.h"
+#include "vins_estimator/estimator_params.h"
+#include "vins_estimator/output/estimation_loop.h"
+#include "vins_estimator/output/imu_propagator.h"
+
+namespace vins_estimator {
+namespace {
+
+struct FrameInput {
+  FeatureFrame frame;
+  int64_t stamp_ns = 0;
+};
+struct RestartInput {};
+using Input = std::variant<ImuSample, FrameInput, RestartInput>;
+
+class EstimatorNode {
+ public:
+  EstimatorNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const EstimatorParams& params)
+      : params_(params),
+        publisher_(private_nh, params),
+        loop_(params, [this](const ProcessedFrame& frame, const Estimator&) { onFrame(frame); }),
+        propagator_(Eigen::Vector3d(0.0, 0.0, params.g_norm)) {
+    const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
+    imu_sub_ = nh.subscribe(params.imu_topic, 2000, &EstimatorNode::onImu, this, hints);
+    feature_sub_ =
+        nh.subscribe("/feature_tracker/feature", 2000, &EstimatorNode::onFeatures, this, hints);
+    restart_sub_ =
+        nh.subscribe("/feature_tracker/restart", 2000, &EstimatorNode::onRestart, this, hints);
+    match_sub_ =
+        nh.subscribe("/pose_graph/match_points", 2000, &EstimatorNode::onMatchPoints, this, hints);
+    worker_ = std::thread(&EstimatorNode::work, this);
+    ROS_INFO("vins_estimator: IMU on %s, features on /feature_tracker/feature; writing %s",
+             params.imu_topic.c_str(), params.result_csv.c_str());
+  }
+
+  ~EstimatorNode() {
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex_);
+      stopping_ = true;
+    }
+    queue_cv_.notify_one();
+    worker_.join();
+  }
+
+ private:
+  // ---- callbacks (spinner thread): convert, queue ----
+  void onImu(const sensor_msgs::ImuConstPtr& msg) {
+    const ImuSample sample = ros_io::imuSampleFromMsg(*msg);
+    enqueue(sample);
+    std::lock_guard<std::mutex> lock(propagator_mutex_);
+    if (propagator_.addImu(sample)) {
+      publisher_.publishPropagated(propagator_.state(), propagator_.angularVelocity());
+    }
+  }
+
+  void onFeatures(const sensor_msgs::PointCloudConstPtr& msg) {
+    FrameInput input;
+    std::string error;
+    if (!ros_io::featureFrameFromCloud(*msg, &input.frame, &error)) {
+      ROS_ERROR_THROTTLE(1.0, "vins_estimator: malformed feature message at t = %.3f skipped: %s",
+                         msg->header.stamp.toSec(), error.c_str());
+      return;
+    }
+    input.stamp_ns = ros_io::toNanoseconds(msg->header.stamp);
+    enqueue(std::move(input));
+  }
+
+  void onRestart(const std_msgs::BoolConstPtr& msg) {
+    if (msg->data) enqueue(RestartInput{});
+  }
+
+  void onMatchPoints(const sensor_msgs::PointCloudConstPtr&) {
+    ROS_INFO_ONCE("vins_estimator: relocalization is not implemented yet; "
+                  "/pose_graph/match_points is ignored");
+  }
+
+  void enqueue(Input input) {
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex_);
+      queue_.push_back(std::move(input));
+    }
+    queue_cv_.notify_one();
+  }
+
+  // ---- worker thread: the estimation loop ----
+  void work() {
+    for (;;) {
+      Input input;
+      {
+        std::unique_lock<std::mutex> lock(queue_mutex_);
+        queue_cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+        if (stopping_) return;
+        input = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      try {
+        std::visit([this](auto& value) { handle(value); }, input);
+      } catch (const std::exception& e) {
+        // Never let one bad frame take the node down: start over.
+        ROS_ERROR("vins_estimator: %s; resetting the estimator", e.what());
+        loop_.restart();
+        resetPropagator();
+      }
+    }
+  }
+
+  void handle(const ImuSample& sample) {
+    const InputOutcome outcome = loop_.addImu(sample);
+    switch (outcome.status) {
+      case InputStatus::kAccepted:
+        break;
+      case InputStatus::kAcceptedAfterGap:
+        ROS_WARN("vins_estimator: IMU gap of %.3f s (limit %.1f s) at t = %.3f; estimator reset",
+                 sample.t - last_imu_time_.value_or(sample.t),
+                 MeasurementBuffer::kDefaultMaxImuGap, sample.t);
+        break;
+      case InputStatus::kDroppedNonFinite:
+        ROS_WARN_THROTTLE(1.0, "vins_estimator: IMU sample at t = %.3f has a non-finite value; "
+                               "estimator reset", sample.t);
+        break;
+      default:
+        ROS_WARN_THROTTLE(1.0, "vins_estimator: IMU sample at t = %.6f %s", sample.t,
+                          toString(outcome.status));
+        break;
+    }
+    if (outcome.status == InputStatus::kAccepted ||
+        outcome.status == InputStatus::kAcceptedAfterGap) {
+      last_imu_time_ = sample.t;
+    }
+    if (outcome.estimator_reset) resetPropagator();
+  }
+
+  void handle(const FrameInput& input) {
+    const InputOutcome outcome = loop_.addFrame(input.frame, input.stamp_ns);
+    if (outcome.status == InputStatus::kDroppedBeforeImu) {
+      ROS_WARN_THROTTLE(1.0, "vins_estimator: feature frame at t = %.3f arrived before any IMU "
+                             "sample: ignored", input.frame.timestamp);
+    } else if (outcome.status != InputStatus::kAccepted) {
+      ROS_WARN_THROTTLE(1.0, "vins_estimator: feature frame at t = %.6f %s",
+                        input.frame.timestamp, toString(outcome.status));
+    }
+  }
+
+  void handle(const RestartInput&) {
+    ROS_WARN("vins_estimator: the feature tracker restarted; estimator reset");
+    loop_.restart();
+    resetPropagator();
+  }
+
+  // Called by the loop right after each processed frame.
+  void onFrame(const ProcessedFrame& frame) {
+    const Estimator& estimator = loop_.estimator();
+    switch (frame.report.outcome) {
+      case FrameOutcome::kInitialized:
+        ROS_INFO("vins_estimator: initialized at t = %.3f", frame.stamp);
+        break;
+      case FrameOutcome::kFailureReset:
+        ROS_WARN("vins_estimator: failure detected at t = %.3f (%s); estimator reset",
+                 frame.stamp, frame.report.message.c_str());
+        break;
+      case FrameOutcome::kInitializing:
+        if (!frame.report.message.empty()) {
+          ROS_INFO_THROTTLE(2.0, "vins_estimator: initializing: %s", frame.report.message.c_str());
+        }
+        break;
+      case FrameOutcome::kTracking:
+        break;
+    }
+    if (loop_.writeFailures() > reported_write_failures_) {
+      reported_write_failures_ = loop_.writeFailures();
+      ROS_ERROR_THROTTLE(5.0, "vins_estimator: writing %s failed (%zu lines lost)",
+                         params_.result_csv.c_str(), reported_write_failures_);
+    }
+    if (!estimator.initialized()) {
+      resetPropagator();
+      return;
+    }
+    publisher_.publishFrame(frame, loop_);
+    std::lock_guard<std::mutex> lock(propagator_mutex_);
+    propagator_.rebase(estimator.latestState());
+  }
+
+  void resetPropagator() {
+    std::lock_guard<std::mutex> lock(propagator_mutex_);
+    propagator_.reset();
+  }
+
+  EstimatorParams params_;
+  ros_io::EstimatorPublisher publisher_;
+  EstimationLoop loop_;  // worker thread only
+
+  std::mutex propagator_mutex_;
+  ImuPropagator propagator_;
+
+  std::mutex queue_mutex_;
+  std::condition_variable queue_cv_;
+  std::deque<Input> queue_;
+  bool stopping_ = false;
+
+  std::optional<double> last_imu_time_;  // worker thread
+  size_t reported_write_failures_ = 0;   // worker thread
+
+  ros::Subscriber imu_sub_, feature_sub_, restart_sub_, match_sub_;
+  std::thread worker_;  // last: started once everything above exists
+};
+
+}  // namespace
+}  // namespace vins_estimator
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "vins_estimator");
+  ros::NodeHandle nh;
+  ros::NodeHandle private_nh("~");
+  std::string config_file, vins_folder;
+  if (!private_nh.getParam("config_file", config_file)) {
+    ROS_FATAL("vins_estimator: private parameter ~config_file (the VINS YAML config) is not set");
+    return 1;
+  }
+  // The estimator needs no support files; vins_folder is accepted for launch-file compatibility.
+  private_nh.param<std::string>("vins_folder", vins_folder, "");
+  try {
+    const vins_estimator::EstimatorParams params =
+        vins_estimator::loadEstimatorParams(config_file);
+    vins_estimator::EstimatorNode node(nh, private_nh, params);
+    ros::spin();
+  } catch (const camera_model::ConfigError& e) {
+    ROS_FATAL("vins_estimator: bad configuration: %s", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    ROS_FATAL("vins_estimator: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,144 @@
+#include "node/estimator_publisher.h"
+
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <sensor_msgs/PointCloud.h>
+#include <visualization_msgs/Marker.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "node/camera_frustum_marker.h"
+#include "node/message_conversion.h"
+
+namespace vins_estimator {
+namespace ros_io {
+
+namespace {
+constexpr uint32_t kQueue = 1000;
+
+geometry_msgs::TransformStamped transformMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+                                             const ros::Time& stamp, const std::string& parent,
+                                             const std::string& child) {
+  geometry_msgs::TransformStamped tf;
+  tf.header.stamp = stamp;
+  tf.header.frame_id = parent;
+  tf.child_frame_id = child;
+  const geometry_msgs::Pose pose = poseMsg(p, q);
+  tf.transform.translation.x = pose.position.x;
+  tf.transform.translation.y = pose.position.y;
+  tf.transform.translation.z = pose.position.z;
+  tf.transform.rotation = pose.orientation;
+  return tf;
+}
+}  // namespace
+
+EstimatorPublisher::EstimatorPublisher(ros::NodeHandle& private_nh, const EstimatorParams& params)
+    : params_(params) {
+  odometry_pub_ = private_nh.advertise<nav_msgs::Odometry>("odometry", kQueue);
+  path_pub_ = private_nh.advertise<nav_msgs::Path>("path", kQueue);
+  point_cloud_pub_ = private_nh.advertise<sensor_msgs::PointCloud>("point_cloud", kQueue);
+  history_cloud_pub_ = private_nh.advertise<sensor_msgs::PointCloud>("history_cloud", kQueue);
+  camera_pose_pub_ = private_nh.advertise<nav_msgs::Odometry>("camera_pose", kQueue);
+  camera_pose_visual_pub_ =
+      private_nh.advertise<visualization_msgs::MarkerArray>("camera_pose_visual", kQueue);
+  keyframe_pose_pub_ = private_nh.advertise<nav_msgs::Odometry>("keyframe_pose", kQueue);
+  keyframe_point_pub_ = private_nh.advertise<sensor_msgs::PointCloud>("keyframe_point", kQueue);
+  extrinsic_pub_ = private_nh.advertise<nav_msgs::Odometry>("extrinsic", kQueue);
+  imu_propagate_pub_ = private_nh.advertise<nav_msgs::Odometry>("imu_propagate", kQueue);
+  key_poses_pub_ = private_nh.advertise<visualization_msgs::Marker>("key_poses", kQueue);
+  relocalization_path_pub_ = private_nh.advertise<nav_msgs::Path>("relocalization_path", kQueue);
+  relo_relative_pose_pub_ = private_nh.advertise<nav_msgs::Odometry>("relo_relative_pose", kQueue);
+  path_.header.frame_id = "world";
+}
+
+void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const EstimationLoop& loop) {
+  const Estimator& estimator = loop.estimator();
+  if (!estimator.initialized()) return;
+  const ros::Time stamp = fromNanoseconds(frame.stamp_ns);
+  const BodyState body = estimator.latestState();
+  const Eigen::Matrix3d R_bc = estimator.extrinsicRotation();
+  const Eigen::Vector3d t_bc = estimator.extrinsicTranslation();
+
+  const nav_msgs::Odometry odometry = odometryMsg(body, stamp, "world", "body");
+  odometry_pub_.publish(odometry);
+
+  geometry_msgs::PoseStamped pose;
+  pose.header = odometry.header;
+  pose.pose = odometry.pose.pose;
+  path_.header.stamp = stamp;
+  path_.poses.push_back(pose);
+  path_pub_.publish(path_);
+
+  publishCamera(body, R_bc, t_bc, stamp);
+  publishKeyPoses(estimator.windowStates(), stamp);
+  point_cloud_pub_.publish(worldPointCloud(estimator.windowPoints(), stamp));
+  history_cloud_pub_.publish(worldPointCloud(estimator.marginalizedPoints(), stamp));
+  if (const std::optional<KeyframeOutput> keyframe = estimator.newKeyframe()) {
+    publishKeyframe(*keyframe, loop);
+  }
+
+  BodyState extrinsic;
+  extrinsic.p = t_bc;
+  extrinsic.q = Eigen::Quaterniond(R_bc);
+  extrinsic_pub_.publish(odometryMsg(extrinsic, stamp, "body", "camera"));
+  publishTransforms(body, R_bc, t_bc, stamp);
+}
+
+void EstimatorPublisher::publishPropagated(const BodyState& state,
+                                           const Eigen::Vector3d& angular_velocity) {
+  imu_propagate_pub_.publish(
+      odometryMsg(state, fromSeconds(state.timestamp), "world", "body", angular_velocity));
+}
+
+void EstimatorPublisher::publishCamera(const BodyState& body, const Eigen::Matrix3d& R_bc,
+                                       const Eigen::Vector3d& t_bc, const ros::Time& stamp) {
+  BodyState camera;
+  camera.p = body.p + body.q * t_bc;
+  camera.q = body.q * Eigen::Quaterniond(R_bc);
+  camera_pose_pub_.publish(odometryMsg(camera, stamp, "world", "camera"));
+  FrustumStyle style;
+  style.size = params_.visualize_camera_size;
+  style.aspect = static_cast<double>(params_.image_width) / params_.image_height;
+  camera_pose_visual_pub_.publish(cameraFrustumMarkers(camera.p, camera.q, style, stamp));
+}
+
+void EstimatorPublisher::publishKeyPoses(const std::vector<BodyState>& window,
+                                         const ros::Time& stamp) {
+  visualization_msgs::Marker spheres;
+  spheres.header.stamp = stamp;
+  spheres.header.frame_id = "world";
+  spheres.ns = "key_poses";
+  spheres.id = 0;
+  spheres.type = visualization_msgs::Marker::SPHERE_LIST;
+  spheres.action = visualization_msgs::Marker::ADD;
+  spheres.pose.orientation.w = 1.0;
+  spheres.scale.x = spheres.scale.y = spheres.scale.z = 0.05;
+  spheres.color.r = 1.0f;
+  spheres.color.a = 1.0f;
+  for (const BodyState& s : window) {
+    geometry_msgs::Point p;
+    p.x = s.p.x();
+    p.y = s.p.y();
+    p.z = s.p.z();
+    spheres.points.push_back(p);
+  }
+  key_poses_pub_.publish(spheres);
+}
+
+void EstimatorPublisher::publishKeyframe(const KeyframeOutput& keyframe,
+                                         const EstimationLoop& loop) {
+  // The keyframe's state is on the IMU clock; its message carries the image stamp.
+  const double image_time = keyframe.state.timestamp - loop.estimator().timeOffset();
+  const ros::Time stamp = fromNanoseconds(loop.stampNsOf(image_time));
+  keyframe_pose_pub_.publish(odometryMsg(keyframe.state, stamp, "world", "body"));
+  keyframe_point_pub_.publish(keyframePointCloud(keyframe, stamp));
+}
+
+void EstimatorPublisher::publishTransforms(const BodyState& body, const Eigen::Matrix3d& R_bc,
+                                           const Eigen::Vector3d& t_bc, const ros::Time& stamp) {
+  tf_broadcaster_.sendTransform(transformMsg(body.p, body.q, stamp, "world", "body"));
+  tf_broadcaster_.sendTransform(
+      transformMsg(t_bc, Eigen::Quaterniond(R_bc), stamp, "body", "camera"));
+}
+
+}  // namespace ros_io
+}  // namespace vins_estimator

@@ -1,0 +1,44 @@
+// Publishes what the estimator knows after a frame on the original's topics (under the node's
+// private namespace, i.e. /vins_estimator/...), plus tf world -> body -> camera. State topics are
+// only published once the estimator is initialized.
+#pragma once
+
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include "vins_estimator/output/estimation_loop.h"
+
+namespace vins_estimator {
+namespace ros_io {
+
+class EstimatorPublisher {
+ public:
+  EstimatorPublisher(ros::NodeHandle& private_nh, const EstimatorParams& params);
+
+  // odometry, path, camera_pose, camera_pose_visual, point_cloud, history_cloud, key_poses,
+  // keyframe_pose / keyframe_point (when the frame made a keyframe), extrinsic, tf.
+  void publishFrame(const ProcessedFrame& frame, const EstimationLoop& loop);
+  // imu_propagate: the IMU-rate state.
+  void publishPropagated(const BodyState& state, const Eigen::Vector3d& angular_velocity);
+
+ private:
+  void publishCamera(const BodyState& body, const Eigen::Matrix3d& R_bc,
+                     const Eigen::Vector3d& t_bc, const ros::Time& stamp);
+  void publishKeyPoses(const std::vector<BodyState>& window, const ros::Time& stamp);
+  void publishKeyframe(const KeyframeOutput& keyframe, const EstimationLoop& loop);
+  void publishTransforms(const BodyState& body, const Eigen::Matrix3d& R_bc,
+                         const Eigen::Vector3d& t_bc, const ros::Time& stamp);
+
+  EstimatorParams params_;
+  ros::Publisher odometry_pub_, path_pub_, point_cloud_pub_, history_cloud_pub_;
+  ros::Publisher camera_pose_pub_, camera_pose_visual_pub_, keyframe_pose_pub_,
+      keyframe_point_pub_;
+  ros::Publisher extrinsic_pub_, imu_propagate_pub_, key_poses_pub_;
+  ros::Publisher relocalization_path_pub_, relo_relative_pose_pub_;  // filled by relocalization
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  nav_msgs::Path path_;
+};
+
+}  // namespace ros_io
+}  // namespace vins_estimator

@@ -1,0 +1,60 @@
+// Conversions between ROS messages and the estimator's ROS-free types. The feature message is
+// the tracker's sensor_msgs/PointCloud contract (interfaces.md): points = undistorted (x, y, 1),
+// channels in this order: id_of_point, u_of_point, v_of_point, velocity_x_of_point,
+// velocity_y_of_point, one value per point each.
+#pragma once
+
+#include <geometry_msgs/Pose.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/time.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/PointCloud.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vins_estimator/estimator_outputs.h"
+#include "vins_estimator/measurements.h"
+
+namespace vins_estimator {
+namespace ros_io {
+
+// Channel names of the feature message, in their required order.
+extern const char* const kFeatureChannelNames[5];
+
+ImuSample imuSampleFromMsg(const sensor_msgs::Imu& msg);
+
+// Parses a feature message. On a malformed message (wrong channel count, names or sizes,
+// non-finite values, a point not on the z = 1 plane, a negative, fractional or repeated id)
+// returns false and says why in `error`; `frame` is then unspecified.
+bool featureFrameFromCloud(const sensor_msgs::PointCloud& msg, FeatureFrame* frame,
+                           std::string* error);
+
+// The feature message of `frame` (values rounded to the message's float precision).
+sensor_msgs::PointCloud cloudFromFeatureFrame(const FeatureFrame& frame, const ros::Time& stamp,
+                                              const std::string& frame_id = "world");
+
+int64_t toNanoseconds(const ros::Time& stamp);
+ros::Time fromNanoseconds(int64_t stamp_ns);
+// A ros::Time from seconds, or the zero time for values ros::Time cannot hold.
+ros::Time fromSeconds(double seconds);
+
+geometry_msgs::Pose poseMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
+
+// Odometry of `state` in `frame_id`; twist.linear = world velocity, twist.angular = body rate.
+nav_msgs::Odometry odometryMsg(const BodyState& state, const ros::Time& stamp,
+                               const std::string& frame_id, const std::string& child_frame_id,
+                               const Eigen::Vector3d& angular_velocity = Eigen::Vector3d::Zero());
+
+// Plain cloud of world points (point_cloud, history_cloud).
+sensor_msgs::PointCloud worldPointCloud(const std::vector<Eigen::Vector3d>& points,
+                                        const ros::Time& stamp);
+
+// keyframe_point, the original's layout that the pose graph reads: points[i] = world position of
+// feature i; channels[i] (one channel per point) holds values [x, y, u, v, feature_id]: its
+// normalized-plane and pixel observation in the keyframe and its id.
+sensor_msgs::PointCloud keyframePointCloud(const KeyframeOutput& keyframe, const ros::Time& stamp);
+
+}  // namespace ros_io
+}  // namespace vins_estimator

@@ -1,0 +1,227 @@
+#include "offline/bag_runner.h"
+
+#include <cv_bridge/cv_bridge.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/image_encodings.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <filesystem>
+#include <stdexcept>
+
+#include "node/message_conversion.h"
+
+namespace vins_estimator {
+namespace offline {
+
+namespace {
+
+constexpr size_t kWarningsShownPerKind = 5;
+
+double cpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const auto seconds = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
+double millisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// The tracker's published features as the feature_tracker node would send them: through the
+// feature message and back, so offline runs see the node's float32 rounding exactly.
+bool toFeatureFrame(const std::vector<feature_tracker::Feature>& features, const ros::Time& stamp,
+                    FeatureFrame* frame, std::string* error) {
+  FeatureFrame full;
+  full.timestamp = stamp.toSec();
+  full.points.reserve(features.size());
+  for (const feature_tracker::Feature& f : features) {
+    FeaturePoint p;
+    p.id = f.id;
+    p.normalized = f.normalized;
+    p.pixel = Eigen::Vector2d(f.pixel.x, f.pixel.y);
+    p.velocity = f.velocity;
+    full.points.push_back(p);
+  }
+  return ros_io::featureFrameFromCloud(ros_io::cloudFromFeatureFrame(full, stamp), frame, error);
+}
+
+std::string defaultVinsFolder(const std::string& config_file) {
+  namespace fs = std::filesystem;
+  return fs::absolute(config_file).parent_path().parent_path().parent_path().string();
+}
+
+}  // namespace
+
+BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
+  estimator_params_ = loadEstimatorParams(options.config_file);
+  if (!options.output_dir.empty()) {
+    std::string dir = options.output_dir;
+    if (dir.back() != '/') dir += '/';
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (!std::filesystem::is_directory(dir)) {
+      throw std::runtime_error("cannot create the output folder '" + dir + "'");
+    }
+    estimator_params_.output_path = dir;
+    estimator_params_.result_csv = dir + "vins_result_no_loop.csv";
+    estimator_params_.extrinsic_csv = dir + "extrinsic_parameter.csv";
+  }
+  estimator_params_.use_solver_time_limit = options.wall_clock_solver_budget;
+  const std::string vins_folder =
+      options.vins_folder.empty() ? defaultVinsFolder(options.config_file) : options.vins_folder;
+  tracker_params_ = feature_tracker::loadTrackerParams(options.config_file, vins_folder);
+  tracker_ = std::make_unique<feature_tracker::FeatureTracker>(tracker_params_);
+  loop_ = std::make_unique<EstimationLoop>(
+      estimator_params_, [this](const ProcessedFrame& frame, const Estimator&) { onFrame(frame); });
+}
+
+BagRunner::~BagRunner() = default;
+
+void BagRunner::warn(const std::string& kind, const std::string& message) {
+  const size_t count = ++warnings_[kind];
+  if (count <= kWarningsShownPerKind) {
+    std::fprintf(options_.log, "[vins_offline] warning: %s%s\n", message.c_str(),
+                 count == kWarningsShownPerKind ? " (further ones of this kind not shown)" : "");
+  }
+}
+
+void BagRunner::onFrame(const ProcessedFrame& frame) {
+  estimator_ms_.push_back(frame.process_ms);
+  switch (frame.report.outcome) {
+    case FrameOutcome::kInitialized:
+      ++summary_.initializations;
+      if (!summary_.initialized_at) summary_.initialized_at = frame.stamp - bag_start_;
+      std::fprintf(options_.log, "[vins_offline] initialized at t = %.2f s\n",
+                   frame.stamp - bag_start_);
+      break;
+    case FrameOutcome::kFailureReset:
+      std::fprintf(options_.log, "[vins_offline] failure reset at t = %.2f s: %s\n",
+                   frame.stamp - bag_start_, frame.report.message.c_str());
+      break;
+    default:
+      break;
+  }
+}
+
+RunSummary BagRunner::run() {
+  summary_ = RunSummary{};
+  estimator_ms_.clear();
+  std::vector<double> tracker_ms;
+  const auto wall_start = std::chrono::steady_clock::now();
+  const double cpu_start = cpuSeconds();
+
+  rosbag::Bag bag;
+  try {
+    bag.open(options_.bag_path, rosbag::bagmode::Read);
+  } catch (const rosbag::BagException& e) {
+    throw std::runtime_error("cannot read the bag '" + options_.bag_path + "': " + e.what());
+  }
+  const std::string& image_topic = tracker_params_.image_topic;
+  const std::string& imu_topic = estimator_params_.imu_topic;
+  rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{image_topic, imu_topic}));
+  if (view.size() == 0) {
+    throw std::runtime_error("the bag '" + options_.bag_path + "' has no messages on " +
+                             image_topic + " or " + imu_topic);
+  }
+  bag_start_ = view.getBeginTime().toSec();
+  summary_.bag_duration_s = (view.getEndTime() - view.getBeginTime()).toSec();
+  double next_progress = options_.progress_interval;
+
+  for (const rosbag::MessageInstance& message : view) {
+    const double bag_time = message.getTime().toSec() - bag_start_;
+    if (options_.progress_interval > 0.0 && bag_time >= next_progress) {
+      std::fprintf(options_.log,
+                   "[vins_offline] %.1f / %.1f s of bag, %zu frames, %s, %.1f s wall\n", bag_time,
+                   summary_.bag_duration_s, loop_->framesProcessed(),
+                   loop_->estimator().initialized() ? "initialized" : "not initialized",
+                   millisecondsSince(wall_start) / 1000.0);
+      next_progress += options_.progress_interval;
+    }
+    if (message.getTopic() == imu_topic) {
+      const sensor_msgs::Imu::ConstPtr imu = message.instantiate<sensor_msgs::Imu>();
+      if (!imu) {
+        warn("imu type", imu_topic + " carries " + message.getDataType() + ", not sensor_msgs/Imu");
+        continue;
+      }
+      ++summary_.imu_samples;
+      const InputOutcome outcome = loop_->addImu(ros_io::imuSampleFromMsg(*imu));
+      if (outcome.status != InputStatus::kAccepted) {
+        ++summary_.input_problems;
+        warn(std::string("imu ") + toString(outcome.status),
+             "IMU sample at " + std::to_string(bag_time) + " s: " + toString(outcome.status));
+      }
+      continue;
+    }
+
+    const sensor_msgs::Image::ConstPtr image = message.instantiate<sensor_msgs::Image>();
+    ++summary_.images;
+    if (!image) {
+      ++summary_.images_skipped;
+      warn("image type", image_topic + " carries " + message.getDataType() +
+                             ", not sensor_msgs/Image");
+      continue;
+    }
+    cv_bridge::CvImageConstPtr grey;
+    try {
+      grey = cv_bridge::toCvShare(image, sensor_msgs::image_encodings::MONO8);
+    } catch (const cv_bridge::Exception& e) {
+      ++summary_.images_skipped;
+      warn("image conversion", std::string("image conversion failed: ") + e.what());
+      continue;
+    }
+    const auto tracker_start = std::chrono::steady_clock::now();
+    const feature_tracker::FrameResult result =
+        tracker_->processImage(grey->image, image->header.stamp.toSec());
+    tracker_ms.push_back(millisecondsSince(tracker_start));
+    if (result.restarted) {
+      std::fprintf(options_.log, "[vins_offline] tracker restarted at t = %.2f s: %s\n", bag_time,
+                   result.message.c_str());
+      loop_->restart();
+    }
+    if (feature_tracker::isRejected(result.status)) {
+      ++summary_.images_skipped;
+      warn("image rejected", "image at " + std::to_string(bag_time) + " s skipped: " +
+                                 result.message);
+      continue;
+    }
+    if (result.status != feature_tracker::FrameStatus::kPublished) continue;
+    ++summary_.feature_frames;
+    FeatureFrame frame;
+    std::string error;
+    if (!toFeatureFrame(result.features, image->header.stamp, &frame, &error)) {
+      warn("feature frame", "feature frame dropped: " + error);
+      continue;
+    }
+    const InputOutcome outcome =
+        loop_->addFrame(frame, ros_io::toNanoseconds(image->header.stamp));
+    if (outcome.status != InputStatus::kAccepted) {
+      ++summary_.input_problems;
+      warn(std::string("frame ") + toString(outcome.status),
+           "feature frame at " + std::to_string(bag_time) + " s: " + toString(outcome.status));
+    }
+  }
+  bag.close();
+
+  summary_.frames_processed = loop_->framesProcessed();
+  summary_.poses_written = loop_->posesWritten();
+  summary_.failure_resets = loop_->failureResets();
+  summary_.input_resets = loop_->inputResets();
+  summary_.wall_s = millisecondsSince(wall_start) / 1000.0;
+  summary_.cpu_s = cpuSeconds() - cpu_start;
+  summary_.tracker = summarizeTimes(tracker_ms);
+  summary_.estimator = summarizeTimes(estimator_ms_);
+  if (loop_->writeFailures() > 0) {
+    warn("write", std::to_string(loop_->writeFailures()) + " lines could not be written to " +
+                      estimator_params_.result_csv);
+  }
+  return summary_;
+}
+
+}  // namespace offline
+}  // namespace vins_estimator

@@ -1,0 +1,57 @@
+#include "offline/run_statistics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace vins_estimator {
+namespace offline {
+
+double percentile(std::vector<double> samples, double fraction) {
+  if (samples.empty()) return 0.0;
+  std::sort(samples.begin(), samples.end());
+  const double rank = std::clamp(fraction, 0.0, 1.0) * static_cast<double>(samples.size() - 1);
+  const size_t below = static_cast<size_t>(std::floor(rank));
+  const size_t above = std::min(below + 1, samples.size() - 1);
+  const double w = rank - static_cast<double>(below);
+  return (1.0 - w) * samples[below] + w * samples[above];
+}
+
+TimingStats summarizeTimes(const std::vector<double>& samples_ms) {
+  TimingStats s;
+  s.count = samples_ms.size();
+  if (samples_ms.empty()) return s;
+  s.mean_ms = std::accumulate(samples_ms.begin(), samples_ms.end(), 0.0) / samples_ms.size();
+  s.median_ms = percentile(samples_ms, 0.5);
+  s.p95_ms = percentile(samples_ms, 0.95);
+  s.max_ms = *std::max_element(samples_ms.begin(), samples_ms.end());
+  return s;
+}
+
+void printSummary(const RunSummary& s, std::FILE* out) {
+  std::fprintf(out, "[vins_offline] summary\n");
+  std::fprintf(out, "  images: %zu read, %zu skipped; feature frames: %zu; IMU samples: %zu\n",
+               s.images, s.images_skipped, s.feature_frames, s.imu_samples);
+  std::fprintf(out, "  frames processed: %zu; poses written: %zu; inputs dropped: %zu\n",
+               s.frames_processed, s.poses_written, s.input_problems);
+  if (s.initialized_at) {
+    std::fprintf(out, "  initialized at: %.2f s after the bag start (%zu initialization%s)\n",
+                 *s.initialized_at, s.initializations, s.initializations == 1 ? "" : "s");
+  } else {
+    std::fprintf(out, "  initialized at: never\n");
+  }
+  std::fprintf(out, "  failure resets: %zu; input resets (gaps, bad IMU, tracker restarts): %zu\n",
+               s.failure_resets, s.input_resets);
+  std::fprintf(out, "  bag: %.2f s; wall: %.2f s; real-time factor: %.2fx; CPU: %.2f s\n",
+               s.bag_duration_s, s.wall_s, s.realTimeFactor(), s.cpu_s);
+  std::fprintf(out, "  tracker ms/image: median %.2f, p95 %.2f, mean %.2f, max %.2f (%zu images)\n",
+               s.tracker.median_ms, s.tracker.p95_ms, s.tracker.mean_ms, s.tracker.max_ms,
+               s.tracker.count);
+  std::fprintf(out,
+               "  estimator ms/frame: median %.2f, p95 %.2f, mean %.2f, max %.2f (%zu frames)\n",
+               s.estimator.median_ms, s.estimator.p95_ms, s.estimator.mean_ms, s.estimator.max_ms,
+               s.estimator.count);
+}
+
+}  // namespace offline
+}  // namespace vins_estimator

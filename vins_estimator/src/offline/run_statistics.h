@@ -1,0 +1,44 @@
+// Summary figures of an offline run: per-frame timing percentiles and the run's totals.
+#pragma once
+
+#include <cstdio>
+#include <optional>
+#include <vector>
+
+namespace vins_estimator {
+namespace offline {
+
+struct TimingStats {
+  size_t count = 0;
+  double mean_ms = 0.0, median_ms = 0.0, p95_ms = 0.0, max_ms = 0.0;
+};
+
+// Linear interpolation between the closest ranks; `fraction` in [0, 1]. 0 for no samples.
+double percentile(std::vector<double> samples, double fraction);
+TimingStats summarizeTimes(const std::vector<double>& samples_ms);
+
+struct RunSummary {
+  size_t images = 0;               // image messages read
+  size_t images_skipped = 0;       // refused by the tracker or not convertible
+  size_t feature_frames = 0;       // frames the tracker published
+  size_t frames_processed = 0;     // frames the estimator processed
+  size_t poses_written = 0;        // lines of vins_result_no_loop.csv
+  size_t imu_samples = 0;
+  size_t input_problems = 0;       // IMU / frames dropped by the measurement buffer
+  std::optional<double> initialized_at;  // s after the first message of the bag
+  size_t initializations = 0;      // successful initializations (1 + re-initializations)
+  size_t failure_resets = 0;       // the estimator's failure detection
+  size_t input_resets = 0;         // IMU gaps, non-finite IMU, tracker restarts
+  double bag_duration_s = 0.0;
+  double wall_s = 0.0;
+  double cpu_s = 0.0;              // user + system time of the process during the run
+  TimingStats tracker;             // FeatureTracker::processImage per image
+  TimingStats estimator;           // Estimator::process per frame
+
+  double realTimeFactor() const { return wall_s > 0.0 ? bag_duration_s / wall_s : 0.0; }
+};
+
+void printSummary(const RunSummary& summary, std::FILE* out);
+
+}  // namespace offline
+}  // namespace vins_estimator

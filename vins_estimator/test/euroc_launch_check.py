@@ -1,0 +1,176 @@
+#!/usr/bin/python3
+"""rostest checker of vins_estimator/launch/euroc.launch (feature_tracker + vins_estimator) on the
+short simulated bag, played with `rosbag play` at 1x: the estimator initializes within a few
+seconds, keeps publishing at the feature rate, and its trajectory's 4-DOF ATE against the bag's
+ground truth stays under a threshold. Then the offline runner on the same bag: two runs give
+byte-identical CSVs, with an ATE close to the node's."""
+import filecmp
+import os
+import shutil
+import subprocess
+import sys
+import threading
+import time
+import unittest
+
+import rosbag
+import rospy
+import rostest
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import PointCloud
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from rostest_support import (count_lines, evaluate, figure, private_param,  # noqa: E402
+                             wait_for_subscribers, write_tum)
+from short_bag import ensure_short_bag  # noqa: E402
+
+# Thresholds, from measured runs with margin (docs/benchmarks.md, section vins_estimator node):
+# the 20 s bag initializes at 1.1-1.5 s with a 4-DOF ATE of 0.007-0.008 m (node and offline).
+MAX_INITIALIZATION_S = 5.0     # first odometry after the bag start
+MIN_ODOMETRY_FRACTION = 0.8    # of the 10 Hz feature frames after initialization
+MAX_ODOMETRY_GAP_S = 0.5
+MAX_ATE_4DOF_M = 0.03
+MIN_COVERAGE = 0.85
+MAX_NODE_OFFLINE_ATE_DIFFERENCE_M = 0.015
+FEATURE_RATE_HZ = 10.0         # freq of config/euroc/euroc_config.yaml
+
+
+class EurocLaunch(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("euroc_launch_check", anonymous=True)
+        cls.work_dir = private_param("work_dir")
+        cls.repo_dir = private_param("repo_dir")
+        cls.python = private_param("python")
+        cls.offline_exe = private_param("offline_exe")
+        cls.config_path = private_param("config_path")
+        cls.node_output_dir = private_param("node_output_dir")
+        cls.lock = threading.Lock()
+        cls.odometry, cls.propagated, cls.keyframe_points = [], 0, []
+        rospy.Subscriber("/vins_estimator/odometry", Odometry, cls.on_odometry, queue_size=5000)
+        rospy.Subscriber("/vins_estimator/imu_propagate", Odometry, cls.on_propagated,
+                         queue_size=5000)
+        rospy.Subscriber("/vins_estimator/keyframe_point", PointCloud, cls.on_keyframe_point,
+                         queue_size=1000)
+
+        cls.bag, cls.ground_truth = ensure_short_bag(os.path.join(cls.work_dir, "data"),
+                                                     cls.repo_dir, cls.python)
+        with rosbag.Bag(cls.bag) as bag:
+            cls.bag_start, cls.bag_end = bag.get_start_time(), bag.get_end_time()
+        missing = wait_for_subscribers({"/imu0": ["/vins_estimator"],
+                                        "/feature_tracker/feature": ["/vins_estimator"],
+                                        "/cam0/image_raw": ["/feature_tracker"]}, timeout=60.0)
+        if missing:
+            raise RuntimeError("nodes not subscribed: %s" % missing)
+        rospy.sleep(1.0)  # let our subscribers connect to the estimator's publishers
+        start = time.time()
+        subprocess.run(["rosbag", "play", "--quiet", cls.bag], check=True)
+        cls.play_wall_s = time.time() - start
+        rospy.sleep(3.0)  # the pipeline drains
+        cls.offline_results = None
+
+    @classmethod
+    def on_odometry(cls, msg):
+        with cls.lock:
+            cls.odometry.append(msg)
+
+    @classmethod
+    def on_propagated(cls, msg):
+        with cls.lock:
+            cls.propagated += 1
+
+    @classmethod
+    def on_keyframe_point(cls, msg):
+        with cls.lock:
+            cls.keyframe_points.append(msg)
+
+    def stamps(self):
+        with self.lock:
+            return [m.header.stamp.to_sec() for m in self.odometry]
+
+    def test_1_initializes_quickly(self):
+        stamps = self.stamps()
+        self.assertTrue(stamps, "no /vins_estimator/odometry at all")
+        delay = stamps[0] - self.bag_start
+        figure("node initialization, s after the bag start", "%.2f" % delay, MAX_INITIALIZATION_S)
+        self.assertLessEqual(delay, MAX_INITIALIZATION_S)
+
+    def test_2_keeps_publishing(self):
+        stamps = self.stamps()
+        self.assertGreater(len(stamps), 1)
+        expected = (self.bag_end - stamps[0]) * FEATURE_RATE_HZ
+        fraction = len(stamps) / expected
+        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
+        figure("odometry messages / feature frames after initialization", "%.2f" % fraction,
+               MIN_ODOMETRY_FRACTION)
+        figure("largest odometry gap, s", "%.2f" % max(gaps), MAX_ODOMETRY_GAP_S)
+        self.assertGreaterEqual(fraction, MIN_ODOMETRY_FRACTION)
+        self.assertLessEqual(max(gaps), MAX_ODOMETRY_GAP_S)
+        self.assertGreaterEqual(stamps[-1], self.bag_end - 1.0, "stopped before the bag's end")
+        self.assertTrue(all(b > a for a, b in zip(stamps, stamps[1:])), "stamps not increasing")
+        # The node's CSV has one line per published odometry.
+        csv = os.path.join(self.node_output_dir, "vins_result_no_loop.csv")
+        lines = count_lines(csv)
+        figure("node CSV lines - odometry messages", lines - len(stamps), "0 +- 2")
+        self.assertLessEqual(abs(lines - len(stamps)), 2)
+        # IMU-rate output: about 200 Hz once initialized.
+        rate = self.propagated / (self.bag_end - stamps[0])
+        figure("imu_propagate rate, Hz", "%.0f" % rate, 100)
+        self.assertGreaterEqual(rate, 100.0)
+
+    def test_3_keyframe_point_layout(self):
+        with self.lock:
+            clouds = list(self.keyframe_points)
+        self.assertTrue(clouds, "no /vins_estimator/keyframe_point")
+        for cloud in clouds:
+            self.assertEqual(len(cloud.channels), len(cloud.points))
+            for channel in cloud.channels:
+                self.assertEqual(len(channel.values), 5)  # x, y, u, v, id
+
+    def test_4_node_ate(self):
+        with self.lock:
+            odometry = list(self.odometry)
+        self.assertTrue(odometry)
+        tum = os.path.join(self.work_dir, "euroc_launch_odometry.tum")
+        write_tum(tum, odometry)
+        report = evaluate(self.python, self.repo_dir, self.ground_truth, tum, "tum")
+        type(self).node_ate = report["ate_4dof_rmse"]
+        figure("node 4-DOF ATE RMSE, m", "%.4f" % report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
+        figure("node trajectory coverage", "%.3f" % report["coverage"], MIN_COVERAGE)
+        self.assertLessEqual(report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
+        self.assertGreaterEqual(report["coverage"], MIN_COVERAGE)
+
+    def run_offline(self, name):
+        output = os.path.join(self.work_dir, "offline_" + name)
+        shutil.rmtree(output, ignore_errors=True)
+        start = time.time()
+        result = subprocess.run([self.offline_exe, self.config_path, self.bag, "--output-dir",
+                                 output, "--progress", "0"], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, universal_newlines=True)
+        print(result.stdout)
+        sys.stdout.flush()
+        self.assertEqual(result.returncode, 0, "vins_offline failed")
+        return os.path.join(output, "vins_result_no_loop.csv"), time.time() - start
+
+    def test_5_offline_is_deterministic_and_agrees(self):
+        first, first_s = self.run_offline("first")
+        second, second_s = self.run_offline("second")
+        identical = filecmp.cmp(first, second, shallow=False)
+        figure("offline runs with identical CSVs", int(identical), 1)
+        figure("offline run wall time, s", "%.1f / %.1f" % (first_s, second_s), "(info)")
+        self.assertTrue(identical, "two offline runs on the same bag differ")
+        self.assertGreater(count_lines(first), 0)
+
+        report = evaluate(self.python, self.repo_dir, self.ground_truth, first, "vins")
+        figure("offline 4-DOF ATE RMSE, m", "%.4f" % report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
+        self.assertLessEqual(report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
+        node_ate = getattr(type(self), "node_ate", None)
+        self.assertIsNotNone(node_ate, "the node's ATE was not measured (test_4 failed)")
+        difference = abs(report["ate_4dof_rmse"] - node_ate)
+        figure("|offline - node| 4-DOF ATE, m", "%.4f" % difference,
+               MAX_NODE_OFFLINE_ATE_DIFFERENCE_M)
+        self.assertLessEqual(difference, MAX_NODE_OFFLINE_ATE_DIFFERENCE_M)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("vins_estimator", "euroc_launch", EurocLaunch)
