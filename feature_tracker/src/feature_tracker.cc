@@ -70,7 +70,7 @@ const TrackerParams& validated(const TrackerParams& params) {
 
 FeatureTracker::FeatureTracker(const TrackerParams& params)
     : params_(validated(params)),
-      clahe_(cv::createCLAHE(kClaheClipLimit, cv::Size(kClaheTiles, kClaheTiles))),
+      clahe_(kClaheClipLimit, kClaheTiles),
       rate_limiter_(params.freq),
       detector_(detectorOptions(params)),
       outlier_rejector_(params.f_threshold, cv::Size(params.image_width, params.image_height)) {}
@@ -188,7 +188,7 @@ FrameResult FeatureTracker::processImage(const cv::Mat& image, double timestamp)
 
 void FeatureTracker::equalize(const cv::Mat& image) {
   if (params_.equalize) {
-    clahe_->apply(image, equalized_);
+    clahe_.apply(image, equalized_);
     working_image_ = equalized_;
   } else {
     working_image_ = image;

@@ -5,9 +5,9 @@
 #pragma once
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "feature_tracker/clahe_equalizer.h"
 #include "feature_tracker/frame_result.h"
 #include "feature_tracker/fundamental_outlier_rejector.h"
 #include "feature_tracker/masked_corner_detector.h"
@@ -60,7 +60,7 @@ class FeatureTracker {
   bool insideImage(const cv::Point2f& p) const;
 
   TrackerParams params_;
-  cv::Ptr<cv::CLAHE> clahe_;
+  ClaheEqualizer clahe_;
   PublishRateLimiter rate_limiter_;
   MaskedCornerDetector detector_;
   FundamentalOutlierRejector outlier_rejector_;
