@@ -284,6 +284,25 @@ void reportDetection(const TrackerParams& params, const std::vector<cv::Mat>& fr
   }
 }
 
+// CLAHE (clip 3, 8x8) alone: ClaheEqualizer against cv::CLAHE.
+void reportEqualization(const std::vector<cv::Mat>& frames) {
+  ClaheEqualizer ours(3.0, 8);
+  const auto opencv = cv::createCLAHE(3.0, cv::Size(8, 8));
+  std::vector<double> ours_cpu, ours_wall, opencv_cpu, opencv_wall;
+  cv::Mat out;
+  for (const cv::Mat& frame : frames) {
+    const FrameTimer a;
+    ours.apply(frame, out);
+    a.stop(ours_cpu, ours_wall);
+    const FrameTimer b;
+    opencv->apply(frame, out);
+    b.stop(opencv_cpu, opencv_wall);
+  }
+  std::printf("equalization (CLAHE 3, 8x8)                        CPU median: ClaheEqualizer "
+              "%5.2f ms, cv::CLAHE %5.2f ms\n",
+              percentile(ours_cpu, 0.5), percentile(opencv_cpu, 0.5));
+}
+
 void report(const char* what, const Timing& t, bool stages) {
   std::printf("%-50s CPU median %5.2f ms p95 %5.2f ms | wall median %5.2f ms p95 %5.2f ms | "
               "%.1f features/frame\n",
@@ -326,6 +345,7 @@ int run(int argc, char** argv) {
   report("synthetic 752x480, plain OpenCV pipeline", timePlainOpenCv(params, synthetic, passes),
          false);
   reportDetection(params, synthetic);
+  reportEqualization(real);
   return 0;
 }
 
