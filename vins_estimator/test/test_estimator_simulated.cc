@@ -25,9 +25,12 @@ struct Sequence {
   std::vector<Eigen::Vector3d> true_positions;  // body, at frame times
 };
 
-Sequence simulateSequence(double duration, unsigned seed) {
+// `camera_delay`: image stamps lag the IMU clock by this much (s), i.e. the true td = -delay.
+Sequence simulateSequence(double duration, unsigned seed, double camera_delay = 0.0,
+                          double rotation_amplitude_deg = 10.0) {
   SimulationOptions motion;  // the initialization tests' trajectory, run for longer
   motion.drift_velocity = Eigen::Vector3d(0.0, 0.25, 0.05);
+  motion.rotation_amplitude_deg = rotation_amplitude_deg;
   Eigen::Matrix3d R_bc;
   Eigen::Vector3d t_bc;
   testing::eurocExtrinsic(&R_bc, &t_bc);
@@ -64,7 +67,7 @@ Sequence simulateSequence(double duration, unsigned seed) {
     const Eigen::Matrix3d R_wc = s.R_wb * R_bc;
     const Eigen::Vector3d p_wc = s.p + s.R_wb * t_bc;
     FeatureFrame frame;
-    frame.timestamp = 100.0 + t;
+    frame.timestamp = 100.0 + t + camera_delay;
     for (size_t id = 0; id < landmarks.size(); ++id) {
       const Eigen::Vector3d c = R_wc.transpose() * (landmarks[id] - p_wc);
       Eigen::Vector2d xy(c.x() / c.z(), c.y() / c.z());
@@ -112,6 +115,8 @@ double rigidAlignedRmse(const std::vector<Eigen::Vector3d>& estimate,
 }
 
 struct RunResult {
+  Eigen::Matrix3d R_bc = Eigen::Matrix3d::Identity();
+  double td = 0.0;
   int initialized_frame = -1;
   int failure_resets = 0;
   std::vector<Eigen::Vector3d> estimate, truth;
@@ -147,6 +152,8 @@ RunResult run(const Sequence& seq, const EstimatorParams& params, int reset_at_f
       }
     }
   }
+  result.R_bc = estimator.extrinsicRotation();
+  result.td = estimator.timeOffset();
   if (!solve_ms.empty()) {
     std::nth_element(solve_ms.begin(), solve_ms.begin() + solve_ms.size() / 2, solve_ms.end());
     result.median_solve_ms = solve_ms[solve_ms.size() / 2];
@@ -181,6 +188,38 @@ TEST(EstimatorSimulated, RecoversAfterReset) {
   }
   std::printf("  figure: tracked frames = %zu of %zu\n", r.estimate.size(), seq.frames.size());
   EXPECT_EQ(frames_after_reset, 1) << "no tracking output at the end after the reset";
+}
+
+TEST(EstimatorSimulated, CalibratesExtrinsicRotation) {
+  const Sequence seq = simulateSequence(20.0, 7, 0.0, /*rotation_amplitude_deg=*/20.0);
+  EstimatorParams params = simulationParams();
+  const Eigen::Matrix3d R_bc_true = params.R_bc;
+  params.extrinsic_mode = ExtrinsicMode::kCalibrate;  // R_bc and t_bc unknown
+  params.R_bc.setIdentity();
+  params.t_bc.setZero();
+  const RunResult r = run(seq, params);
+  ASSERT_GE(r.initialized_frame, 0);
+  const double error_deg = testing::rotationErrorDeg(r.R_bc, R_bc_true);
+  std::printf("  figure: calibrated R_bc error = %.3f deg (threshold 1 deg)\n", error_deg);
+  std::printf("  figure: initialized after %.1f s, failure resets = %d\n",
+              r.initialized_frame / 10.0, r.failure_resets);
+  EXPECT_LT(error_deg, 1.0);
+  EXPECT_EQ(r.failure_resets, 0);
+}
+
+TEST(EstimatorSimulated, EstimatesCameraDelay) {
+  const double delay = 0.010;  // image stamps 10 ms late: td = -10 ms
+  const Sequence seq = simulateSequence(25.0, 9, delay);
+  EstimatorParams params = simulationParams();
+  params.estimate_td = true;
+  params.td = 0.0;
+  const RunResult r = run(seq, params);
+  ASSERT_GE(r.initialized_frame, 0);
+  const double error_ms = std::abs(r.td - (-delay)) * 1e3;
+  std::printf("  figure: estimated td = %.2f ms, true -10 ms, error = %.2f ms (threshold 2 ms)\n",
+              r.td * 1e3, error_ms);
+  EXPECT_LT(error_ms, 2.0);
+  EXPECT_EQ(r.failure_resets, 0);
 }
 
 }  // namespace
