@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """rostest: bad input to the vins_estimator node (with the feature tracker, as in euroc.launch).
-Plays the short simulated bag itself at 1x and injects: a feature frame before any IMU and a
+Plays the short simulated bag itself at 2x and injects: a feature frame before any IMU and a
 malformed feature message, a duplicated and a backwards IMU stamp, an IMU sample with NaNs, and
 a 1 s IMU gap. The node must stay up, say what happened in its log, re-initialize after the
 resets and publish odometry afterwards."""
@@ -25,9 +25,10 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 from rostest_support import figure, private_param, wait_for_subscribers  # noqa: E402
 from short_bag import ensure_short_bag  # noqa: E402
 
-# Injection times, s after the bag start.
-DUPLICATE_AT = 3.0
-BACKWARDS_AT = 4.5  # >= 1 s after the duplicate: the node throttles this warning to 1 Hz
+PLAY_RATE = 2.0
+# Injection times, s of bag time after the bag start.
+DUPLICATE_AT = 2.5
+BACKWARDS_AT = 5.0  # 1.25 s of wall time after the duplicate: the node throttles that warning to 1 Hz
 NAN_AT = 6.0
 GAP_FROM, GAP_TO = 8.0, 9.0
 MAX_REINITIALIZATION_S = 6.0  # from the end of the gap to the first odometry
@@ -100,7 +101,7 @@ class BadInput(unittest.TestCase):
         wall_start = time.time()
         for topic, msg, stamp in messages:
             offset = stamp.to_sec() - t0
-            delay = wall_start + offset - time.time()
+            delay = wall_start + offset / PLAY_RATE - time.time()
             if delay > 0:
                 time.sleep(delay)
             if rospy.is_shutdown():

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """rostest checker of vins_estimator/launch/euroc.launch (feature_tracker + vins_estimator) on the
-short simulated bag, played with `rosbag play` at 1x: the estimator initializes within a few
+short simulated bag, played with `rosbag play` at 2x: the estimator initializes within a few
 seconds, keeps publishing at the feature rate, and its trajectory's 4-DOF ATE against the bag's
 ground truth stays under a threshold. Then the offline runner on the same bag: two runs give
 byte-identical CSVs, with an ATE close to the node's."""
@@ -33,6 +33,7 @@ MAX_ATE_4DOF_M = 0.03
 MIN_COVERAGE = 0.85
 MAX_NODE_OFFLINE_ATE_DIFFERENCE_M = 0.015
 FEATURE_RATE_HZ = 10.0         # freq of config/euroc/euroc_config.yaml
+PLAY_RATE = 2.0                # keeps the test short; the node keeps up on 2 loaded cores
 
 
 class EurocLaunch(unittest.TestCase):
@@ -64,7 +65,7 @@ class EurocLaunch(unittest.TestCase):
             raise RuntimeError("nodes not subscribed: %s" % missing)
         rospy.sleep(1.0)  # let our subscribers connect to the estimator's publishers
         start = time.time()
-        subprocess.run(["rosbag", "play", "--quiet", cls.bag], check=True)
+        subprocess.run(["rosbag", "play", "--quiet", "--rate", str(PLAY_RATE), cls.bag], check=True)
         cls.play_wall_s = time.time() - start
         rospy.sleep(3.0)  # the pipeline drains
         cls.offline_results = None
@@ -114,7 +115,7 @@ class EurocLaunch(unittest.TestCase):
         figure("node CSV lines - odometry messages", lines - len(stamps), "0 +- 2")
         self.assertLessEqual(abs(lines - len(stamps)), 2)
         # IMU-rate output: about 200 Hz once initialized.
-        rate = self.propagated / (self.bag_end - stamps[0])
+        rate = self.propagated / (self.bag_end - stamps[0])  # per second of bag time
         figure("imu_propagate rate, Hz", "%.0f" % rate, 100)
         self.assertGreaterEqual(rate, 100.0)
 
