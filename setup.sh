@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # One-command setup for a fresh Debian 12 machine (run as root or with sudo available).
-#   ./setup.sh            install dependencies, build the workspace (Release), generate the default bag
+#   ./setup.sh            install dependencies, build the workspace (Release), generate the default
+#                         bag and run the main job on it (support_files/scripts/run_default.sh)
 #   ./setup.sh --deps     only install dependencies
 #   ./setup.sh --build    only (re)build the workspace
 # Idempotent: re-running skips what is already there.
@@ -72,6 +73,7 @@ MODE="${1:-all}"
 case "$MODE" in
   --deps) install_deps ;;
   --build) install_deps; setup_python_env; build_workspace ;;
-  all|--all) install_deps; setup_python_env; build_workspace ;;
+  all|--all) install_deps; setup_python_env; build_workspace
+    "$REPO/support_files/scripts/run_default.sh" ;;
   *) echo "usage: $0 [--deps|--build]" >&2; exit 2 ;;
 esac
