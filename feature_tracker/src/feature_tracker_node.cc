@@ -4,6 +4,7 @@
 #include <camera_model/config_file.h>
 #include <cv_bridge/cv_bridge.h>
 #include <image_transport/image_transport.h>
+#include <opencv2/core.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud.h>
@@ -147,6 +148,9 @@ class TrackerNode {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "feature_tracker");
+  // The per-image OpenCV calls are small: a thread pool costs more CPU (its workers spin between
+  // jobs) than it saves in latency.
+  cv::setNumThreads(1);
   ros::NodeHandle nh;
   ros::NodeHandle private_nh("~");
   std::string config_file, vins_folder;

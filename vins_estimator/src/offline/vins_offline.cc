@@ -2,6 +2,7 @@
 //   rosrun vins_estimator vins_offline <config.yaml> <bag> [--output-dir D] [--vins-folder F]
 //                                      [--wall-clock-budget] [--progress S]
 #include <camera_model/config_file.h>
+#include <opencv2/core.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -30,6 +31,9 @@ void printUsage(std::FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The tracker's OpenCV calls are small: a thread pool costs more CPU (its workers spin between
+  // jobs) than it saves in wall time, and one thread keeps the run simple to reason about.
+  cv::setNumThreads(1);
   vins_estimator::offline::BagRunOptions options;
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i) {
