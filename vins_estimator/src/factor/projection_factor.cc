@@ -36,14 +36,7 @@ bool ProjectionFactor::Evaluate(double const* const* parameters, double* residua
   if (!need_jacobians) return true;
 
   const pg::Matrix23 reduce = sqrt_info * df;
-  using JacobianPose = Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor>;
-  const pg::Matrix36* pose_blocks[3] = {&transfer.pose_i, &transfer.pose_j, &transfer.extrinsic};
-  for (int k = 0; k < 3; ++k) {
-    if (jacobians[k] == nullptr) continue;
-    Eigen::Map<JacobianPose> J(jacobians[k]);
-    J.leftCols<kPoseTangentSize>() = reduce * *pose_blocks[k];
-    J.col(kPoseTangentSize).setZero();
-  }
+  pg::writePoseJacobians(reduce, transfer, jacobians);
   if (jacobians[3] != nullptr) {
     Eigen::Map<Eigen::Vector2d> J(jacobians[3]);
     J =

@@ -89,5 +89,17 @@ void validateRay(ProjectionResidual type, const Eigen::Vector3d& ray, const char
   }
 }
 
+void writePoseJacobians(const Matrix23& reduce, const TransferJacobians& transfer,
+                        double** jacobians) {
+  using JacobianPose = Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor>;
+  const Matrix36* pose_blocks[3] = {&transfer.pose_i, &transfer.pose_j, &transfer.extrinsic};
+  for (int k = 0; k < 3; ++k) {
+    if (jacobians[k] == nullptr) continue;
+    Eigen::Map<JacobianPose> J(jacobians[k]);
+    J.leftCols<kPoseTangentSize>() = reduce * *pose_blocks[k];
+    J.col(kPoseTangentSize).setZero();
+  }
+}
+
 }  // namespace projection_geometry
 }  // namespace vins_estimator

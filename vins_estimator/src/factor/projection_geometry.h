@@ -50,6 +50,12 @@ class ObservationFunction {
 // Orthonormal basis (rows) of the plane orthogonal to `bearing` (normalized internally).
 Matrix23 makeTangentBasis(const Eigen::Vector3d& bearing);
 
+// Fills the Jacobians of the three pose blocks (pose_i, pose_j, extrinsic; PoseManifold
+// convention: 6 tangent columns, zero 7th) from d residual / d point_j (`reduce`, 2x3) and the
+// transfer Jacobians. Null entries of `jacobians` are skipped.
+void writePoseJacobians(const Matrix23& reduce, const TransferJacobians& transfer,
+                        double** jacobians);
+
 // Throws std::invalid_argument when `ray` is not finite, is zero, or (normalized-plane residual)
 // does not point in front of the camera.
 void validateRay(ProjectionResidual type, const Eigen::Vector3d& ray, const char* what);

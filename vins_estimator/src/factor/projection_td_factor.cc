@@ -59,14 +59,7 @@ bool ProjectionTdFactor::Evaluate(double const* const* parameters, double* resid
   if (!need_jacobians) return true;
 
   const pg::Matrix23 reduce = sqrt_info * df_point;
-  using JacobianPose = Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor>;
-  const pg::Matrix36* pose_blocks[3] = {&transfer.pose_i, &transfer.pose_j, &transfer.extrinsic};
-  for (int k = 0; k < 3; ++k) {
-    if (jacobians[k] == nullptr) continue;
-    Eigen::Map<JacobianPose> J(jacobians[k]);
-    J.leftCols<kPoseTangentSize>() = reduce * *pose_blocks[k];
-    J.col(kPoseTangentSize).setZero();
-  }
+  pg::writePoseJacobians(reduce, transfer, jacobians);
   const pg::Matrix23 reduce_point_i = reduce * transfer.point_i;
   if (jacobians[3] != nullptr) {
     Eigen::Map<Eigen::Vector2d> J(jacobians[3]);
