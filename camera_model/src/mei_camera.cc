@@ -15,10 +15,7 @@ MeiParameters MeiParameters::fromConfig(const ConfigFile& config) {
   params.image_width = common.image_width;
   params.image_height = common.image_height;
   params.xi = config.getNestedDouble("mirror_parameters", "xi");
-  params.k1 = config.getNestedDouble("distortion_parameters", "k1");
-  params.k2 = config.getNestedDouble("distortion_parameters", "k2");
-  params.p1 = config.getNestedDouble("distortion_parameters", "p1");
-  params.p2 = config.getNestedDouble("distortion_parameters", "p2");
+  detail::readRadtanKeys(config, params);
   params.gamma1 = config.getNestedDouble("projection_parameters", "gamma1");
   params.gamma2 = config.getNestedDouble("projection_parameters", "gamma2");
   params.u0 = config.getNestedDouble("projection_parameters", "u0");
@@ -30,10 +27,7 @@ MeiParameters MeiParameters::fromConfig(const ConfigFile& config) {
 void MeiParameters::validate(const std::string& source) const {
   detail::requireImageSize(source, image_width, image_height);
   detail::requireNonNegative(source, "mirror_parameters.xi", xi);
-  detail::requireFinite(source, "distortion_parameters.k1", k1);
-  detail::requireFinite(source, "distortion_parameters.k2", k2);
-  detail::requireFinite(source, "distortion_parameters.p1", p1);
-  detail::requireFinite(source, "distortion_parameters.p2", p2);
+  detail::requireFiniteRadtan(source, *this);
   detail::requirePositive(source, "projection_parameters.gamma1", gamma1);
   detail::requirePositive(source, "projection_parameters.gamma2", gamma2);
   detail::requireFinite(source, "projection_parameters.u0", u0);

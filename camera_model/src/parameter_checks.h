@@ -61,5 +61,23 @@ inline CommonCameraKeys readCommonCameraKeys(const ConfigFile& config) {
   return keys;
 }
 
+// The radial-tangential block `distortion_parameters` {k1, k2, p1, p2} of the PINHOLE and MEI
+// models, read into and checked on any parameter struct with those four fields.
+template <typename Parameters>
+void readRadtanKeys(const ConfigFile& config, Parameters& params) {
+  params.k1 = config.getNestedDouble("distortion_parameters", "k1");
+  params.k2 = config.getNestedDouble("distortion_parameters", "k2");
+  params.p1 = config.getNestedDouble("distortion_parameters", "p1");
+  params.p2 = config.getNestedDouble("distortion_parameters", "p2");
+}
+
+template <typename Parameters>
+void requireFiniteRadtan(const std::string& source, const Parameters& params) {
+  requireFinite(source, "distortion_parameters.k1", params.k1);
+  requireFinite(source, "distortion_parameters.k2", params.k2);
+  requireFinite(source, "distortion_parameters.p1", params.p1);
+  requireFinite(source, "distortion_parameters.p2", params.p2);
+}
+
 }  // namespace detail
 }  // namespace camera_model

@@ -12,10 +12,7 @@ PinholeParameters PinholeParameters::fromConfig(const ConfigFile& config) {
   params.camera_name = common.camera_name;
   params.image_width = common.image_width;
   params.image_height = common.image_height;
-  params.k1 = config.getNestedDouble("distortion_parameters", "k1");
-  params.k2 = config.getNestedDouble("distortion_parameters", "k2");
-  params.p1 = config.getNestedDouble("distortion_parameters", "p1");
-  params.p2 = config.getNestedDouble("distortion_parameters", "p2");
+  detail::readRadtanKeys(config, params);
   params.fx = config.getNestedDouble("projection_parameters", "fx");
   params.fy = config.getNestedDouble("projection_parameters", "fy");
   params.cx = config.getNestedDouble("projection_parameters", "cx");
@@ -26,10 +23,7 @@ PinholeParameters PinholeParameters::fromConfig(const ConfigFile& config) {
 
 void PinholeParameters::validate(const std::string& source) const {
   detail::requireImageSize(source, image_width, image_height);
-  detail::requireFinite(source, "distortion_parameters.k1", k1);
-  detail::requireFinite(source, "distortion_parameters.k2", k2);
-  detail::requireFinite(source, "distortion_parameters.p1", p1);
-  detail::requireFinite(source, "distortion_parameters.p2", p2);
+  detail::requireFiniteRadtan(source, *this);
   detail::requirePositive(source, "projection_parameters.fx", fx);
   detail::requirePositive(source, "projection_parameters.fy", fy);
   detail::requireFinite(source, "projection_parameters.cx", cx);
