@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.16)
+project(pose_graph)
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp std_msgs sensor_msgs nav_msgs geometry_msgs visualization_msgs cv_bridge camera_model)
+find_package(Ceres REQUIRED)
+find_package(Eigen3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES pose_graph_core
+  CATKIN_DEPENDS roscpp std_msgs sensor_msgs nav_msgs geometry_msgs visualization_msgs cv_bridge
+    camera_model
+)
+
+# ---------------------------------------------------------------------------------------------
+# ROS-free core library (plain C++17 + Eigen/Ceres/OpenCV):
+#   src/place_recognition/  BRIEF, vocabulary, bag-of-words database, loop candidate verification
+#   src/graph/              keyframes, the 4-DOF pose graph and its optimization, drift correction
+#   src/*.cc                parameters and what ties the two together
+# Code that needs ROS goes to src/node/ (not part of the core).
+file(GLOB POSE_GRAPH_CORE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/place_recognition/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/graph/*.cc
+)
+if(NOT POSE_GRAPH_CORE_SOURCES)
+  message(STATUS "pose_graph: no core sources yet, nothing to build")
+  return()
+endif()
+add_library(pose_graph_core ${POSE_GRAPH_CORE_SOURCES})
+target_include_directories(pose_graph_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(pose_graph_core PUBLIC camera_model Ceres::ceres ${OpenCV_LIBS})
+
+# ---------------------------------------------------------------------------------------------
+# ROS side (node, tools that need rosbag) is described in node.cmake once it exists.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/node.cmake)
+endif()
+
+# Tools (vocabulary training etc.): every tools/<name>.cc is one executable pose_graph_<name>.
+file(GLOB POSE_GRAPH_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cc)
+foreach(tool_source ${POSE_GRAPH_TOOLS})
+  get_filename_component(tool_name ${tool_source} NAME_WE)
+  add_executable(pose_graph_${tool_name} ${tool_source})
+  target_link_libraries(pose_graph_${tool_name} pose_graph_core)
+endforeach()
+
+# Benchmarks (not tests; figures go to docs/benchmarks.md).
+file(GLOB POSE_GRAPH_BENCHMARKS CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/benchmark/benchmark_*.cc)
+foreach(benchmark_source ${POSE_GRAPH_BENCHMARKS})
+  get_filename_component(benchmark_name ${benchmark_source} NAME_WE)
+  add_executable(pose_graph_${benchmark_name} ${benchmark_source})
+  target_link_libraries(pose_graph_${benchmark_name} pose_graph_core)
+endforeach()
+
+# ---------------------------------------------------------------------------------------------
+# Tests: every test/test_<name>.cc is one gtest binary pose_graph_test_<name>.
+if(CATKIN_ENABLE_TESTING)
+  file(GLOB POSE_GRAPH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/test_*.cc)
+  foreach(test_source ${POSE_GRAPH_TESTS})
+    get_filename_component(test_name ${test_source} NAME_WE)
+    string(REGEX REPLACE "^test_" "" test_name ${test_name})
+    vins_add_gtest(pose_graph_test_${test_name} ${test_source} LIBRARIES pose_graph_core)
+  endforeach()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/rostests.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/test/rostests.cmake)
+  endif()
+endif()
