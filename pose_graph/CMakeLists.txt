@@ -5,7 +5,7 @@ find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs sensor_msgs nav_msgs geometry_msgs visualization_msgs cv_bridge camera_model)
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
 
 catkin_package(
   INCLUDE_DIRS include
