@@ -83,6 +83,8 @@ if(CATKIN_ENABLE_TESTING)
     LIBRARIES vins_estimator_ros)
   vins_add_gtest(vins_estimator_test_run_statistics test/node/test_run_statistics.cc
     LIBRARIES vins_estimator_offline)
+  vins_add_gtest(vins_estimator_test_bounded_queue test/node/test_bounded_queue.cc
+    LIBRARIES vins_estimator_offline)
 
   # rostests of launch/euroc.launch (+ the offline runner) and of bad input, on the short
   # simulated bag (generated into the build folder on first use: test/short_bag.py). They run

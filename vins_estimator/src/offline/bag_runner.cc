@@ -9,10 +9,14 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <exception>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
+#include <thread>
 
 #include "node/message_conversion.h"
+#include "offline/bounded_queue.h"
 
 namespace vins_estimator {
 namespace offline {
@@ -84,6 +88,7 @@ BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
 BagRunner::~BagRunner() = default;
 
 void BagRunner::warn(const std::string& kind, const std::string& message) {
+  std::lock_guard<std::mutex> lock(warnings_mutex_);
   const size_t count = ++warnings_[kind];
   if (count <= kWarningsShownPerKind) {
     std::fprintf(options_.log, "[vins_offline] warning: %s%s\n", message.c_str(),
@@ -113,7 +118,7 @@ RunSummary BagRunner::run() {
   summary_ = RunSummary{};
   estimator_ms_.clear();
   std::vector<double> tracker_ms;
-  const auto wall_start = std::chrono::steady_clock::now();
+  wall_start_ = std::chrono::steady_clock::now();
   const double cpu_start = cpuSeconds();
 
   rosbag::Bag bag;
@@ -131,18 +136,61 @@ RunSummary BagRunner::run() {
   }
   bag_start_ = view.getBeginTime().toSec();
   summary_.bag_duration_s = (view.getEndTime() - view.getBeginTime()).toSec();
-  double next_progress = options_.progress_interval;
+  next_progress_ = options_.progress_interval;
 
+  if (options_.pipelined) {
+    // Enough for a few frames' worth of IMU samples and frames: the tracker may run ahead.
+    BoundedQueue<EstimatorInput> queue(256);
+    std::exception_ptr estimator_error;
+    std::thread estimator_thread([this, &queue, &estimator_error] {
+      try {
+        while (std::optional<EstimatorInput> input = queue.pop()) feedEstimator(*input);
+      } catch (...) {
+        estimator_error = std::current_exception();
+        queue.close();  // the reading thread stops at its next push
+      }
+    });
+    try {
+      readAndTrack(view, [&queue](EstimatorInput&& input) { return queue.push(std::move(input)); },
+                   &tracker_ms);
+    } catch (...) {
+      queue.close();
+      estimator_thread.join();
+      throw;
+    }
+    queue.close();
+    estimator_thread.join();
+    if (estimator_error) std::rethrow_exception(estimator_error);
+  } else {
+    readAndTrack(view, [this](EstimatorInput&& input) {
+      feedEstimator(input);
+      return true;
+    }, &tracker_ms);
+  }
+  bag.close();
+
+  summary_.frames_processed = loop_->framesProcessed();
+  summary_.poses_written = loop_->posesWritten();
+  summary_.failure_resets = loop_->failureResets();
+  summary_.input_resets = loop_->inputResets();
+  summary_.wall_s = millisecondsSince(wall_start_) / 1000.0;
+  summary_.cpu_s = cpuSeconds() - cpu_start;
+  summary_.tracker = summarizeTimes(tracker_ms);
+  summary_.estimator = summarizeTimes(estimator_ms_);
+  if (loop_->writeFailures() > 0) {
+    warn("write", std::to_string(loop_->writeFailures()) + " lines could not be written to " +
+                      estimator_params_.result_csv);
+  }
+  return summary_;
+}
+
+void BagRunner::readAndTrack(rosbag::View& view,
+                             const std::function<bool(EstimatorInput&&)>& emit,
+                             std::vector<double>* tracker_ms) {
+  const std::string& imu_topic = estimator_params_.imu_topic;
+  const std::string& image_topic = tracker_params_.image_topic;
   for (const rosbag::MessageInstance& message : view) {
     const double bag_time = message.getTime().toSec() - bag_start_;
-    if (options_.progress_interval > 0.0 && bag_time >= next_progress) {
-      std::fprintf(options_.log,
-                   "[vins_offline] %.1f / %.1f s of bag, %zu frames, %s, %.1f s wall\n", bag_time,
-                   summary_.bag_duration_s, loop_->framesProcessed(),
-                   loop_->estimator().initialized() ? "initialized" : "not initialized",
-                   millisecondsSince(wall_start) / 1000.0);
-      next_progress += options_.progress_interval;
-    }
     if (message.getTopic() == imu_topic) {
       const sensor_msgs::Imu::ConstPtr imu = message.instantiate<sensor_msgs::Imu>();
       if (!imu) {
@@ -150,12 +198,11 @@ RunSummary BagRunner::run() {
         continue;
       }
       ++summary_.imu_samples;
-      const InputOutcome outcome = loop_->addImu(ros_io::imuSampleFromMsg(*imu));
-      if (outcome.status != InputStatus::kAccepted) {
-        ++summary_.input_problems;
-        warn(std::string("imu ") + toString(outcome.status),
-             "IMU sample at " + std::to_string(bag_time) + " s: " + toString(outcome.status));
-      }
+      EstimatorInput input;
+      input.kind = EstimatorInput::Kind::kImu;
+      input.bag_time = bag_time;
+      input.imu = ros_io::imuSampleFromMsg(*imu);
+      if (!emit(std::move(input))) return;
       continue;
     }
 
@@ -178,11 +225,14 @@ RunSummary BagRunner::run() {
     const auto tracker_start = std::chrono::steady_clock::now();
     const feature_tracker::FrameResult result =
         tracker_->processImage(grey->image, image->header.stamp.toSec());
-    tracker_ms.push_back(millisecondsSince(tracker_start));
+    tracker_ms->push_back(millisecondsSince(tracker_start));
     if (result.restarted) {
       std::fprintf(options_.log, "[vins_offline] tracker restarted at t = %.2f s: %s\n", bag_time,
                    result.message.c_str());
-      loop_->restart();
+      EstimatorInput input;
+      input.kind = EstimatorInput::Kind::kRestart;
+      input.bag_time = bag_time;
+      if (!emit(std::move(input))) return;
     }
     if (feature_tracker::isRejected(result.status)) {
       ++summary_.images_skipped;
@@ -192,35 +242,51 @@ RunSummary BagRunner::run() {
     }
     if (result.status != feature_tracker::FrameStatus::kPublished) continue;
     ++summary_.feature_frames;
-    FeatureFrame frame;
+    EstimatorInput input;
+    input.kind = EstimatorInput::Kind::kFrame;
+    input.bag_time = bag_time;
+    input.stamp_ns = ros_io::toNanoseconds(image->header.stamp);
     std::string error;
-    if (!toFeatureFrame(result.features, image->header.stamp, &frame, &error)) {
+    if (!toFeatureFrame(result.features, image->header.stamp, &input.frame, &error)) {
       warn("feature frame", "feature frame dropped: " + error);
       continue;
     }
-    const InputOutcome outcome =
-        loop_->addFrame(frame, ros_io::toNanoseconds(image->header.stamp));
-    if (outcome.status != InputStatus::kAccepted) {
-      ++summary_.input_problems;
-      warn(std::string("frame ") + toString(outcome.status),
-           "feature frame at " + std::to_string(bag_time) + " s: " + toString(outcome.status));
+    if (!emit(std::move(input))) return;
+  }
+}
+
+void BagRunner::feedEstimator(const EstimatorInput& input) {
+  if (options_.progress_interval > 0.0 && input.bag_time >= next_progress_) {
+    std::fprintf(options_.log, "[vins_offline] %.1f / %.1f s of bag, %zu frames, %s, %.1f s wall\n",
+                 input.bag_time, summary_.bag_duration_s, loop_->framesProcessed(),
+                 loop_->estimator().initialized() ? "initialized" : "not initialized",
+                 millisecondsSince(wall_start_) / 1000.0);
+    next_progress_ += options_.progress_interval;
+  }
+  switch (input.kind) {
+    case EstimatorInput::Kind::kImu: {
+      const InputOutcome outcome = loop_->addImu(input.imu);
+      if (outcome.status != InputStatus::kAccepted) {
+        ++summary_.input_problems;
+        warn(std::string("imu ") + toString(outcome.status),
+             "IMU sample at " + std::to_string(input.bag_time) + " s: " + toString(outcome.status));
+      }
+      break;
+    }
+    case EstimatorInput::Kind::kRestart:
+      loop_->restart();
+      break;
+    case EstimatorInput::Kind::kFrame: {
+      const InputOutcome outcome = loop_->addFrame(input.frame, input.stamp_ns);
+      if (outcome.status != InputStatus::kAccepted) {
+        ++summary_.input_problems;
+        warn(std::string("frame ") + toString(outcome.status),
+             "feature frame at " + std::to_string(input.bag_time) + " s: " +
+                 toString(outcome.status));
+      }
+      break;
     }
   }
-  bag.close();
-
-  summary_.frames_processed = loop_->framesProcessed();
-  summary_.poses_written = loop_->posesWritten();
-  summary_.failure_resets = loop_->failureResets();
-  summary_.input_resets = loop_->inputResets();
-  summary_.wall_s = millisecondsSince(wall_start) / 1000.0;
-  summary_.cpu_s = cpuSeconds() - cpu_start;
-  summary_.tracker = summarizeTimes(tracker_ms);
-  summary_.estimator = summarizeTimes(estimator_ms_);
-  if (loop_->writeFailures() > 0) {
-    warn("write", std::to_string(loop_->writeFailures()) + " lines could not be written to " +
-                      estimator_params_.result_csv);
-  }
-  return summary_;
 }
 
 }  // namespace offline

@@ -2,16 +2,22 @@
 // estimator in one process, in bag order, as fast as possible: images through FeatureTracker
 // (same parameters and publishing-rate logic as the feature_tracker node), the published feature
 // frames through the same message conversion as the vins_estimator node, and everything through
-// the node's EstimationLoop. Writes the same vins_result_no_loop.csv. Deterministic: no threads
-// with a run-dependent order, and no wall-clock solver budget (see BagRunOptions).
+// the node's EstimationLoop. Writes the same vins_result_no_loop.csv. Deterministic: the tracker
+// (with the bag reading) and the estimator run on two threads joined by a FIFO, so the estimator
+// sees exactly the inputs and order of a single-threaded run, and there is no wall-clock solver
+// budget (see BagRunOptions).
 #pragma once
 
+#include <chrono>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include <feature_tracker/feature_tracker.h>
+#include <rosbag/view.h>
 
 #include "offline/run_statistics.h"
 #include "vins_estimator/estimator_params.h"
@@ -28,6 +34,8 @@ struct BagRunOptions {
   // The node bounds each solve by max_solver_time of wall time; offline that would make results
   // depend on the machine's load, so by default only the iteration budget applies.
   bool wall_clock_solver_budget = false;
+  // Tracker and estimator on two threads (same results, ~1.5x less wall time on two cores).
+  bool pipelined = true;
   double progress_interval = 10.0;  // bag seconds between progress lines; <= 0: none
   std::FILE* log = stderr;          // progress and warnings
 };
@@ -46,7 +54,23 @@ class BagRunner {
   const EstimatorParams& estimatorParams() const { return estimator_params_; }
 
  private:
+  // One input of the estimator, in bag order (made by the reading/tracking thread).
+  struct EstimatorInput {
+    enum class Kind { kImu, kFrame, kRestart };
+    Kind kind = Kind::kImu;
+    double bag_time = 0.0;  // s since the bag's start
+    ImuSample imu;
+    FeatureFrame frame;
+    int64_t stamp_ns = 0;
+  };
+
+  // Reads the bag, tracks the images and hands every estimator input to `emit` in bag order.
+  void readAndTrack(rosbag::View& view, const std::function<bool(EstimatorInput&&)>& emit,
+                    std::vector<double>* tracker_ms);
+  // Estimator side: feeds one input to the EstimationLoop (and prints progress).
+  void feedEstimator(const EstimatorInput& input);
   void onFrame(const ProcessedFrame& frame);
+  // Thread-safe: both threads warn.
   void warn(const std::string& kind, const std::string& message);
 
   BagRunOptions options_;
@@ -54,8 +78,13 @@ class BagRunner {
   feature_tracker::TrackerParams tracker_params_;
   std::unique_ptr<feature_tracker::FeatureTracker> tracker_;
   std::unique_ptr<EstimationLoop> loop_;
+  std::mutex warnings_mutex_;
   std::map<std::string, size_t> warnings_;  // per kind: only the first few are printed
+  // Written by the reading thread: images, images_skipped, feature_frames, imu_samples; by the
+  // estimator thread: input_problems, initializations, initialized_at; the rest after both end.
   RunSummary summary_;
+  double next_progress_ = 0.0;  // estimator thread
+  std::chrono::steady_clock::time_point wall_start_;
   std::vector<double> estimator_ms_;
   double bag_start_ = 0.0;
 };

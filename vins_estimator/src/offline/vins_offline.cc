@@ -1,6 +1,6 @@
 // vins_offline: runs feature tracker + estimator on a bag in one process, without roscore.
 //   rosrun vins_estimator vins_offline <config.yaml> <bag> [--output-dir D] [--vins-folder F]
-//                                      [--wall-clock-budget] [--progress S]
+//                                      [--wall-clock-budget] [--single-thread] [--progress S]
 #include <camera_model/config_file.h>
 #include <opencv2/core.hpp>
 
@@ -17,13 +17,14 @@ namespace {
 void printUsage(std::FILE* out) {
   std::fprintf(out,
                "usage: vins_offline <config.yaml> <bag> [--output-dir D] [--vins-folder F]\n"
-               "                    [--wall-clock-budget] [--progress S]\n"
+               "                    [--wall-clock-budget] [--single-thread] [--progress S]\n"
                "  --output-dir D        write vins_result_no_loop.csv there instead of the "
                "config's output_path\n"
                "  --vins-folder F       folder holding config/fisheye_mask.jpg (default: two "
                "folders above the config's)\n"
                "  --wall-clock-budget   bound each solve by max_solver_time like the node (runs "
                "then depend on the machine's load)\n"
+               "  --single-thread       track and estimate on one thread (same results, slower)\n"
                "  --progress S          a progress line every S seconds of bag (0: none; "
                "default 10)\n");
 }
@@ -51,6 +52,8 @@ int main(int argc, char** argv) {
       options.vins_folder = value("--vins-folder");
     } else if (arg == "--wall-clock-budget") {
       options.wall_clock_solver_budget = true;
+    } else if (arg == "--single-thread") {
+      options.pipelined = false;
     } else if (arg == "--progress") {
       const std::string text = value("--progress");
       char* end = nullptr;
