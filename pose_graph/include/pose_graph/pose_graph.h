@@ -93,6 +93,13 @@ class PoseGraph {
   // or a relative pose beyond the options' limits.
   bool addLoop(const LoopConstraint& loop, std::string* why = nullptr);
 
+  // Replaces the relative pose of the loop of keyframe `current_index` (relocalization refines
+  // it in the estimator's window) and schedules an optimization. Same checks as addLoop; the
+  // keyframe must have a loop already.
+  bool updateLoop(int current_index, const Eigen::Vector3d& relative_t,
+                  const Eigen::Quaterniond& relative_q, double relative_yaw,
+                  std::string* why = nullptr);
+
   // Starts a new session: later keyframes get a new sequence number, its own VIO frame, no drift.
   void startNewSequence();
 

@@ -108,6 +108,27 @@ void PoseGraph::alignSequenceLocked(int sequence, const GraphKeyframe& current,
   if (sequence == current_sequence_) drift_ = YawShift();
 }
 
+bool PoseGraph::updateLoop(int current_index, const Eigen::Vector3d& relative_t,
+                           const Eigen::Quaterniond& relative_q, double relative_yaw,
+                           std::string* why) {
+  LoopConstraint loop;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (current_index < 0 || current_index >= static_cast<int>(keyframes_.size()) ||
+        !keyframes_[current_index].has_loop) {
+      if (why) *why = "keyframe " + std::to_string(current_index) + " has no loop to update";
+      return false;
+    }
+    loop.old_index = keyframes_[current_index].loop.old_index;
+    loop.inliers = keyframes_[current_index].loop.inliers;
+  }
+  loop.current_index = current_index;
+  loop.relative_t = relative_t;
+  loop.relative_q = relative_q;
+  loop.relative_yaw = relative_yaw;
+  return addLoop(loop, why);
+}
+
 void PoseGraph::startNewSequence() {
   std::lock_guard<std::mutex> lock(mutex_);
   ++current_sequence_;

@@ -1,0 +1,37 @@
+// The bag-of-words place recognition (place_recognition/LoopDetector) as the graph's LoopSource.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "pose_graph/loop_closure.h"
+#include "pose_graph/place_recognition/loop_detector.h"
+#include "pose_graph/pose_graph_params.h"
+
+namespace pose_graph {
+
+class BowLoopSource : public LoopSource {
+ public:
+  // Vocabulary file of support_files/ used by default.
+  static constexpr const char* kVocabularyFile = "brief_k10L4.bin";
+
+  // Loads params.support_files_path + kVocabularyFile; throws VocabularyError naming the file.
+  explicit BowLoopSource(const PoseGraphParams& params);
+
+  std::optional<LoopConstraint> addKeyframe(int index, const KeyframeInput& input,
+                                            bool detect) override;
+  void setExtrinsic(const Eigen::Matrix3d& R_bc, const Eigen::Vector3d& t_bc) override;
+  cv::Mat keyframeImage(int index) const override;
+  void save(const std::string& folder) const override;
+  void load(const std::string& folder) override;
+
+  const LoopDetection& lastDetection() const { return last_detection_; }
+
+ private:
+  mutable std::mutex mutex_;  // the detector is not thread-safe; images are read from elsewhere
+  std::unique_ptr<LoopDetector> detector_;
+  LoopDetection last_detection_;
+};
+
+}  // namespace pose_graph
