@@ -54,6 +54,9 @@ foreach(benchmark_source ${POSE_GRAPH_BENCHMARKS})
   get_filename_component(benchmark_name ${benchmark_source} NAME_WE)
   add_executable(pose_graph_${benchmark_name} ${benchmark_source})
   target_link_libraries(pose_graph_${benchmark_name} pose_graph_core)
+  # Benchmarks read the real EuRoC images and the committed vocabulary, as the tests do.
+  target_compile_definitions(pose_graph_${benchmark_name} PRIVATE
+    VINS_SHARED_DATA_DIR="${VINS_SHARED_DATA_DIR}" VINS_REPO_DIR="${VINS_REPO_DIR}")
 endforeach()
 
 # ---------------------------------------------------------------------------------------------

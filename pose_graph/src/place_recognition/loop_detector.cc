@@ -35,6 +35,13 @@ void validate(const LoopDetectorParams& p) {
           "relative pose limits must be > 0");
 }
 
+int wordCountOf(const BinaryVocabulary* vocabulary) {
+  if (!vocabulary || vocabulary->empty()) {
+    throw std::invalid_argument("LoopDetector needs a loaded vocabulary");
+  }
+  return vocabulary->wordCount();
+}
+
 }  // namespace
 
 LoopDetector::LoopDetector(std::shared_ptr<const BinaryVocabulary> vocabulary,
@@ -46,7 +53,7 @@ LoopDetector::LoopDetector(std::shared_ptr<const BinaryVocabulary> vocabulary,
       t_bc_(t_bc),
       params_(params),
       brief_(params.brief),
-      database_(vocabulary_ && !vocabulary_->empty() ? vocabulary_->wordCount() : 0) {
+      database_(wordCountOf(vocabulary_.get())) {
   if (!camera_) throw std::invalid_argument("LoopDetector needs a camera model");
   validate(params_);
 }
@@ -89,12 +96,16 @@ LoopDetection LoopDetector::addKeyframe(int keyframe_index, const KeyframeInput&
   for (const KeyframePointObservation& point : input.points) {
     window.pixels.emplace_back(static_cast<float>(point.pixel.x()), static_cast<float>(point.pixel.y()));
   }
-  window.descriptors = brief_.compute(input.image, window.pixels);
   PlaceKeyframe keyframe;
   keyframe.index = keyframe_index;
   keyframe.timestamp = input.timestamp;
   keyframe.keypoints = detectStrongestFastCorners(input.image, params_.fast_threshold, params_.extra_corners);
-  keyframe.descriptors = brief_.compute(input.image, keyframe.keypoints);
+  // One BRIEF pass (one smoothing of the image) for the window points and the corners.
+  std::vector<cv::Point2f> all_points = window.pixels;
+  all_points.insert(all_points.end(), keyframe.keypoints.begin(), keyframe.keypoints.end());
+  std::vector<BriefDescriptor> all_descriptors = brief_.compute(input.image, all_points);
+  window.descriptors.assign(all_descriptors.begin(), all_descriptors.begin() + window.pixels.size());
+  keyframe.descriptors.assign(all_descriptors.begin() + window.pixels.size(), all_descriptors.end());
   for (const cv::Point2f& p : keyframe.keypoints) {
     keyframe.keypoints_normalized.push_back(normalizedPoint(*camera_, p));
   }
