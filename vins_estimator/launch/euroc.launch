@@ -15,6 +15,13 @@
     <param name="vins_folder" type="string" value="$(arg vins_path)"/>
   </node>
 
-  <!-- Loop closure: the pose_graph node (config_file, visualization_shift_x/y, skip_cnt,
-       skip_dis) is added here once the pose_graph package lands. -->
+  <!-- Loop closure and the 4-DOF pose graph (the original's parameters). -->
+  <node name="pose_graph" pkg="pose_graph" type="pose_graph_node" output="screen">
+    <param name="config_file" type="string" value="$(arg config_path)"/>
+    <param name="vins_folder" type="string" value="$(arg vins_path)"/>
+    <param name="visualization_shift_x" type="int" value="0"/>
+    <param name="visualization_shift_y" type="int" value="0"/>
+    <param name="skip_cnt" type="int" value="0"/>
+    <param name="skip_dis" type="double" value="0"/>
+  </node>
 </launch>

@@ -1,0 +1,16 @@
+# ROS side of the pose graph: message conversion (pose_graph_ros, headers in src/node/) and the
+# node `pose_graph_node` (the original's executable name).
+find_package(Threads REQUIRED)
+add_library(pose_graph_ros src/node/message_conversion.cc)
+target_include_directories(pose_graph_ros PUBLIC src)
+target_include_directories(pose_graph_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(pose_graph_ros PUBLIC pose_graph_core ${catkin_LIBRARIES})
+add_dependencies(pose_graph_ros ${catkin_EXPORTED_TARGETS})
+
+add_executable(pose_graph_node src/node/pose_graph_node.cc)
+target_link_libraries(pose_graph_node pose_graph_ros Threads::Threads)
+
+if(CATKIN_ENABLE_TESTING)
+  vins_add_gtest(pose_graph_test_message_conversion test/node/test_message_conversion.cc
+    LIBRARIES pose_graph_ros)
+endif()
