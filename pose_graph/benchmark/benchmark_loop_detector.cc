@@ -3,17 +3,19 @@
 // RANSAC, per candidate). Keyframes: the 95 real EuRoC V1_01 images, each with the tracker's
 // kind of window points (150 Shi-Tomasi corners, min distance 30) at 4 m depth; the MAV hardly
 // moves, so after the 50 excluded keyframes every query finds and verifies a candidate. Also the
-// database query alone with 2000 keyframes (the paper's database size).
+// database query alone with 2000 keyframes (the paper's database size). Figures are CPU time of
+// the one thread (OpenCV limited to it), so they do not depend on other jobs' load.
 //   pose_graph_benchmark_loop_detector [repetitions]
 #include "pose_graph/place_recognition/loop_detector.h"
 
 #include <camera_model/camera.h>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -55,6 +57,7 @@ pose_graph::KeyframeInput makeKeyframe(const cv::Mat& image, const camera_model:
 }  // namespace
 
 int main(int argc, char** argv) {
+  cv::setNumThreads(1);  // as the nodes run OpenCV; the detector reports thread CPU time
   const int repetitions = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
   const std::string repo = VINS_REPO_DIR;
   const auto vocabulary = std::make_shared<pose_graph::BinaryVocabulary>(
@@ -97,7 +100,7 @@ int main(int argc, char** argv) {
     bows.push_back(describer.keyframe(static_cast<int>(i))->bow);
   }
   while (database.size() < 2000) database.add(bows[database.size() % bows.size()]);
-  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t start = std::clock();
   int queries = 0;
   for (int r = 0; r < repetitions; ++r) {
     for (const auto& bow : bows) {
@@ -105,9 +108,7 @@ int main(int argc, char** argv) {
       ++queries;
     }
   }
-  const double query_2000 =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() /
-      queries;
+  const double query_2000 = 1e3 * static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC / queries;
 
   std::printf("loop detector: %d keyframes (%zu images x %d), %d candidates verified, %d loops\n",
               keyframe_count, keyframes.size(), repetitions, verified, loops);

@@ -3,17 +3,24 @@
 #include "pose_graph/place_recognition/fast_corners.h"
 #include "pose_graph/place_recognition/loop_verification.h"
 
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <stdexcept>
 
 namespace pose_graph {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double millisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
+// CPU time of the calling thread: unlike wall time it does not grow when other jobs share the
+// cores (OpenCV's worker threads, if any, are not counted).
+struct Clock {
+  using time_point = double;  // ms
+  static time_point now() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+  }
+};
+double millisecondsSince(Clock::time_point start) { return Clock::now() - start; }
 
 void validate(const LoopDetectorParams& p) {
   auto require = [](bool ok, const char* what) {

@@ -21,9 +21,22 @@ struct BriefDescriptor {
   bool operator==(const BriefDescriptor& other) const { return words == other.words; }
 };
 
+// Bits set in x. Without -mpopcnt, __builtin_popcountll is a libgcc call (a table walk); this
+// branch-free bit sum is inlined and several times faster there.
+inline int popcount64(std::uint64_t x) {
+#if defined(__POPCNT__)
+  return __builtin_popcountll(x);
+#else
+  x = x - ((x >> 1) & 0x5555555555555555ull);
+  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+  x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
+  return static_cast<int>((x * 0x0101010101010101ull) >> 56);
+#endif
+}
+
 inline int hammingDistance(const BriefDescriptor& a, const BriefDescriptor& b) {
-  return __builtin_popcountll(a.words[0] ^ b.words[0]) + __builtin_popcountll(a.words[1] ^ b.words[1]) +
-         __builtin_popcountll(a.words[2] ^ b.words[2]) + __builtin_popcountll(a.words[3] ^ b.words[3]);
+  return popcount64(a.words[0] ^ b.words[0]) + popcount64(a.words[1] ^ b.words[1]) +
+         popcount64(a.words[2] ^ b.words[2]) + popcount64(a.words[3] ^ b.words[3]);
 }
 
 struct BriefParams {

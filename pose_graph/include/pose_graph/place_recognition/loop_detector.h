@@ -38,7 +38,7 @@ struct LoopDetectorParams {
   double match_search_radius = 0.0;     // px; 0 = the whole old image
   double virtual_focal_length = 460.0;  // px; RANSAC thresholds below are at this focal length
   double fundamental_threshold = 3.0;   // px
-  double fundamental_confidence = 0.99;
+  double fundamental_confidence = 0.9;  // the original's; 0.99 doubles the RANSAC rounds
   int pnp_iterations = 100;
   double pnp_reprojection_threshold = 10.0;  // px
   double pnp_confidence = 0.99;
@@ -60,6 +60,7 @@ struct PlaceKeyframe {
   cv::Mat image;                                      // empty unless save_image
 };
 
+// CPU time of the calling thread per step (ms).
 struct LoopDetectorTimings {
   double describe_ms = 0.0;  // FAST + BRIEF (window points and corners) + bag of words
   double query_ms = 0.0;     // database query and insertion
