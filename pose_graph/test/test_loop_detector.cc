@@ -53,6 +53,16 @@ cv::Mat shiftedBrighter(const cv::Mat& image, const cv::Point2f& shift) {
   return out;
 }
 
+TEST(LoopCandidate, BestAboveMinimumNeedsASupportingResultAndTheOldestIsChosen) {
+  // Best first, as the database returns them.
+  EXPECT_EQ(selectLoopCandidate({{7, 0.20}, {3, 0.03}, {9, 0.02}, {1, 0.01}}, 0.05, 0.015), 1);
+  EXPECT_EQ(selectLoopCandidate({{7, 0.20}, {8, 0.03}}, 0.05, 0.015), 0);
+  EXPECT_EQ(selectLoopCandidate({{7, 0.20}, {3, 0.01}, {1, 0.005}}, 0.05, 0.015), -1);  // alone
+  EXPECT_EQ(selectLoopCandidate({{7, 0.20}}, 0.05, 0.015), -1);
+  EXPECT_EQ(selectLoopCandidate({{7, 0.05}, {3, 0.04}}, 0.05, 0.015), -1);  // best not above 0.05
+  EXPECT_EQ(selectLoopCandidate({}, 0.05, 0.015), -1);
+}
+
 class LoopDetectorTest : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -136,24 +136,33 @@ LoopDetection LoopDetector::addKeyframe(int keyframe_index, const KeyframeInput&
   return detection;
 }
 
+int selectLoopCandidate(const std::vector<DatabaseMatch>& results, double min_best_score,
+                        double min_candidate_score) {
+  if (results.empty() || results[0].score <= min_best_score) return -1;
+  bool supported = false;
+  for (size_t i = 1; i < results.size(); ++i) {
+    supported = supported || results[i].score > min_candidate_score;
+  }
+  if (!supported) return -1;
+  int oldest = -1;
+  for (size_t i = 0; i < results.size(); ++i) {
+    if (results[i].score > min_candidate_score &&
+        (oldest < 0 || results[i].entry < results[oldest].entry)) {
+      oldest = static_cast<int>(i);
+    }
+  }
+  return oldest;
+}
+
 int LoopDetector::queryCandidate(const BowVector& bow, double* score) const {
   const int max_entry = database_.size() - params_.recent_keyframes_excluded;
   if (max_entry <= 0) return -1;
   const std::vector<DatabaseMatch> results = database_.query(bow, params_.query_results, max_entry);
-  if (results.empty() || results[0].score <= params_.min_best_score) return -1;
-  bool supported = false;
-  for (size_t i = 1; i < results.size(); ++i) {
-    supported = supported || results[i].score > params_.min_candidate_score;
-  }
-  if (!supported) return -1;
-  int oldest = -1;
-  for (const DatabaseMatch& m : results) {
-    if (m.score > params_.min_candidate_score && (oldest < 0 || m.entry < oldest)) {
-      oldest = m.entry;
-      *score = m.score;
-    }
-  }
-  return oldest;
+  const int chosen =
+      selectLoopCandidate(results, params_.min_best_score, params_.min_candidate_score);
+  if (chosen < 0) return -1;
+  *score = results[chosen].score;
+  return results[chosen].entry;
 }
 
 void LoopDetector::verify(const PlaceKeyframe& old, int current_index, const KeyframeInput& input,

@@ -79,6 +79,13 @@ struct LoopDetection {
   LoopDetectorTimings timings;
 };
 
+// The original's candidate rule on database results (best first): the best must score above
+// `min_best_score` and another result above `min_candidate_score`; then the oldest (smallest
+// entry) result above `min_candidate_score` is the candidate. Returns its position in `results`,
+// or -1.
+int selectLoopCandidate(const std::vector<DatabaseMatch>& results, double min_best_score,
+                        double min_candidate_score);
+
 class LoopDetector {
  public:
   // R_bc, t_bc: camera pose in the body (IMU) frame.
