@@ -45,6 +45,7 @@ foreach(tool_source ${POSE_GRAPH_TOOLS})
   get_filename_component(tool_name ${tool_source} NAME_WE)
   add_executable(pose_graph_${tool_name} ${tool_source})
   target_link_libraries(pose_graph_${tool_name} pose_graph_core)
+  target_compile_definitions(pose_graph_${tool_name} PRIVATE VINS_REPO_DIR="${VINS_REPO_DIR}")
 endforeach()
 
 # Benchmarks (not tests; figures go to docs/benchmarks.md).
