@@ -75,12 +75,16 @@ const PlaceKeyframe* LoopDetector::keyframe(int keyframe_index) const {
   return it == position_of_index_.end() ? nullptr : &keyframes_[it->second];
 }
 
-void LoopDetector::append(PlaceKeyframe keyframe) {
-  if (!keyframes_.empty() && keyframe.index <= keyframes_.back().index) {
-    throw std::invalid_argument("LoopDetector: keyframe index " + std::to_string(keyframe.index) +
+void LoopDetector::requireIncreasingIndex(int keyframe_index) const {
+  if (!keyframes_.empty() && keyframe_index <= keyframes_.back().index) {
+    throw std::invalid_argument("LoopDetector: keyframe index " + std::to_string(keyframe_index) +
                                 " after " + std::to_string(keyframes_.back().index) +
                                 " (indices must increase)");
   }
+}
+
+void LoopDetector::append(PlaceKeyframe keyframe) {
+  requireIncreasingIndex(keyframe.index);
   const int entry = database_.add(keyframe.bow);
   position_of_index_[keyframe.index] = entry;
   keyframes_.push_back(std::move(keyframe));
@@ -92,11 +96,7 @@ LoopDetection LoopDetector::addKeyframe(int keyframe_index, const KeyframeInput&
     throw std::invalid_argument("LoopDetector::addKeyframe: keyframe " +
                                 std::to_string(keyframe_index) + " needs a CV_8UC1 image");
   }
-  if (!keyframes_.empty() && keyframe_index <= keyframes_.back().index) {
-    throw std::invalid_argument("LoopDetector: keyframe index " + std::to_string(keyframe_index) +
-                                " after " + std::to_string(keyframes_.back().index) +
-                                " (indices must increase)");
-  }
+  requireIncreasingIndex(keyframe_index);
   LoopDetection detection;
   auto start = Clock::now();
   WindowDescription window;

@@ -116,6 +116,7 @@ class LoopDetector {
     std::vector<cv::Point2f> pixels;
     std::vector<BriefDescriptor> descriptors;
   };
+  void requireIncreasingIndex(int keyframe_index) const;  // throws std::invalid_argument
   void append(PlaceKeyframe keyframe);
   int queryCandidate(const BowVector& bow, double* score) const;  // position or -1
   void verify(const PlaceKeyframe& old, int current_index, const KeyframeInput& input,
