@@ -38,6 +38,8 @@ target_link_libraries(pose_graph_core PUBLIC camera_model Ceres::ceres ${OpenCV_
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/node.cmake)
 endif()
+# pose_graph_offline (vins_estimator's bag runner + the pose graph, deterministic).
+include(${CMAKE_CURRENT_SOURCE_DIR}/offline.cmake)
 
 # Tools (vocabulary training etc.): every tools/<name>.cc is one executable pose_graph_<name>.
 file(GLOB POSE_GRAPH_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cc)

@@ -20,6 +20,8 @@
   <depend>visualization_msgs</depend>
   <depend>cv_bridge</depend>
   <depend>camera_model</depend>
+  <!-- pose_graph_offline runs the estimator's offline bag runner -->
+  <depend>vins_estimator</depend>
   <build_depend>eigen</build_depend>
 
   <test_depend>rostest</test_depend>

@@ -24,6 +24,9 @@ namespace offline {
 namespace {
 
 constexpr size_t kWarningsShownPerKind = 5;
+// Images kept for keyframes: the keyframe is 2 frames before the newest processed one, and a few
+// frames may be queued for IMU coverage.
+constexpr size_t kRecentImages = 15;
 
 double cpuSeconds() {
   rusage usage{};
@@ -82,7 +85,8 @@ BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
   tracker_params_ = feature_tracker::loadTrackerParams(options.config_file, vins_folder);
   tracker_ = std::make_unique<feature_tracker::FeatureTracker>(tracker_params_);
   loop_ = std::make_unique<EstimationLoop>(
-      estimator_params_, [this](const ProcessedFrame& frame, const Estimator&) { onFrame(frame); });
+      estimator_params_,
+      [this](const ProcessedFrame& frame, const Estimator& estimator) { onFrame(frame, estimator); });
 }
 
 BagRunner::~BagRunner() = default;
@@ -96,8 +100,13 @@ void BagRunner::warn(const std::string& kind, const std::string& message) {
   }
 }
 
-void BagRunner::onFrame(const ProcessedFrame& frame) {
+void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator) {
   estimator_ms_.push_back(frame.process_ms);
+  if (options_.on_keyframe) {
+    if (const std::optional<KeyframeOutput> keyframe = estimator.newKeyframe()) {
+      handOutKeyframe(*keyframe, estimator);
+    }
+  }
   switch (frame.report.outcome) {
     case FrameOutcome::kInitialized:
       ++summary_.initializations;
@@ -114,8 +123,28 @@ void BagRunner::onFrame(const ProcessedFrame& frame) {
   }
 }
 
+void BagRunner::handOutKeyframe(const KeyframeOutput& keyframe, const Estimator& estimator) {
+  // Stamped as the node stamps keyframe_pose: the state is on the IMU clock, the stamp the image's.
+  const double image_time = keyframe.state.timestamp - estimator.timeOffset();
+  KeyframeWithImage out;
+  out.stamp_ns = loop_->stampNsOf(image_time);
+  for (const auto& [stamp_ns, image] : recent_images_) {
+    if (stamp_ns == out.stamp_ns) out.image = image->image;
+  }
+  if (out.image.empty()) {
+    warn("keyframe image", "no image kept for the keyframe at " +
+                               std::to_string(image_time - bag_start_) + " s; keyframe skipped");
+    return;
+  }
+  out.keyframe = keyframe;
+  out.R_bc = estimator.extrinsicRotation();
+  out.t_bc = estimator.extrinsicTranslation();
+  options_.on_keyframe(out);
+}
+
 RunSummary BagRunner::run() {
   summary_ = RunSummary{};
+  recent_images_.clear();
   estimator_ms_.clear();
   std::vector<double> tracker_ms;
   wall_start_ = std::chrono::steady_clock::now();
@@ -246,6 +275,7 @@ void BagRunner::readAndTrack(rosbag::View& view,
     input.kind = EstimatorInput::Kind::kFrame;
     input.bag_time = bag_time;
     input.stamp_ns = ros_io::toNanoseconds(image->header.stamp);
+    if (options_.on_keyframe) input.image = grey;
     std::string error;
     if (!toFeatureFrame(result.features, image->header.stamp, &input.frame, &error)) {
       warn("feature frame", "feature frame dropped: " + error);
@@ -277,6 +307,10 @@ void BagRunner::feedEstimator(const EstimatorInput& input) {
       loop_->restart();
       break;
     case EstimatorInput::Kind::kFrame: {
+      if (input.image) {
+        recent_images_.emplace_back(input.stamp_ns, input.image);
+        if (recent_images_.size() > kRecentImages) recent_images_.pop_front();
+      }
       const InputOutcome outcome = loop_->addFrame(input.frame, input.stamp_ns);
       if (outcome.status != InputStatus::kAccepted) {
         ++summary_.input_problems;

@@ -9,14 +9,19 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
 
+#include <cv_bridge/cv_bridge.h>
 #include <feature_tracker/feature_tracker.h>
+#include <opencv2/core.hpp>
 #include <rosbag/view.h>
 
 #include "offline/run_statistics.h"
@@ -25,6 +30,17 @@
 
 namespace vins_estimator {
 namespace offline {
+
+// A keyframe the estimator made final (what the node publishes as keyframe_pose / keyframe_point)
+// with the grey image of its stamp, for the pose graph.
+struct KeyframeWithImage {
+  int64_t stamp_ns = 0;      // image stamp (camera clock): the node's keyframe message stamp
+  KeyframeOutput keyframe;   // body state (IMU clock) and the keyframe's points
+  cv::Mat image;             // CV_8UC1; valid during the callback only (clone to keep it)
+  Eigen::Matrix3d R_bc = Eigen::Matrix3d::Identity();  // the estimator's current extrinsic
+  Eigen::Vector3d t_bc = Eigen::Vector3d::Zero();
+};
+using KeyframeCallback = std::function<void(const KeyframeWithImage&)>;
 
 struct BagRunOptions {
   std::string config_file;
@@ -38,6 +54,9 @@ struct BagRunOptions {
   bool pipelined = true;
   double progress_interval = 10.0;  // bag seconds between progress lines; <= 0: none
   std::FILE* log = stderr;          // progress and warnings
+  // Called on the estimator thread, in bag order, for every new keyframe (empty: images are not
+  // kept and the run is exactly the plain VIO run). Exceptions end the run.
+  KeyframeCallback on_keyframe;
 };
 
 class BagRunner {
@@ -62,6 +81,9 @@ class BagRunner {
     ImuSample imu;
     FeatureFrame frame;
     int64_t stamp_ns = 0;
+    // The grey image of a frame, only with on_keyframe. Keeps the bag message alive, since
+    // toCvShare's Mat may point into it.
+    cv_bridge::CvImageConstPtr image;
   };
 
   // Reads the bag, tracks the images and hands every estimator input to `emit` in bag order.
@@ -69,7 +91,9 @@ class BagRunner {
                     std::vector<double>* tracker_ms);
   // Estimator side: feeds one input to the EstimationLoop (and prints progress).
   void feedEstimator(const EstimatorInput& input);
-  void onFrame(const ProcessedFrame& frame);
+  void onFrame(const ProcessedFrame& frame, const Estimator& estimator);
+  // Finds the keyframe's image among the recent ones and calls options_.on_keyframe.
+  void handOutKeyframe(const KeyframeOutput& keyframe, const Estimator& estimator);
   // Thread-safe: both threads warn.
   void warn(const std::string& kind, const std::string& message);
 
@@ -87,6 +111,9 @@ class BagRunner {
   std::chrono::steady_clock::time_point wall_start_;
   std::vector<double> estimator_ms_;
   double bag_start_ = 0.0;
+  // Estimator thread, with on_keyframe: the images of the last frames fed (the keyframe is the
+  // frame two before the newest processed one; frames may wait for IMU data before processing).
+  std::deque<std::pair<int64_t, cv_bridge::CvImageConstPtr>> recent_images_;
 };
 
 }  // namespace offline

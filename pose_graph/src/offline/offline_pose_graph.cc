@@ -1,0 +1,105 @@
+#include "pose_graph/src/offline/offline_pose_graph.h"
+
+#include <time.h>
+
+#include "offline/run_statistics.h"
+#include "pose_graph/bow_loop_source.h"
+#include "pose_graph/pose_graph_files.h"
+#include "pose_graph/src/offline/keyframe_from_estimator.h"
+
+namespace pose_graph {
+namespace offline {
+
+namespace {
+
+constexpr size_t kRejectionsShown = 5;
+
+// CPU time of the calling thread: the figure that does not depend on the other jobs' load.
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+std::unique_ptr<LoopSource> makeLoopSource(const PoseGraphParams& params) {
+  if (!params.loop_closure) return nullptr;
+  return std::make_unique<BowLoopSource>(params);
+}
+
+void printTimes(const char* name, const std::vector<double>& samples_ms, std::FILE* out) {
+  const vins_estimator::offline::TimingStats stats =
+      vins_estimator::offline::summarizeTimes(samples_ms);
+  std::fprintf(out, "  %s CPU ms: mean %.2f, median %.2f, p95 %.2f, max %.2f (%zu)\n", name,
+               stats.mean_ms, stats.median_ms, stats.p95_ms, stats.max_ms, stats.count);
+}
+
+}  // namespace
+
+OfflinePoseGraph::OfflinePoseGraph(const PoseGraphParams& params, std::FILE* log)
+    : params_(params), log_(log), closure_(params, &graph_, makeLoopSource(params)) {
+  if (params.load_previous_pose_graph) {
+    closure_.loadPrevious();
+    std::fprintf(log_, "[pose_graph_offline] loaded %zu keyframes from %s\n", graph_.size(),
+                 params.poseGraphFile().c_str());
+  }
+}
+
+void OfflinePoseGraph::addKeyframe(const vins_estimator::offline::KeyframeWithImage& keyframe) {
+  ++stats_.keyframes_received;
+  KeyframeInput input;
+  std::string error;
+  if (!keyframeInputFromEstimator(keyframe, &input, &error)) {
+    if (++stats_.keyframes_rejected <= kRejectionsShown) {
+      std::fprintf(log_, "[pose_graph_offline] keyframe at %.3f s skipped: %s\n",
+                   keyframe.stamp_ns * 1e-9, error.c_str());
+    }
+    return;
+  }
+  // The node follows /vins_estimator/extrinsic the same way (once per frame).
+  closure_.setExtrinsic(keyframe.R_bc, keyframe.t_bc);
+
+  const double detection_start = threadCpuMs();
+  const KeyframeOutcome outcome = closure_.addKeyframe(keyframe.stamp_ns, input);
+  if (!outcome.added) return;
+  stats_.detection_cpu_ms.push_back(threadCpuMs() - detection_start);
+  ++stats_.keyframes_in_graph;
+  if (const auto* bow = dynamic_cast<const BowLoopSource*>(closure_.source())) {
+    const LoopDetection& detection = bow->lastDetection();
+    if (detection.candidate_index >= 0) ++stats_.loop_candidates;
+    if (detection.loop) ++stats_.loops_verified;
+  }
+  if (!outcome.loop_refused.empty()) {
+    std::fprintf(log_, "[pose_graph_offline] loop of keyframe %d refused: %s\n", outcome.index,
+                 outcome.loop_refused.c_str());
+  }
+  if (!outcome.loop) return;
+  ++stats_.loops_accepted;
+  const double optimization_start = threadCpuMs();
+  const OptimizationReport report = graph_.optimize();
+  if (!report.ran) return;
+  stats_.optimization_cpu_ms.push_back(threadCpuMs() - optimization_start);
+  ++stats_.optimizations;
+  std::fprintf(log_,
+               "[pose_graph_offline] loop %d -> %d (%d inliers); optimized keyframes %d..%d "
+               "(%d loops, %d iterations)\n",
+               outcome.loop->current_index, outcome.loop->old_index, outcome.loop->inliers,
+               report.first_index, report.current_index, report.loop_edges, report.iterations);
+}
+
+void OfflinePoseGraph::writeResult() const {
+  writeLoopResultCsv(params_.result_csv, graph_.keyframes());
+}
+
+void printLoopSummary(const OfflineLoopStats& stats, std::FILE* out) {
+  std::fprintf(out, "pose graph:\n");
+  std::fprintf(out, "  keyframes: %zu received, %zu in the graph, %zu malformed\n",
+               stats.keyframes_received, stats.keyframes_in_graph, stats.keyframes_rejected);
+  std::fprintf(out, "  loops: %zu candidates, %zu verified, %zu accepted; %zu optimizations\n",
+               stats.loop_candidates, stats.loops_verified, stats.loops_accepted,
+               stats.optimizations);
+  printTimes("detection per keyframe", stats.detection_cpu_ms, out);
+  printTimes("optimization", stats.optimization_cpu_ms, out);
+}
+
+}  // namespace offline
+}  // namespace pose_graph

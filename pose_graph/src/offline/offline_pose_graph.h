@@ -1,0 +1,59 @@
+// The pose graph fed synchronously by the offline runner: each keyframe goes through loop
+// detection, and after each accepted loop the 4-DOF optimization runs inline, so a run is
+// deterministic (the node runs both on background threads). Not thread-safe: one thread (the
+// runner's estimator thread) adds keyframes.
+#pragma once
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "offline/bag_runner.h"
+#include "pose_graph/loop_closure.h"
+#include "pose_graph/pose_graph.h"
+#include "pose_graph/pose_graph_params.h"
+
+namespace pose_graph {
+namespace offline {
+
+struct OfflineLoopStats {
+  size_t keyframes_received = 0;   // from the estimator
+  size_t keyframes_rejected = 0;   // malformed (the node would skip them too)
+  size_t keyframes_in_graph = 0;   // after the skip rules (first 10, skip_cnt, skip_dis)
+  size_t loop_candidates = 0;      // keyframes with a database candidate
+  size_t loops_verified = 0;       // candidates that passed the geometric checks
+  size_t loops_accepted = 0;       // loops the graph took (plausible relative pose)
+  size_t optimizations = 0;
+  std::vector<double> detection_cpu_ms;     // per keyframe in the graph: description + loop search
+  std::vector<double> optimization_cpu_ms;  // per optimization
+};
+
+class OfflinePoseGraph {
+ public:
+  // Loads the vocabulary when params.loop_closure (VocabularyError naming the file when missing)
+  // and the previous graph when params.load_previous_pose_graph.
+  explicit OfflinePoseGraph(const PoseGraphParams& params, std::FILE* log = stderr);
+
+  // Adds one keyframe; throws std::runtime_error only on internal errors.
+  void addKeyframe(const vins_estimator::offline::KeyframeWithImage& keyframe);
+
+  // vins_result_loop.csv (params.result_csv), one line per keyframe. Throws PoseGraphFileError.
+  void writeResult() const;
+
+  const OfflineLoopStats& stats() const { return stats_; }
+  const PoseGraph& graph() const { return graph_; }
+
+ private:
+  PoseGraphParams params_;
+  std::FILE* log_;
+  PoseGraph graph_;
+  LoopClosure closure_;
+  OfflineLoopStats stats_;
+};
+
+// The summary lines of a run (keyframes, loops, CPU ms per keyframe / optimization).
+void printLoopSummary(const OfflineLoopStats& stats, std::FILE* out);
+
+}  // namespace offline
+}  // namespace pose_graph

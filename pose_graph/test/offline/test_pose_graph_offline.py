@@ -1,0 +1,138 @@
+"""pose_graph_offline on the estimator's short simulated bag (20 s, test/short_bag.py): two runs
+give byte-identical vins_result_loop.csv and vins_result_no_loop.csv; the loop CSV has the
+original's format, one line per graph keyframe, and scores against the ground truth; with
+loop_closure 0 it is the VIO keyframe poses; a bad config and a missing vocabulary fail clearly.
+
+Settings (paths of the build) come from the JSON file named by POSE_GRAPH_OFFLINE_TEST_SETTINGS
+(written by pose_graph/offline.cmake)."""
+import filecmp
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+SETTINGS = json.load(open(os.environ["POSE_GRAPH_OFFLINE_TEST_SETTINGS"]))
+WORK_DIR = SETTINGS["work_dir"]
+REPO_DIR = SETTINGS["repo_dir"]
+sys.path.insert(0, os.path.join(REPO_DIR, "vins_estimator", "test"))
+sys.path.insert(0, os.path.join(REPO_DIR, "support_files"))
+from short_bag import ensure_short_bag  # noqa: E402
+from evaluation.trajectory_io import read_trajectory  # noqa: E402
+
+LOOP_CONFIG = os.path.join(WORK_DIR, "loop_config.yaml")
+NO_LOOP_CONFIG = os.path.join(WORK_DIR, "no_loop_config.yaml")
+CSV_LINE = re.compile(r"^\d+(,-?\d+\.\d{5}){7},$")
+# Measured: ~100 keyframes after the first 10 skipped, 4-DOF ATE 0.007 m (docs/benchmarks.md).
+MIN_KEYFRAMES = 60
+MAX_ATE_4DOF_M = 0.05
+MAX_KEYFRAME_REFINEMENT_M = 0.01
+
+
+def figure(what, value, threshold):
+    print("  figure: %s = %s (threshold %s)" % (what, value, threshold))
+
+
+def run(config, output, extra=(), check=True):
+    shutil.rmtree(output, ignore_errors=True)
+    command = [SETTINGS["exe"], config, BAG, "--output-dir", output, "--progress", "0",
+               "--vins-folder", REPO_DIR] + list(extra)
+    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            universal_newlines=True)
+    print(result.stdout)
+    if check:
+        assert result.returncode == 0, "pose_graph_offline failed:\n" + result.stdout
+    return result
+
+
+@pytest.fixture(scope="module", autouse=True)
+def short_bag():
+    global BAG, GROUND_TRUTH
+    BAG, GROUND_TRUTH = ensure_short_bag(SETTINGS["bag_dir"], REPO_DIR, SETTINGS["python"])
+
+
+def lines(path):
+    with open(path) as stream:
+        return [line.rstrip("\n") for line in stream if line.strip()]
+
+
+def ate_4dof(path):
+    command = [SETTINGS["python"], os.path.join(REPO_DIR, "support_files", "scripts",
+                                                "evaluate_trajectory.py"),
+               "--gt", GROUND_TRUTH, "--gt-format", "tum", "--est", path, "--est-format", "vins",
+               "--json", path + ".json"]
+    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            universal_newlines=True)
+    print(result.stdout)
+    assert result.returncode == 0, result.stdout
+    with open(path + ".json") as stream:
+        return json.load(stream)["ate_4dof_rmse"]
+
+
+def test_two_runs_identical_and_scored():
+    first = os.path.join(WORK_DIR, "run_first")
+    second = os.path.join(WORK_DIR, "run_second")
+    output = run(LOOP_CONFIG, first).stdout
+    run(LOOP_CONFIG, second)
+    for name in ("vins_result_loop.csv", "vins_result_no_loop.csv"):
+        identical = filecmp.cmp(os.path.join(first, name), os.path.join(second, name),
+                                shallow=False)
+        figure("two runs give identical " + name, int(identical), 1)
+        assert identical, name + " differs between two runs"
+    assert re.search(r"loops: \d+ candidates, \d+ verified, \d+ accepted; \d+ optimizations",
+                     output), "no loop summary printed"
+
+    loop_lines = lines(os.path.join(first, "vins_result_loop.csv"))
+    figure("keyframes in vins_result_loop.csv", len(loop_lines), MIN_KEYFRAMES)
+    assert len(loop_lines) >= MIN_KEYFRAMES
+    for line in loop_lines:
+        assert CSV_LINE.match(line), "not the original's format: " + line
+    stamps = [int(line.split(",")[0]) for line in loop_lines]
+    assert stamps == sorted(set(stamps)), "keyframe stamps not strictly increasing"
+    # Every keyframe is a frame of the VIO trajectory.
+    vio_stamps = {int(line.split(",")[0])
+                  for line in lines(os.path.join(first, "vins_result_no_loop.csv"))}
+    assert set(stamps) <= vio_stamps
+    ate = ate_4dof(os.path.join(first, "vins_result_loop.csv"))
+    figure("loop CSV 4-DOF ATE RMSE, m", "%.4f" % ate, MAX_ATE_4DOF_M)
+    assert ate <= MAX_ATE_4DOF_M
+
+
+def test_loop_closure_off_gives_the_vio_keyframe_poses():
+    output_dir = os.path.join(WORK_DIR, "run_no_loop")
+    output = run(NO_LOOP_CONFIG, output_dir).stdout
+    assert "0 candidates, 0 verified, 0 accepted; 0 optimizations" in output
+    loop = read_trajectory(os.path.join(output_dir, "vins_result_loop.csv"), "vins")
+    vio = read_trajectory(os.path.join(output_dir, "vins_result_no_loop.csv"), "vins")
+    assert len(loop.timestamps) >= MIN_KEYFRAMES
+    index = {round(t * 1e6): i for i, t in enumerate(vio.timestamps)}
+    worst = 0.0
+    for t, p in zip(loop.timestamps, loop.positions_xyz):
+        i = index.get(round(t * 1e6))
+        assert i is not None, "keyframe %.6f is not a VIO frame" % t
+        worst = max(worst, float(abs(p - vio.positions_xyz[i]).max()))
+    # The keyframe pose is the window's estimate two frames later than the CSV's (when the
+    # frame was the newest): equal up to that refinement, no loop correction in it.
+    figure("largest |loop - VIO| keyframe coordinate, loop_closure 0, m", "%.4f" % worst,
+           MAX_KEYFRAME_REFINEMENT_M)
+    assert worst <= MAX_KEYFRAME_REFINEMENT_M
+
+
+def test_bad_config_and_missing_vocabulary(tmp_path):
+    broken = tmp_path / "broken.yaml"
+    text = open(LOOP_CONFIG).read()
+    broken.write_text(re.sub(r"\nloop_closure: *1[^\n]*", "\n", text))
+    result = run(str(broken), str(tmp_path / "out"), check=False)
+    assert result.returncode == 2
+    assert "bad configuration" in result.stdout and "loop_closure" in result.stdout
+
+    vins_folder = tmp_path / "vins"
+    (vins_folder / "support_files").mkdir(parents=True)
+    (vins_folder / "config").symlink_to(os.path.join(REPO_DIR, "config"))
+    result = run(LOOP_CONFIG, str(tmp_path / "out"), ["--vins-folder", str(vins_folder)],
+                 check=False)
+    assert result.returncode == 2
+    assert "vocabulary" in result.stdout and "brief_k10L4.bin" in result.stdout
