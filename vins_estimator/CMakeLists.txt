@@ -98,6 +98,10 @@ if(CATKIN_ENABLE_TESTING)
     string(REGEX REPLACE "output_path: *\"[^\"]*\""
       "output_path: \"${VINS_ROSTEST_DIR}/${rostest_name}_output/\""
       _vins_rostest_config_text "${_vins_euroc_config_text}")
+    # euroc.launch starts the pose graph too: it saves its graph on exit.
+    string(REGEX REPLACE "pose_graph_save_path: *\"[^\"]*\""
+      "pose_graph_save_path: \"${VINS_ROSTEST_DIR}/${rostest_name}_output/pose_graph/\""
+      _vins_rostest_config_text "${_vins_rostest_config_text}")
     file(WRITE ${VINS_ROSTEST_DIR}/${rostest_name}_config.yaml "${_vins_rostest_config_text}")
   endforeach()
   # One argument only (catkin names the test target after its arguments): the folder with the

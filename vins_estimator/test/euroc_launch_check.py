@@ -33,7 +33,7 @@ MAX_ATE_4DOF_M = 0.03
 MIN_COVERAGE = 0.85
 MAX_NODE_OFFLINE_ATE_DIFFERENCE_M = 0.015
 FEATURE_RATE_HZ = 10.0         # freq of config/euroc/euroc_config.yaml
-PLAY_RATE = 2.0                # keeps the test short; the node keeps up on 2 loaded cores
+PLAY_RATE = 1.0                # real time, as users play bags: tracker + estimator + pose graph keep up
 
 
 class EurocLaunch(unittest.TestCase):
