@@ -4,6 +4,8 @@
   <arg name="config_path" default="$(find feature_tracker)/../config/euroc/euroc_config.yaml"/>
   <!-- Folder holding config/ (fisheye mask and other support files). -->
   <arg name="vins_path" default="$(find feature_tracker)/../config/../"/>
+  <!-- false: visual-inertial odometry only (no loop closure node). -->
+  <arg name="pose_graph" default="true"/>
 
   <node name="feature_tracker" pkg="feature_tracker" type="feature_tracker" output="log">
     <param name="config_file" type="string" value="$(arg config_path)"/>
@@ -16,7 +18,8 @@
   </node>
 
   <!-- Loop closure and the 4-DOF pose graph (the original's parameters). -->
-  <node name="pose_graph" pkg="pose_graph" type="pose_graph_node" output="screen">
+  <node if="$(arg pose_graph)" name="pose_graph" pkg="pose_graph" type="pose_graph_node"
+        output="screen">
     <param name="config_file" type="string" value="$(arg config_path)"/>
     <param name="vins_folder" type="string" value="$(arg vins_path)"/>
     <param name="visualization_shift_x" type="int" value="0"/>

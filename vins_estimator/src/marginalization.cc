@@ -44,6 +44,37 @@ void applyLoss(const ceres::LossFunction& loss, Eigen::VectorXd* residual,
   *residual *= residual_scale;
 }
 
+// The dropped one-dimensional parameters (columns < m) that share no Hessian entry with each
+// other: eliminating them is a diagonal inverse. `remaining` lists every other column in order
+// (the other dropped ones first, then the kept ones), the layout the rest of the Schur expects.
+struct ScalarElimination {
+  std::vector<int> eliminated;
+  std::vector<int> remaining;
+};
+
+ScalarElimination splitDiagonalScalars(const Eigen::MatrixXd& H,
+                                       const std::vector<int>& scalar_columns, int total) {
+  ScalarElimination result;
+  std::vector<bool> eliminated(total, false);
+  for (int column : scalar_columns) {
+    bool coupled = false;
+    for (int other : result.eliminated) {
+      if (H(column, other) != 0.0 || H(other, column) != 0.0) {
+        coupled = true;
+        break;
+      }
+    }
+    if (!coupled) {
+      result.eliminated.push_back(column);
+      eliminated[column] = true;
+    }
+  }
+  for (int column = 0; column < total; ++column) {
+    if (!eliminated[column]) result.remaining.push_back(column);
+  }
+  return result;
+}
+
 }  // namespace
 
 MarginalizationInfo::MarginalizationInfo(int num_threads)
@@ -147,10 +178,12 @@ void MarginalizationInfo::marginalize() {
 
   // Layout: dropped blocks first, then kept, each in first-appearance order.
   int offset = 0;
+  std::vector<int> dropped_scalar_columns;  // inverse depths, typically
   for (double* address : block_order_) {
     BlockInfo& info = blocks_[address];
     if (!info.dropped) continue;
     info.tangent_offset = offset;
+    if (info.tangent_size == 1) dropped_scalar_columns.push_back(offset);
     offset += info.tangent_size;
   }
   dropped_tangent_size_ = offset;
@@ -204,23 +237,46 @@ void MarginalizationInfo::marginalize() {
     b += thread_b[t];
   }
 
-  // Schur complement onto the kept blocks, with a pseudo-inverse of the dropped block.
+  // Schur complement onto the kept blocks, with a pseudo-inverse of the dropped block. The
+  // dropped inverse depths (one-dimensional blocks no residual shares) form a diagonal part of
+  // H_mm: they are eliminated first, exactly and cheaply; the rest (the frame's pose and speed /
+  // biases) through an eigen-decomposition that zeroes unobservable directions.
   const int m = dropped_tangent_size_;
   const int n = kept_tangent_size_;
-  if (m > 0) {
-    const Eigen::MatrixXd Hmm = 0.5 * (H.topLeftCorner(m, m) + H.topLeftCorner(m, m).transpose());
+  const ScalarElimination scalars = splitDiagonalScalars(H, dropped_scalar_columns, total);
+  if (!scalars.eliminated.empty()) {
+    const std::vector<int>& d = scalars.eliminated;
+    const std::vector<int>& rest = scalars.remaining;
+    Eigen::VectorXd inverse_diagonal(d.size());
+    for (size_t k = 0; k < d.size(); ++k) {
+      const double value = H(d[k], d[k]);
+      inverse_diagonal(k) = value > kEigenvalueThreshold ? 1.0 / value : 0.0;
+    }
+    const Eigen::MatrixXd H_rd = H(rest, d);
+    const Eigen::MatrixXd W = H_rd * inverse_diagonal.asDiagonal();
+    Eigen::MatrixXd H_reduced = H(rest, rest);
+    H_reduced.noalias() -= W * H_rd.transpose();
+    Eigen::VectorXd b_reduced = b(rest);
+    b_reduced.noalias() -= W * b(d);
+    H = std::move(H_reduced);
+    b = std::move(b_reduced);
+  }
+  const int m_dense = m - static_cast<int>(scalars.eliminated.size());
+  if (m_dense > 0) {
+    const Eigen::MatrixXd Hmm =
+        0.5 * (H.topLeftCorner(m_dense, m_dense) + H.topLeftCorner(m_dense, m_dense).transpose());
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_mm(Hmm);
     const Eigen::VectorXd inv_values =
         (eig_mm.eigenvalues().array() > kEigenvalueThreshold)
             .select(eig_mm.eigenvalues().array().inverse(), 0.0);
     const Eigen::MatrixXd Hmm_inv =
         eig_mm.eigenvectors() * inv_values.asDiagonal() * eig_mm.eigenvectors().transpose();
-    const Eigen::MatrixXd Hrm_Hmm_inv = H.bottomLeftCorner(n, m) * Hmm_inv;
-    schur_hessian_ = H.bottomRightCorner(n, n) - Hrm_Hmm_inv * H.topRightCorner(m, n);
-    schur_b_ = b.tail(n) - Hrm_Hmm_inv * b.head(m);
+    const Eigen::MatrixXd Hrm_Hmm_inv = H.bottomLeftCorner(n, m_dense) * Hmm_inv;
+    schur_hessian_ = H.bottomRightCorner(n, n) - Hrm_Hmm_inv * H.topRightCorner(m_dense, n);
+    schur_b_ = b.tail(n) - Hrm_Hmm_inv * b.head(m_dense);
   } else {
-    schur_hessian_ = H;
-    schur_b_ = b;
+    schur_hessian_ = H.bottomRightCorner(n, n);
+    schur_b_ = b.tail(n);
   }
   schur_hessian_ = 0.5 * (schur_hessian_ + schur_hessian_.transpose()).eval();
 
