@@ -66,7 +66,11 @@ void OfflinePoseGraph::addKeyframe(const vins_estimator::offline::KeyframeWithIm
   if (const auto* bow = dynamic_cast<const BowLoopSource*>(closure_.source())) {
     const LoopDetection& detection = bow->lastDetection();
     if (detection.candidate_index >= 0) ++stats_.loop_candidates;
-    if (detection.loop) ++stats_.loops_verified;
+    if (detection.loop) {
+      ++stats_.loops_verified;
+    } else if (detection.candidate_index >= 0) {
+      ++stats_.candidate_rejections[detection.rejection];
+    }
   }
   if (!outcome.loop_refused.empty()) {
     std::fprintf(log_, "[pose_graph_offline] loop of keyframe %d refused: %s\n", outcome.index,
@@ -97,6 +101,15 @@ void printLoopSummary(const OfflineLoopStats& stats, std::FILE* out) {
   std::fprintf(out, "  loops: %zu candidates, %zu verified, %zu accepted; %zu optimizations\n",
                stats.loop_candidates, stats.loops_verified, stats.loops_accepted,
                stats.optimizations);
+  if (!stats.candidate_rejections.empty()) {
+    std::fprintf(out, "  candidates refused:");
+    const char* separator = " ";
+    for (const auto& [reason, count] : stats.candidate_rejections) {
+      std::fprintf(out, "%s%s %zu", separator, reason.c_str(), count);
+      separator = ", ";
+    }
+    std::fprintf(out, "\n");
+  }
   printTimes("detection per keyframe", stats.detection_cpu_ms, out);
   printTimes("optimization", stats.optimization_cpu_ms, out);
 }

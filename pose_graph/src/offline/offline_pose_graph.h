@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,6 +26,7 @@ struct OfflineLoopStats {
   size_t loops_verified = 0;       // candidates that passed the geometric checks
   size_t loops_accepted = 0;       // loops the graph took (plausible relative pose)
   size_t optimizations = 0;
+  std::map<std::string, size_t> candidate_rejections;  // per reason (LoopDetection::rejection)
   std::vector<double> detection_cpu_ms;     // per keyframe in the graph: description + loop search
   std::vector<double> optimization_cpu_ms;  // per optimization
 };
