@@ -26,7 +26,8 @@ from evaluation.trajectory_io import read_trajectory  # noqa: E402
 LOOP_CONFIG = os.path.join(WORK_DIR, "loop_config.yaml")
 NO_LOOP_CONFIG = os.path.join(WORK_DIR, "no_loop_config.yaml")
 CSV_LINE = re.compile(r"^\d+(,-?\d+\.\d{5}){7},$")
-# Measured: ~100 keyframes after the first 10 skipped, 4-DOF ATE 0.007 m (docs/benchmarks.md).
+# Measured: 104 keyframes in the graph (the first 10 skipped), 52 candidates, 0 loops, 4-DOF ATE
+# 0.005 m (docs/benchmarks.md, whole pipeline with loop closure).
 MIN_KEYFRAMES = 60
 MAX_ATE_4DOF_M = 0.05
 MAX_KEYFRAME_REFINEMENT_M = 0.01
