@@ -50,6 +50,7 @@ target_link_libraries(vins_estimator_node vins_estimator_ros Threads::Threads)
 
 add_library(vins_estimator_offline
   src/offline/bag_runner.cc
+  src/offline/command_line.cc
   src/offline/run_statistics.cc
 )
 target_include_directories(vins_estimator_offline PUBLIC src)
@@ -84,6 +85,8 @@ if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(vins_estimator_test_run_statistics test/node/test_run_statistics.cc
     LIBRARIES vins_estimator_offline)
   vins_add_gtest(vins_estimator_test_bounded_queue test/node/test_bounded_queue.cc
+    LIBRARIES vins_estimator_offline)
+  vins_add_gtest(vins_estimator_test_command_line test/node/test_command_line.cc
     LIBRARIES vins_estimator_offline)
 
   # rostests of launch/euroc.launch (+ the offline runner) and of bad input, on the short

@@ -1,89 +1,34 @@
 // pose_graph_offline: feature tracker + estimator + loop closure and the 4-DOF pose graph on a
 // bag in one process, without roscore, deterministically (see OfflinePoseGraph).
 //   rosrun pose_graph pose_graph_offline <config.yaml> <bag> [--output-dir D] [--vins-folder F]
-//                                        [--progress S]
+//                                        [--wall-clock-budget] [--single-thread] [--progress S]
 // Writes vins_result_no_loop.csv (every frame, VIO) and vins_result_loop.csv (every keyframe of
 // the graph, loop-corrected) into D (default: the config's output_path).
 #include <camera_model/config_file.h>
 #include <opencv2/core.hpp>
 
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
-#include <filesystem>
 #include <string>
-#include <vector>
 
 #include "offline/bag_runner.h"
+#include "offline/command_line.h"
 #include "pose_graph/place_recognition/binary_vocabulary.h"
 #include "pose_graph/pose_graph_params.h"
 #include "pose_graph/src/offline/offline_pose_graph.h"
-
-namespace {
-
-void printUsage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: pose_graph_offline <config.yaml> <bag> [--output-dir D] [--vins-folder F]\n"
-               "                          [--progress S]\n"
-               "  --output-dir D   write vins_result_no_loop.csv and vins_result_loop.csv there "
-               "instead of the config's output_path\n"
-               "  --vins-folder F  folder holding config/fisheye_mask.jpg and support_files/ "
-               "(the vocabulary; default: two folders above the config's)\n"
-               "  --progress S     a progress line every S seconds of bag (0: none; default 10)\n");
-}
-
-// As vins_offline: the repository root when the config is config/<name>/<file>.yaml.
-std::string defaultVinsFolder(const std::string& config_file) {
-  return std::filesystem::absolute(config_file).parent_path().parent_path().parent_path().string();
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   // One OpenCV thread, as vins_offline: cheaper for small calls, and nothing left to chance.
   cv::setNumThreads(1);
   vins_estimator::offline::BagRunOptions options;
-  std::vector<std::string> positional;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const auto value = [&](const char* name) -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "pose_graph_offline: %s needs a value\n", name);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (arg == "--output-dir") {
-      options.output_dir = value("--output-dir");
-    } else if (arg == "--vins-folder") {
-      options.vins_folder = value("--vins-folder");
-    } else if (arg == "--progress") {
-      const std::string text = value("--progress");
-      char* end = nullptr;
-      options.progress_interval = std::strtod(text.c_str(), &end);
-      if (end == text.c_str() || *end != '\0') {
-        std::fprintf(stderr, "pose_graph_offline: --progress needs a number of seconds, got '%s'\n",
-                     text.c_str());
-        return 2;
-      }
-    } else if (arg == "-h" || arg == "--help") {
-      printUsage(stdout);
-      return 0;
-    } else if (!arg.empty() && arg[0] == '-') {
-      std::fprintf(stderr, "pose_graph_offline: unknown option '%s'\n", arg.c_str());
-      printUsage(stderr);
-      return 2;
-    } else {
-      positional.push_back(arg);
-    }
+  switch (vins_estimator::offline::parseBagRunCommandLine(
+      argc, argv, "pose_graph_offline", "vins_result_no_loop.csv and vins_result_loop.csv",
+      &options)) {
+    case vins_estimator::offline::CommandLineOutcome::kHelpShown: return 0;
+    case vins_estimator::offline::CommandLineOutcome::kError: return 2;
+    case vins_estimator::offline::CommandLineOutcome::kRun: break;
   }
-  if (positional.size() != 2) {
-    printUsage(stderr);
-    return 2;
-  }
-  options.config_file = positional[0];
-  options.bag_path = positional[1];
-  if (options.vins_folder.empty()) options.vins_folder = defaultVinsFolder(options.config_file);
+  if (options.vins_folder.empty()) options.vins_folder = vins_estimator::offline::defaultVinsFolder(options.config_file);
 
   try {
     pose_graph::PoseGraphParams params = pose_graph::loadPoseGraphParams(options.config_file);

@@ -17,6 +17,7 @@
 
 #include "node/message_conversion.h"
 #include "offline/bounded_queue.h"
+#include "offline/command_line.h"
 
 namespace vins_estimator {
 namespace offline {
@@ -56,11 +57,6 @@ bool toFeatureFrame(const std::vector<feature_tracker::Feature>& features, const
     full.points.push_back(p);
   }
   return ros_io::featureFrameFromCloud(ros_io::cloudFromFeatureFrame(full, stamp), frame, error);
-}
-
-std::string defaultVinsFolder(const std::string& config_file) {
-  namespace fs = std::filesystem;
-  return fs::absolute(config_file).parent_path().parent_path().parent_path().string();
 }
 
 }  // namespace

@@ -1,0 +1,85 @@
+#include "offline/command_line.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <vector>
+
+namespace vins_estimator {
+namespace offline {
+
+namespace {
+
+void printUsage(const std::string& program, const std::string& outputs, std::FILE* out) {
+  const std::string indent(program.size() + 8, ' ');
+  std::fprintf(out,
+               "usage: %s <config.yaml> <bag> [--output-dir D] [--vins-folder F]\n"
+               "%s[--wall-clock-budget] [--single-thread] [--progress S]\n"
+               "  --output-dir D        write %s there instead of the config's output_path\n"
+               "  --vins-folder F       folder holding config/fisheye_mask.jpg and support_files/ "
+               "(default: two folders above the config's)\n"
+               "  --wall-clock-budget   bound each solve by max_solver_time like the node (runs "
+               "then depend on the machine's load)\n"
+               "  --single-thread       track and estimate on one thread (same results, slower)\n"
+               "  --progress S          a progress line every S seconds of bag (0: none; "
+               "default 10)\n",
+               program.c_str(), indent.c_str(), outputs.c_str());
+}
+
+}  // namespace
+
+CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::string& program,
+                                          const std::string& outputs, BagRunOptions* options,
+                                          std::FILE* out, std::FILE* err) {
+  std::vector<std::string> positional;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (arg == "--output-dir" || arg == "--vins-folder" || arg == "--progress") {
+      if (!has_value) {
+        std::fprintf(err, "%s: %s needs a value\n", program.c_str(), arg.c_str());
+        return CommandLineOutcome::kError;
+      }
+      const std::string value = argv[++i];
+      if (arg == "--output-dir") {
+        options->output_dir = value;
+      } else if (arg == "--vins-folder") {
+        options->vins_folder = value;
+      } else {
+        char* end = nullptr;
+        options->progress_interval = std::strtod(value.c_str(), &end);
+        if (end == value.c_str() || *end != '\0') {
+          std::fprintf(err, "%s: --progress needs a number of seconds, got '%s'\n",
+                       program.c_str(), value.c_str());
+          return CommandLineOutcome::kError;
+        }
+      }
+    } else if (arg == "--wall-clock-budget") {
+      options->wall_clock_solver_budget = true;
+    } else if (arg == "--single-thread") {
+      options->pipelined = false;
+    } else if (arg == "-h" || arg == "--help") {
+      printUsage(program, outputs, out);
+      return CommandLineOutcome::kHelpShown;
+    } else if (!arg.empty() && arg[0] == '-') {
+      std::fprintf(err, "%s: unknown option '%s'\n", program.c_str(), arg.c_str());
+      printUsage(program, outputs, err);
+      return CommandLineOutcome::kError;
+    } else {
+      positional.push_back(arg);
+    }
+  }
+  if (positional.size() != 2) {
+    printUsage(program, outputs, err);
+    return CommandLineOutcome::kError;
+  }
+  options->config_file = positional[0];
+  options->bag_path = positional[1];
+  return CommandLineOutcome::kRun;
+}
+
+std::string defaultVinsFolder(const std::string& config_file) {
+  return std::filesystem::absolute(config_file).parent_path().parent_path().parent_path().string();
+}
+
+}  // namespace offline
+}  // namespace vins_estimator
