@@ -28,7 +28,7 @@ from short_bag import ensure_short_bag  # noqa: E402
 PLAY_RATE = 2.0
 # Injection times, s of bag time after the bag start.
 DUPLICATE_AT = 2.5
-BACKWARDS_AT = 5.0  # 1.25 s of wall time after the duplicate: the node throttles that warning to 1 Hz
+BACKWARDS_AT = 5.0  # the node throttles warnings to 1 Hz per kind, so this one must show too
 NAN_AT = 6.0
 GAP_FROM, GAP_TO = 8.0, 9.0
 MAX_REINITIALIZATION_S = 6.0  # from the end of the gap to the first odometry

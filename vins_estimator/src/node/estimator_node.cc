@@ -9,8 +9,10 @@
 #include <sensor_msgs/PointCloud.h>
 #include <std_msgs/Bool.h>
 
+#include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <map>
 #include <exception>
 #include <mutex>
 #include <optional>
@@ -26,6 +28,24 @@
 
 namespace vins_estimator {
 namespace {
+
+// At most one warning per second for each kind of input problem: a flood of one kind must not
+// spam the log, nor hide a different kind that follows it (ROS_WARN_THROTTLE throttles per call
+// site, and one call site reports several kinds).
+class PerKindThrottle {
+ public:
+  bool allow(InputStatus status) {
+    const auto now = std::chrono::steady_clock::now();
+    const auto [it, first] = last_warning_.try_emplace(status, now);
+    if (first) return true;
+    if (now - it->second < std::chrono::seconds(1)) return false;
+    it->second = now;
+    return true;
+  }
+
+ private:
+  std::map<InputStatus, std::chrono::steady_clock::time_point> last_warning_;
+};
 
 struct FrameInput {
   FeatureFrame frame;
@@ -140,8 +160,9 @@ class EstimatorNode {
                                "estimator reset", sample.t);
         break;
       default:
-        ROS_WARN_THROTTLE(1.0, "vins_estimator: IMU sample at t = %.6f %s", sample.t,
-                          toString(outcome.status));
+        if (warning_throttle_.allow(outcome.status)) {
+          ROS_WARN("vins_estimator: IMU sample at t = %.6f %s", sample.t, toString(outcome.status));
+        }
         break;
     }
     if (outcome.status == InputStatus::kAccepted ||
@@ -156,9 +177,10 @@ class EstimatorNode {
     if (outcome.status == InputStatus::kDroppedBeforeImu) {
       ROS_WARN_THROTTLE(1.0, "vins_estimator: feature frame at t = %.3f arrived before any IMU "
                              "sample: ignored", input.frame.timestamp);
-    } else if (outcome.status != InputStatus::kAccepted) {
-      ROS_WARN_THROTTLE(1.0, "vins_estimator: feature frame at t = %.6f %s",
-                        input.frame.timestamp, toString(outcome.status));
+    } else if (outcome.status != InputStatus::kAccepted &&
+               warning_throttle_.allow(outcome.status)) {
+      ROS_WARN("vins_estimator: feature frame at t = %.6f %s", input.frame.timestamp,
+               toString(outcome.status));
     }
   }
 
@@ -220,6 +242,7 @@ class EstimatorNode {
 
   std::optional<double> last_imu_time_;  // worker thread
   size_t reported_write_failures_ = 0;   // worker thread
+  PerKindThrottle warning_throttle_;     // worker thread
 
   ros::Subscriber imu_sub_, feature_sub_, restart_sub_, match_sub_;
   std::thread worker_;  // last: started once everything above exists
