@@ -4,6 +4,7 @@
 
 #include <camera_model/config_file.h>
 #include <gtest/gtest.h>
+#include <vins_test/config_variants.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -19,14 +20,8 @@
 namespace feature_tracker {
 namespace {
 
-const std::string kEurocConfig = std::string(VINS_REPO_DIR) + "/config/euroc/euroc_config.yaml";
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using vins_test::kEurocConfig;
+using vins_test::readFile;
 
 std::string makeTempDir() {
   char name[] = "/tmp/feature_tracker_params_XXXXXX";

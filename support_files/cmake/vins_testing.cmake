@@ -9,6 +9,7 @@ function(vins_add_gtest target)
   catkin_add_gtest(${target} ${ARG_UNPARSED_ARGUMENTS} TIMEOUT ${ARG_TIMEOUT})
   if(TARGET ${target})
     target_link_libraries(${target} ${ARG_LIBRARIES} gtest_main)
+    target_include_directories(${target} PRIVATE ${VINS_REPO_DIR}/support_files/test_utils)
     target_compile_definitions(${target} PRIVATE
       VINS_SHARED_DATA_DIR="${VINS_SHARED_DATA_DIR}"
       VINS_REPO_DIR="${VINS_REPO_DIR}")

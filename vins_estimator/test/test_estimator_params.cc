@@ -2,6 +2,7 @@
 
 #include <camera_model/config_file.h>
 #include <gtest/gtest.h>
+#include <vins_test/config_variants.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -13,42 +14,19 @@
 namespace vins_estimator {
 namespace {
 
-const std::string kEurocConfig = std::string(VINS_REPO_DIR) + "/config/euroc/euroc_config.yaml";
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using vins_test::kEurocConfig;
+using vins_test::readFile;
 
 // The EuRoC config with `line_regex` replaced by `replacement` and output_path redirected.
 std::string variantConfig(const std::string& name, const std::string& line_regex,
                           const std::string& replacement,
                           const std::string& output_path = "/tmp/vins_params_test_out/") {
-  std::string text = readFile(kEurocConfig);
-  text = std::regex_replace(text, std::regex("output_path: .*"),
-                            "output_path: \"" + output_path + "\"");
-  if (!line_regex.empty()) {
-    const std::string before = text;
-    text = std::regex_replace(text, std::regex(line_regex), replacement);
-    EXPECT_NE(before, text) << "pattern not found: " << line_regex;
-  }
-  const std::string path = "/tmp/vins_params_test_" + name + ".yaml";
-  std::ofstream(path) << text;
-  return path;
+  return vins_test::variantConfig("vins_params_test", name, line_regex, replacement,
+                                  output_path);
 }
 
 void expectKeyError(const std::string& config, const std::string& key) {
-  try {
-    loadEstimatorParams(config);
-    FAIL() << "expected an error naming " << key;
-  } catch (const camera_model::ConfigError& e) {
-    const std::string msg = e.what();
-    std::printf("  error: %s\n", msg.c_str());
-    EXPECT_NE(msg.find("'" + key + "'"), std::string::npos) << msg;
-    EXPECT_NE(msg.find(config), std::string::npos) << msg;
-  }
+  vins_test::expectKeyError([](const std::string& path) { loadEstimatorParams(path); }, config, key);
 }
 
 TEST(EstimatorParams, LoadsEurocConfig) {
