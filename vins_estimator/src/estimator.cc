@@ -96,8 +96,13 @@ class Estimator::Impl {
 
   std::optional<KeyframeOutput> new_keyframe_;
   std::vector<Eigen::Vector3d> marginalized_points_;
+  std::optional<RelocalizationRequest> pending_relocalization_;
+  std::optional<RelocalizationResult> relocalization_result_;
 
  private:
+  // The solve's relocalization target for the pending request (consumed), if its keyframe is in
+  // the window.
+  std::optional<RelocalizationTarget> takeRelocalizationTarget();
   std::string detectFailure() const;
   void rejectOutliers();
   // Removes the oldest frame (keyframe) or the second newest (non-keyframe) of a full window,
@@ -176,6 +181,8 @@ void Estimator::Impl::reset() {
   last_initialization_attempt_ = -std::numeric_limits<double>::infinity();
   new_keyframe_.reset();
   marginalized_points_.clear();
+  pending_relocalization_.reset();
+  relocalization_result_.reset();
   if (!extrinsic_rotation_known_) extrinsic_calibration_.reset();
 }
 
@@ -190,6 +197,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   FrameReport report;
   new_keyframe_.reset();
   marginalized_points_.clear();
+  relocalization_result_.reset();
 
   const double t = m.frame.timestamp + td_;
   if (window_.newest() < 0) {
@@ -249,8 +257,17 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
     }
   } else {
     features_.triangulate(window_.cameraPoses(R_bc_, t_bc_));
-    const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_);
+    const std::optional<RelocalizationTarget> relocalization = takeRelocalizationTarget();
+    const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_,
+                                                   relocalization ? &*relocalization : nullptr);
     report.solve_ms = solve.solve_ms;
+    if (solve.relocalization) {
+      const FrameState& f = window_.frame(relocalization->frame);
+      relocalization_result_ = relocalizationResult(
+          *pending_relocalization_, f.p, Eigen::Quaterniond(f.R), solve.relocalization->old_p,
+          solve.relocalization->old_q, solve.relocalization->matches_used);
+    }
+    pending_relocalization_.reset();
     const std::string failure = detectFailure();
     if (!failure.empty()) {
       reset();
@@ -272,6 +289,26 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   report.total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return report;
+}
+
+std::optional<RelocalizationTarget> Estimator::Impl::takeRelocalizationTarget() {
+  if (!pending_relocalization_) return std::nullopt;
+  // The request carries the keyframe message's image stamp; window frames are on the IMU clock
+  // (image stamp + td at insertion, and td may have moved a little since): nearest within 5 ms,
+  // far below the frame spacing.
+  constexpr double kStampTolerance = 5e-3;
+  int best = -1;
+  double best_gap = kStampTolerance;
+  for (int i = 0; i <= window_.newest(); ++i) {
+    const double gap =
+        std::abs(window_.frame(i).timestamp - td_ - pending_relocalization_->timestamp);
+    if (gap < best_gap) {
+      best = i;
+      best_gap = gap;
+    }
+  }
+  if (best >= 0) return RelocalizationTarget{best, pending_relocalization_->matches};
+  return std::nullopt;
 }
 
 std::string Estimator::Impl::detectFailure() const {
@@ -407,6 +444,14 @@ std::vector<Eigen::Vector3d> Estimator::marginalizedPoints() const {
 }
 
 std::optional<KeyframeOutput> Estimator::newKeyframe() const { return impl_->new_keyframe_; }
+
+void Estimator::setRelocalization(const RelocalizationRequest& request) {
+  impl_->pending_relocalization_ = request;
+}
+
+std::optional<RelocalizationResult> Estimator::relocalization() const {
+  return impl_->relocalization_result_;
+}
 Eigen::Matrix3d Estimator::extrinsicRotation() const { return impl_->R_bc_; }
 Eigen::Vector3d Estimator::extrinsicTranslation() const { return impl_->t_bc_; }
 double Estimator::timeOffset() const { return impl_->td_; }

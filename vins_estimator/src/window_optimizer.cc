@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "vins_estimator/factor/imu_factor.h"
 #include "vins_estimator/factor/marginalization_factor.h"
@@ -68,7 +69,8 @@ void WindowOptimizer::writeExtrinsicAndTd(const Eigen::Matrix3d& R_bc,
 }
 
 SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& features,
-                                       Eigen::Matrix3d& R_bc, Eigen::Vector3d& t_bc, double& td) {
+                                       Eigen::Matrix3d& R_bc, Eigen::Vector3d& t_bc, double& td,
+                                       const RelocalizationTarget* relocalization) {
   const auto start = std::chrono::steady_clock::now();
   const int newest = window.newest();
   window.writeParameterBlocks();
@@ -122,6 +124,21 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
   const Eigen::VectorXd initial_inverse_depths = features.inverseDepths();
   inverse_depths_.assign(initial_inverse_depths.data(),
                          initial_inverse_depths.data() + initial_inverse_depths.size());
+  // Relocalization: the matched features that the window optimizes (first seen at or before the
+  // matched frame, as their depth is anchored there).
+  std::unordered_map<int, Eigen::Vector2d> relocalization_matches;
+  if (relocalization && relocalization->frame >= 0 && relocalization->frame <= newest) {
+    for (const RelocalizationMatch& m : relocalization->matches) {
+      if (m.old_normalized.allFinite()) relocalization_matches[m.feature_id] = m.old_normalized;
+    }
+  }
+  struct RelocalizationObservation {
+    const FeatureTrack* track;
+    double* inverse_depth;
+    Eigen::Vector2d old_normalized;
+  };
+  std::vector<RelocalizationObservation> relocalization_observations;
+
   int visual_residuals = 0;
   int feature_index = -1;
   for (const FeatureTrack& track : features.tracks()) {
@@ -147,6 +164,32 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
       ++visual_residuals;
     }
     if (problem.HasParameterBlock(inverse_depth)) ordering->AddElementToGroup(inverse_depth, 0);
+    if (!relocalization_matches.empty() && track.start_frame <= relocalization->frame &&
+        problem.HasParameterBlock(inverse_depth)) {
+      const auto match = relocalization_matches.find(track.id);
+      if (match != relocalization_matches.end()) {
+        relocalization_observations.push_back({&track, inverse_depth, match->second});
+      }
+    }
+  }
+
+  const bool relocalizing =
+      static_cast<int>(relocalization_observations.size()) >= kMinRelocalizationMatches;
+  if (relocalizing) {
+    // Started at the matched frame's pose, as the loop's two keyframes see the same place.
+    std::copy(pose_blocks_[relocalization->frame], pose_blocks_[relocalization->frame] + kPoseSize,
+              relocalization_pose_block_);
+    problem.AddParameterBlock(relocalization_pose_block_, kPoseSize, &pose_manifold_);
+    ordering->AddElementToGroup(relocalization_pose_block_, 1);
+    for (const RelocalizationObservation& o : relocalization_observations) {
+      const Eigen::Vector3d old_ray(o.old_normalized.x(), o.old_normalized.y(), 1.0);
+      auto factor = std::make_shared<ProjectionFactor>(o.track->observations.front().point, old_ray,
+                                                       options_.projection);
+      factors.push_back(factor);
+      problem.AddResidualBlock(factor.get(), visual_loss_shared_.get(),
+                               pose_blocks_[o.track->start_frame], relocalization_pose_block_,
+                               extrinsic_block_, o.inverse_depth);
+    }
   }
 
   ceres::Solver::Options solver_options;
@@ -171,7 +214,31 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
   result.visual_residuals = visual_residuals;
   result.message = summary.message;
   if (result.usable) {
+    // The old keyframe relative to the matched frame, before the gauge fix moves the window.
+    Eigen::Isometry3d old_in_frame = Eigen::Isometry3d::Identity();
+    if (relocalizing) {
+      const auto pose = [](const double* b) {
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.linear() = Eigen::Quaterniond(b[6], b[3], b[4], b[5]).normalized().toRotationMatrix();
+        T.translation() = Eigen::Vector3d(b[0], b[1], b[2]);
+        return T;
+      };
+      old_in_frame = pose(pose_blocks_[relocalization->frame]).inverse() *
+                     pose(relocalization_pose_block_);
+    }
     window.readParameterBlocks(/*keep_first_frame_gauge=*/true);
+    if (relocalizing) {
+      const FrameState& f = window.frame(relocalization->frame);
+      Eigen::Isometry3d frame_pose = Eigen::Isometry3d::Identity();
+      frame_pose.linear() = f.R;
+      frame_pose.translation() = f.p;
+      const Eigen::Isometry3d old_pose = frame_pose * old_in_frame;
+      RelocalizationSolve solve;
+      solve.matches_used = static_cast<int>(relocalization_observations.size());
+      solve.old_p = old_pose.translation();
+      solve.old_q = Eigen::Quaterniond(old_pose.linear()).normalized();
+      result.relocalization = solve;
+    }
     features.setInverseDepths(
         Eigen::Map<const Eigen::VectorXd>(inverse_depths_.data(), inverse_depths_.size()));
     t_bc = Eigen::Vector3d(extrinsic_block_[0], extrinsic_block_[1], extrinsic_block_[2]);

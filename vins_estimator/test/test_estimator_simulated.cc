@@ -2,17 +2,21 @@
 // rotation and acceleration excitation in front of a wall of landmarks, noisy 200 Hz IMU with
 // biases and noisy feature observations at 10 Hz, fed through the MeasurementBuffer exactly as
 // the node does. Checks initialization time, accuracy (ATE after a rigid alignment), that no
-// failure reset happens, and that a reset in the middle recovers.
+// failure reset happens, that a reset in the middle recovers, and relocalization (paper VII).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cstdio>
+#include <functional>
+#include <optional>
 #include <random>
 #include <vector>
 
 #include "simulated_window.h"
 #include "vins_estimator/estimator.h"
+#include "vins_estimator/initial/gravity_aligned_world.h"
 #include "vins_estimator/measurement_buffer.h"
+#include "vins_estimator/window_optimizer.h"
 
 namespace vins_estimator {
 namespace {
@@ -23,6 +27,8 @@ struct Sequence {
   std::vector<ImuSample> imu;
   std::vector<FeatureFrame> frames;
   std::vector<Eigen::Vector3d> true_positions;  // body, at frame times
+  std::vector<Eigen::Matrix3d> true_rotations;  // R_wb, at frame times
+  std::vector<Eigen::Vector3d> landmarks;       // world; feature id = index
 };
 
 // `camera_delay`: image stamps lag the IMU clock by this much (s), i.e. the true td = -delay.
@@ -87,7 +93,9 @@ Sequence simulateSequence(double duration, unsigned seed, double camera_delay = 
     }
     seq.frames.push_back(frame);
     seq.true_positions.push_back(s.p);
+    seq.true_rotations.push_back(s.R_wb);
   }
+  seq.landmarks = landmarks;
   return seq;
 }
 
@@ -123,7 +131,9 @@ struct RunResult {
   double median_solve_ms = 0.0;
 };
 
-RunResult run(const Sequence& seq, const EstimatorParams& params, int reset_at_frame = -1) {
+// `after_process`, if set, sees the estimator after each processed frame (index f).
+RunResult run(const Sequence& seq, const EstimatorParams& params, int reset_at_frame = -1,
+              const std::function<void(size_t, Estimator&)>& after_process = {}) {
   Estimator estimator(params);
   MeasurementBuffer buffer;
   RunResult result;
@@ -150,6 +160,7 @@ RunResult run(const Sequence& seq, const EstimatorParams& params, int reset_at_f
         result.estimate.push_back(estimator.latestState().p);
         result.truth.push_back(seq.true_positions[f]);
       }
+      if (after_process) after_process(f, estimator);
     }
   }
   result.R_bc = estimator.extrinsicRotation();
@@ -219,6 +230,119 @@ TEST(EstimatorSimulated, EstimatesCameraDelay) {
   std::printf("  figure: estimated td = %.2f ms, true -10 ms, error = %.2f ms (threshold 2 ms)\n",
               r.td * 1e3, error_ms);
   EXPECT_LT(error_ms, 2.0);
+  EXPECT_EQ(r.failure_resets, 0);
+}
+
+Eigen::Isometry3d isometry(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = p;
+  return T;
+}
+
+// The pose graph's side of a loop, simulated: the old keyframe is a camera 0.4 m and 6 deg away
+// from a published keyframe, its pose given in a graph frame that differs from the truth by a
+// yaw and a shift; its matches are the keyframe's features projected into it (0.5 px noise).
+// The next solve must recover the loop's relative pose and the drift between the frames; a
+// request for a keyframe that is no longer in the window is dropped.
+TEST(EstimatorSimulated, RelocalizationRecoversLoopPoseAndDrift) {
+  const Sequence seq = simulateSequence(12.0, 11);
+  const EstimatorParams params = simulationParams();
+  const Eigen::Isometry3d truth_to_graph =
+      isometry(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
+               Eigen::Vector3d(5.0, -3.0, 0.2));
+  const Eigen::Isometry3d old_from_current =
+      isometry(Eigen::AngleAxisd(6.0 * M_PI / 180.0, Eigen::Vector3d(0.2, 0.3, 1.0).normalized())
+                   .toRotationMatrix(),
+               Eigen::Vector3d(0.3, -0.2, 0.17));
+  std::mt19937 rng(5);
+  std::normal_distribution<double> pixel_noise(0.0, 0.5 / 460.0);
+
+  int keyframes_after_init = 0;
+  bool requested = false, stale_requested = false, stale_answered = false;
+  Eigen::Isometry3d true_current, true_old;
+  std::optional<RelocalizationResult> result;
+  std::optional<Eigen::Quaterniond> q_current_estimate;  // the keyframe's, after the solve
+  double drift_error = -1.0;
+  auto hook = [&](size_t f, Estimator& estimator) {
+    if (!estimator.initialized()) return;
+    if (stale_requested && !stale_answered) {
+      stale_answered = true;
+      EXPECT_FALSE(estimator.relocalization()) << "a request for an unknown stamp was used";
+      return;
+    }
+    if (requested && !result) {
+      result = estimator.relocalization();
+      ASSERT_TRUE(result) << "the next solve did not use the relocalization request";
+      const Eigen::Vector3d graph_estimate =
+          result->drift_q * estimator.latestState().p + result->drift_t;
+      drift_error = (graph_estimate - truth_to_graph * seq.true_positions[f]).norm();
+      for (const BodyState& state : estimator.windowStates()) {
+        if (std::abs(state.timestamp - result->timestamp) < 1e-9) q_current_estimate = state.q;
+      }
+      RelocalizationRequest stale;
+      stale.timestamp = 1.0;
+      stale.matches = {RelocalizationMatch{}};
+      estimator.setRelocalization(stale);
+      stale_requested = true;
+      return;
+    }
+    const std::optional<KeyframeOutput> keyframe = estimator.newKeyframe();
+    if (requested || !keyframe || ++keyframes_after_init < 5) return;
+    size_t k = 0;
+    while (k < seq.frames.size() && std::abs(seq.frames[k].timestamp - keyframe->state.timestamp) > 1e-6) ++k;
+    ASSERT_LT(k, seq.frames.size());
+    true_current = isometry(seq.true_rotations[k], seq.true_positions[k]);
+    true_old = true_current * old_from_current.inverse();
+    Eigen::Matrix3d R_bc;
+    Eigen::Vector3d t_bc;
+    testing::eurocExtrinsic(&R_bc, &t_bc);
+    const Eigen::Isometry3d old_camera = true_old * isometry(R_bc, t_bc);
+    RelocalizationRequest request;
+    request.timestamp = keyframe->state.timestamp;  // td = 0: image stamp = IMU-clock time
+    request.keyframe_index = 42;
+    const Eigen::Isometry3d old_in_graph = truth_to_graph * true_old;
+    request.old_p = old_in_graph.translation();
+    request.old_q = Eigen::Quaterniond(old_in_graph.linear());
+    for (const KeyframePoint& point : keyframe->points) {
+      const Eigen::Vector3d c = old_camera.inverse() * seq.landmarks[point.feature_id];
+      if (c.z() < 0.5) continue;
+      RelocalizationMatch m;
+      m.feature_id = point.feature_id;
+      m.old_normalized = c.head<2>() / c.z() + Eigen::Vector2d(pixel_noise(rng), pixel_noise(rng));
+      request.matches.push_back(m);
+    }
+    estimator.setRelocalization(request);
+    requested = true;
+  };
+  const RunResult r = run(seq, params, -1, hook);
+  ASSERT_GE(r.initialized_frame, 0);
+  ASSERT_TRUE(result);
+  EXPECT_TRUE(stale_answered);
+  const Eigen::Isometry3d true_relative = true_old.inverse() * true_current;
+  const double t_error = (result->relative_t - true_relative.translation()).norm();
+  const double q_error_deg =
+      Eigen::AngleAxisd(result->relative_q.toRotationMatrix().transpose() * true_relative.linear())
+          .angle() * 180.0 / M_PI;
+  std::printf("  figure: relocalization with %d matches: relative pose error %.4f m, %.3f deg "
+              "(thresholds 0.02 m, 0.3 deg); drift-corrected position error %.3f m "
+              "(threshold 0.1)\n",
+              result->matches_used, t_error, q_error_deg, drift_error);
+  EXPECT_EQ(result->keyframe_index, 42);
+  EXPECT_GE(result->matches_used, WindowOptimizer::kMinRelocalizationMatches);
+  EXPECT_LT(t_error, 0.02);
+  EXPECT_LT(q_error_deg, 0.3);
+  // relative_yaw is not compared with the truth: with the IMU x axis up (as on the EuRoC MAV)
+  // the z-y-x yaw sits at its singularity and differences of it are ill-conditioned; what the
+  // pose graph needs is its consistency with relative_q in the estimator's frame.
+  ASSERT_TRUE(q_current_estimate);
+  const Eigen::Matrix3d R_old_estimate =
+      (*q_current_estimate * result->relative_q.conjugate()).toRotationMatrix();
+  EXPECT_NEAR(wrapAngle(yawOf(q_current_estimate->toRotationMatrix()) - yawOf(R_old_estimate) -
+                        result->relative_yaw),
+              0.0, 1e-9);
+  EXPECT_GE(drift_error, 0.0);
+  EXPECT_LT(drift_error, 0.1);
   EXPECT_EQ(r.failure_resets, 0);
 }
 

@@ -176,7 +176,7 @@ sensor_msgs::PointCloud matchPointsMsg(const LoopConstraint& loop, const GraphKe
   pose_and_index.values = {static_cast<float>(old.p.x()), static_cast<float>(old.p.y()),
                            static_cast<float>(old.p.z()), static_cast<float>(q.w()),
                            static_cast<float>(q.x()),     static_cast<float>(q.y()),
-                           static_cast<float>(q.z()),     static_cast<float>(old.index)};
+                           static_cast<float>(q.z()),     static_cast<float>(current.index)};
   msg.channels.push_back(pose_and_index);
   return msg;
 }

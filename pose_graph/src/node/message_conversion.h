@@ -56,7 +56,8 @@ geometry_msgs::PoseStamped poseStamped(const Eigen::Vector3d& p, const Eigen::Qu
 
 // match_points (the original's relocalization message): header.stamp = the current keyframe's,
 // points[i] = (old keyframe normalized x, y, current feature id); channels[0] = the old
-// keyframe's corrected pose and index [tx, ty, tz, qw, qx, qy, qz, old_index].
+// keyframe's corrected pose and the current keyframe's index [tx, ty, tz, qw, qx, qy, qz,
+// current_index] (the estimator echoes the index in relo_relative_pose).
 sensor_msgs::PointCloud matchPointsMsg(const LoopConstraint& loop, const GraphKeyframe& current,
                                        const GraphKeyframe& old);
 

@@ -2,6 +2,8 @@
 
 #include <time.h>
 
+#include <algorithm>
+
 #include "offline/run_statistics.h"
 #include "pose_graph/bow_loop_source.h"
 #include "pose_graph/pose_graph_files.h"
@@ -44,7 +46,8 @@ OfflinePoseGraph::OfflinePoseGraph(const PoseGraphParams& params, std::FILE* log
   }
 }
 
-void OfflinePoseGraph::addKeyframe(const vins_estimator::offline::KeyframeWithImage& keyframe) {
+std::optional<vins_estimator::RelocalizationRequest> OfflinePoseGraph::addKeyframe(
+    const vins_estimator::offline::KeyframeWithImage& keyframe) {
   ++stats_.keyframes_received;
   KeyframeInput input;
   std::string error;
@@ -53,14 +56,14 @@ void OfflinePoseGraph::addKeyframe(const vins_estimator::offline::KeyframeWithIm
       std::fprintf(log_, "[pose_graph_offline] keyframe at %.3f s skipped: %s\n",
                    keyframe.stamp_ns * 1e-9, error.c_str());
     }
-    return;
+    return std::nullopt;
   }
   // The node follows /vins_estimator/extrinsic the same way (once per frame).
   closure_.setExtrinsic(keyframe.R_bc, keyframe.t_bc);
 
   const double detection_start = threadCpuMs();
   const KeyframeOutcome outcome = closure_.addKeyframe(keyframe.stamp_ns, input);
-  if (!outcome.added) return;
+  if (!outcome.added) return std::nullopt;
   stats_.detection_cpu_ms.push_back(threadCpuMs() - detection_start);
   ++stats_.keyframes_in_graph;
   if (const auto* bow = dynamic_cast<const BowLoopSource*>(closure_.source())) {
@@ -76,17 +79,48 @@ void OfflinePoseGraph::addKeyframe(const vins_estimator::offline::KeyframeWithIm
     std::fprintf(log_, "[pose_graph_offline] loop of keyframe %d refused: %s\n", outcome.index,
                  outcome.loop_refused.c_str());
   }
-  if (!outcome.loop) return;
+  if (!outcome.loop) return std::nullopt;
   ++stats_.loops_accepted;
+  const LoopConstraint& loop = *outcome.loop;
+  std::fprintf(log_, "[pose_graph_offline] loop %d -> %d (%d inliers)\n", loop.current_index,
+               loop.old_index, loop.inliers);
+  std::optional<vins_estimator::RelocalizationRequest> request;
+  if (params_.fast_relocalization) {
+    // As the node's match_points: the old keyframe's corrected pose before this loop's solve.
+    const GraphKeyframe& old = graph_.keyframe(loop.old_index);
+    request.emplace();
+    request->timestamp = keyframe.stamp_ns * 1e-9;
+    request->keyframe_index = loop.current_index;
+    request->old_p = old.p;
+    request->old_q = old.q;
+    const size_t n = std::min(loop.old_normalized.size(), loop.current_feature_ids.size());
+    for (size_t i = 0; i < n; ++i) {
+      request->matches.push_back({loop.current_feature_ids[i], loop.old_normalized[i]});
+    }
+  }
+  optimize();
+  return request;
+}
+
+void OfflinePoseGraph::updateLoop(const vins_estimator::RelocalizationResult& result) {
+  std::string why;
+  if (!graph_.updateLoop(result.keyframe_index, result.relative_t, result.relative_q,
+                         result.relative_yaw, &why)) {
+    std::fprintf(log_, "[pose_graph_offline] relocalization of keyframe %d skipped: %s\n",
+                 result.keyframe_index, why.c_str());
+    return;
+  }
+  ++stats_.relocalizations;
+  optimize();
+}
+
+void OfflinePoseGraph::optimize() {
   const double optimization_start = threadCpuMs();
   const OptimizationReport report = graph_.optimize();
   if (!report.ran) return;
   stats_.optimization_cpu_ms.push_back(threadCpuMs() - optimization_start);
   ++stats_.optimizations;
-  std::fprintf(log_,
-               "[pose_graph_offline] loop %d -> %d (%d inliers); optimized keyframes %d..%d "
-               "(%d loops, %d iterations)\n",
-               outcome.loop->current_index, outcome.loop->old_index, outcome.loop->inliers,
+  std::fprintf(log_, "[pose_graph_offline] optimized keyframes %d..%d (%d loops, %d iterations)\n",
                report.first_index, report.current_index, report.loop_edges, report.iterations);
 }
 
@@ -101,6 +135,8 @@ void printLoopSummary(const OfflineLoopStats& stats, std::FILE* out) {
   std::fprintf(out, "  loops: %zu candidates, %zu verified, %zu accepted; %zu optimizations\n",
                stats.loop_candidates, stats.loops_verified, stats.loops_accepted,
                stats.optimizations);
+  std::fprintf(out, "  relocalization: %zu loop edges refined by the estimator\n",
+               stats.relocalizations);
   if (!stats.candidate_rejections.empty()) {
     std::fprintf(out, "  candidates refused:");
     const char* separator = " ";

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,7 @@ struct OfflineLoopStats {
   size_t loops_verified = 0;       // candidates that passed the geometric checks
   size_t loops_accepted = 0;       // loops the graph took (plausible relative pose)
   size_t optimizations = 0;
+  size_t relocalizations = 0;      // loop edges refined by the estimator (fast_relocalization)
   std::map<std::string, size_t> candidate_rejections;  // per reason (LoopDetection::rejection)
   std::vector<double> detection_cpu_ms;     // per keyframe in the graph: description + loop search
   std::vector<double> optimization_cpu_ms;  // per optimization
@@ -37,8 +39,15 @@ class OfflinePoseGraph {
   // and the previous graph when params.load_previous_pose_graph.
   explicit OfflinePoseGraph(const PoseGraphParams& params, std::FILE* log = stderr);
 
-  // Adds one keyframe; throws std::runtime_error only on internal errors.
-  void addKeyframe(const vins_estimator::offline::KeyframeWithImage& keyframe);
+  // Adds one keyframe; throws std::runtime_error only on internal errors. With
+  // fast_relocalization, an accepted loop is returned as the estimator's relocalization request
+  // (what the node sends on match_points).
+  std::optional<vins_estimator::RelocalizationRequest> addKeyframe(
+      const vins_estimator::offline::KeyframeWithImage& keyframe);
+
+  // The estimator's refined loop (relo_relative_pose in the node): replaces the loop edge and
+  // re-optimizes.
+  void updateLoop(const vins_estimator::RelocalizationResult& result);
 
   // vins_result_loop.csv (params.result_csv), one line per keyframe. Throws PoseGraphFileError.
   void writeResult() const;
@@ -47,6 +56,8 @@ class OfflinePoseGraph {
   const PoseGraph& graph() const { return graph_; }
 
  private:
+  void optimize();
+
   PoseGraphParams params_;
   std::FILE* log_;
   PoseGraph graph_;

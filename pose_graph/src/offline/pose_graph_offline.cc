@@ -40,8 +40,13 @@ int main(int argc, char** argv) {
     params.result_csv = output_dir + "vins_result_loop.csv";
     pose_graph::offline::OfflinePoseGraph pose_graph(params);
     options.on_keyframe = [&pose_graph](const vins_estimator::offline::KeyframeWithImage& kf) {
-      pose_graph.addKeyframe(kf);
+      return pose_graph.addKeyframe(kf);
     };
+    if (params.fast_relocalization) {
+      options.on_relocalization = [&pose_graph](const vins_estimator::RelocalizationResult& r) {
+        pose_graph.updateLoop(r);
+      };
+    }
     vins_estimator::offline::BagRunner runner(options);
     std::fprintf(stderr, "[pose_graph_offline] %s -> %s, %s (loop closure %s)\n",
                  options.bag_path.c_str(), runner.estimatorParams().result_csv.c_str(),

@@ -131,6 +131,7 @@ TEST(MessageConversion, MatchPointsLayout) {
   loop.current_feature_ids = {11, 12};
   GraphKeyframe current, old;
   current.stamp_ns = 2000000000LL;
+  current.index = 9;
   old.index = 4;
   old.p = Eigen::Vector3d(1, 2, 3);
   const sensor_msgs::PointCloud msg = matchPointsMsg(loop, current, old);
@@ -142,7 +143,9 @@ TEST(MessageConversion, MatchPointsLayout) {
   ASSERT_EQ(msg.channels[0].values.size(), 8u);
   EXPECT_FLOAT_EQ(msg.channels[0].values[2], 3.0f);
   EXPECT_FLOAT_EQ(msg.channels[0].values[3], 1.0f);
-  EXPECT_FLOAT_EQ(msg.channels[0].values[7], 4.0f);
+  // The current keyframe's index: the estimator echoes it in relo_relative_pose, whose reader
+  // (updateLoop) wants the keyframe that owns the loop.
+  EXPECT_FLOAT_EQ(msg.channels[0].values[7], 9.0f);
 }
 
 TEST(MessageConversion, LoopEdgeMarkers) {

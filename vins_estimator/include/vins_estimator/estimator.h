@@ -11,6 +11,7 @@
 #include "vins_estimator/estimator_outputs.h"
 #include "vins_estimator/estimator_params.h"
 #include "vins_estimator/measurements.h"
+#include "vins_estimator/relocalization.h"
 
 namespace vins_estimator {
 
@@ -23,6 +24,12 @@ class Estimator {
 
   // Integrates the IMU samples of `m` (which end at the frame's time + td) and processes its frame.
   FrameReport process(const SynchronizedMeasurement& m);
+
+  // A loop the pose graph found for one of the published keyframes: used by the next solve if
+  // that keyframe is still in the window (dropped otherwise); replaces an earlier pending one.
+  void setRelocalization(const RelocalizationRequest& request);
+  // Set when the last process() used a relocalization request.
+  std::optional<RelocalizationResult> relocalization() const;
 
   // Back to the uninitialized state (keeps the parameters and the calibrated extrinsic/td).
   void reset();

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "vins_estimator/factor/projection_options.h"
 #include "vins_estimator/feature_manager.h"
 #include "vins_estimator/marginalization.h"
+#include "vins_estimator/relocalization.h"
 #include "vins_estimator/sliding_window.h"
 
 namespace ceres {
@@ -39,6 +41,20 @@ struct WindowOptimizerOptions {
   double max_imu_interval = 10.0;
 };
 
+// Relocalization measurements for one solve: window frame `frame` is a keyframe that the pose
+// graph matched to an old keyframe (relocalization.h).
+struct RelocalizationTarget {
+  int frame = -1;
+  std::vector<RelocalizationMatch> matches;
+};
+
+// Where the solve placed the old keyframe, in the window's world frame (after the gauge fix).
+struct RelocalizationSolve {
+  int matches_used = 0;
+  Eigen::Vector3d old_p = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond old_q = Eigen::Quaterniond::Identity();
+};
+
 struct SolveSummary {
   bool usable = false;
   int iterations = 0;
@@ -47,6 +63,7 @@ struct SolveSummary {
   double final_cost = 0.0;
   int visual_residuals = 0;
   std::string message;
+  std::optional<RelocalizationSolve> relocalization;  // set when the target's matches were used
 };
 
 class WindowOptimizer {
@@ -56,9 +73,14 @@ class WindowOptimizer {
 
   // Optimizes frames 0 .. window.newest() together with the feature inverse depths, the
   // extrinsic (R_bc, t_bc) and the time offset td (each fixed unless the options estimate it).
-  // Reads the states from and writes them back to `window` and `features`.
+  // Reads the states from and writes them back to `window` and `features`. With a
+  // `relocalization` target, the old keyframe's pose joins the solve as a free block observed by
+  // the matched features (at least kMinRelocalizationMatches of the window's optimizable ones).
   SolveSummary optimize(SlidingWindow& window, FeatureManager& features, Eigen::Matrix3d& R_bc,
-                        Eigen::Vector3d& t_bc, double& td);
+                        Eigen::Vector3d& t_bc, double& td,
+                        const RelocalizationTarget* relocalization = nullptr);
+  // Fewer matched features cannot pin the old keyframe's 6-DOF pose reliably.
+  static constexpr int kMinRelocalizationMatches = 10;
 
   // Marginalization of a full window, at the values of the last optimize(), to be called right
   // before the matching SlidingWindow/FeatureManager removal.
@@ -87,6 +109,7 @@ class WindowOptimizer {
   // Parameter blocks owned here (stable addresses, seen by the prior across solves).
   double extrinsic_block_[7] = {0, 0, 0, 0, 0, 0, 1};
   double td_block_[1] = {0};
+  double relocalization_pose_block_[7] = {0, 0, 0, 0, 0, 0, 1};  // the old keyframe (relocalization)
   std::vector<double> inverse_depths_;
 
   // Pointers into the window's blocks, refreshed by optimize().

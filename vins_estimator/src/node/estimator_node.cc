@@ -52,7 +52,7 @@ struct FrameInput {
   int64_t stamp_ns = 0;
 };
 struct RestartInput {};
-using Input = std::variant<ImuSample, FrameInput, RestartInput>;
+using Input = std::variant<ImuSample, FrameInput, RestartInput, RelocalizationRequest>;
 
 class EstimatorNode {
  public:
@@ -110,9 +110,15 @@ class EstimatorNode {
     if (msg->data) enqueue(RestartInput{});
   }
 
-  void onMatchPoints(const sensor_msgs::PointCloudConstPtr&) {
-    ROS_INFO_ONCE("vins_estimator: relocalization is not implemented yet; "
-                  "/pose_graph/match_points is ignored");
+  void onMatchPoints(const sensor_msgs::PointCloudConstPtr& msg) {
+    RelocalizationRequest request;
+    std::string error;
+    if (!ros_io::relocalizationRequestFromMsg(*msg, &request, &error)) {
+      ROS_WARN_THROTTLE(1.0, "vins_estimator: malformed match_points at t = %.3f skipped: %s",
+                        msg->header.stamp.toSec(), error.c_str());
+      return;
+    }
+    enqueue(std::move(request));
   }
 
   void enqueue(Input input) {
@@ -183,6 +189,8 @@ class EstimatorNode {
                toString(outcome.status));
     }
   }
+
+  void handle(const RelocalizationRequest& request) { loop_.setRelocalization(request); }
 
   void handle(const RestartInput&) {
     ROS_WARN("vins_estimator: the feature tracker restarted; estimator reset");

@@ -48,6 +48,7 @@ EstimatorPublisher::EstimatorPublisher(ros::NodeHandle& private_nh, const Estima
   relocalization_path_pub_ = private_nh.advertise<nav_msgs::Path>("relocalization_path", kQueue);
   relo_relative_pose_pub_ = private_nh.advertise<nav_msgs::Odometry>("relo_relative_pose", kQueue);
   path_.header.frame_id = "world";
+  relocalization_path_.header.frame_id = "world";
 }
 
 void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const EstimationLoop& loop) {
@@ -67,6 +68,19 @@ void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const Estimat
   path_.header.stamp = stamp;
   path_.poses.push_back(pose);
   path_pub_.publish(path_);
+
+  if (const std::optional<RelocalizationResult> relocalization = estimator.relocalization()) {
+    relo_relative_pose_pub_.publish(reloRelativePoseMsg(*relocalization, stamp));
+    last_relocalization_ = relocalization;
+  }
+  if (last_relocalization_) {
+    geometry_msgs::PoseStamped corrected = pose;
+    corrected.pose = poseMsg(last_relocalization_->drift_q * body.p + last_relocalization_->drift_t,
+                             last_relocalization_->drift_q * body.q);
+    relocalization_path_.header.stamp = stamp;
+    relocalization_path_.poses.push_back(corrected);
+    relocalization_path_pub_.publish(relocalization_path_);
+  }
 
   publishCamera(body, R_bc, t_bc, stamp);
   publishKeyPoses(estimator.windowStates(), stamp);

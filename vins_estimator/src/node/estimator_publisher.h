@@ -17,7 +17,9 @@ class EstimatorPublisher {
   EstimatorPublisher(ros::NodeHandle& private_nh, const EstimatorParams& params);
 
   // odometry, path, camera_pose, camera_pose_visual, point_cloud, history_cloud, key_poses,
-  // keyframe_pose / keyframe_point (when the frame made a keyframe), extrinsic, tf.
+  // keyframe_pose / keyframe_point (when the frame made a keyframe), extrinsic, tf;
+  // relo_relative_pose when the frame's solve used a relocalization match, and from the first
+  // one on relocalization_path (the odometry moved by the latest drift correction).
   void publishFrame(const ProcessedFrame& frame, const EstimationLoop& loop);
   // imu_propagate: the IMU-rate state.
   void publishPropagated(const BodyState& state, const Eigen::Vector3d& angular_velocity);
@@ -35,9 +37,10 @@ class EstimatorPublisher {
   ros::Publisher camera_pose_pub_, camera_pose_visual_pub_, keyframe_pose_pub_,
       keyframe_point_pub_;
   ros::Publisher extrinsic_pub_, imu_propagate_pub_, key_poses_pub_;
-  ros::Publisher relocalization_path_pub_, relo_relative_pose_pub_;  // filled by relocalization
+  ros::Publisher relocalization_path_pub_, relo_relative_pose_pub_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
-  nav_msgs::Path path_;
+  nav_msgs::Path path_, relocalization_path_;
+  std::optional<RelocalizationResult> last_relocalization_;
 };
 
 }  // namespace ros_io

@@ -197,5 +197,51 @@ sensor_msgs::PointCloud keyframePointCloud(const KeyframeOutput& keyframe, const
   return msg;
 }
 
+bool relocalizationRequestFromMsg(const sensor_msgs::PointCloud& msg,
+                                  RelocalizationRequest* request, std::string* error) {
+  if (msg.channels.empty() || msg.channels[0].values.size() < 8) {
+    *error = "channel 0 must hold the old keyframe's pose and the keyframe index (8 values)";
+    return false;
+  }
+  const std::vector<float>& v = msg.channels[0].values;
+  for (size_t i = 0; i < 8; ++i) {
+    if (!std::isfinite(v[i])) {
+      *error = "non-finite pose or index";
+      return false;
+    }
+  }
+  const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+  if (q.norm() < 0.5 || v[7] < 0.0f) {
+    *error = "bad old keyframe orientation or negative keyframe index";
+    return false;
+  }
+  request->timestamp = msg.header.stamp.toSec();
+  request->keyframe_index = static_cast<int>(std::lround(v[7]));
+  request->old_p = Eigen::Vector3d(v[0], v[1], v[2]);
+  request->old_q = q.normalized();
+  request->matches.clear();
+  for (const geometry_msgs::Point32& p : msg.points) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || p.z < 0.0f) {
+      *error = "non-finite match or negative feature id";
+      return false;
+    }
+    RelocalizationMatch m;
+    m.feature_id = static_cast<int>(std::lround(p.z));
+    m.old_normalized = Eigen::Vector2d(p.x, p.y);
+    request->matches.push_back(m);
+  }
+  return true;
+}
+
+nav_msgs::Odometry reloRelativePoseMsg(const RelocalizationResult& result, const ros::Time& stamp) {
+  nav_msgs::Odometry msg;
+  msg.header.stamp = stamp;
+  msg.header.frame_id = "world";
+  msg.pose.pose = poseMsg(result.relative_t, result.relative_q);
+  msg.twist.twist.linear.x = result.relative_yaw;
+  msg.twist.twist.linear.y = result.keyframe_index;
+  return msg;
+}
+
 }  // namespace ros_io
 }  // namespace vins_estimator

@@ -16,6 +16,7 @@
 
 #include "vins_estimator/estimator_outputs.h"
 #include "vins_estimator/measurements.h"
+#include "vins_estimator/relocalization.h"
 
 namespace vins_estimator {
 namespace ros_io {
@@ -55,6 +56,17 @@ sensor_msgs::PointCloud worldPointCloud(const std::vector<Eigen::Vector3d>& poin
 // feature i; channels[i] (one channel per point) holds values [x, y, u, v, feature_id]: its
 // normalized-plane and pixel observation in the keyframe and its id.
 sensor_msgs::PointCloud keyframePointCloud(const KeyframeOutput& keyframe, const ros::Time& stamp);
+
+// /pose_graph/match_points (the original's relocalization message): header.stamp = the current
+// keyframe's image stamp, points[i] = (old keyframe normalized x, y, current feature id),
+// channels[0] = [old tx, ty, tz, qw, qx, qy, qz, current keyframe index] (old pose in the pose
+// graph's corrected world frame). Returns false and says why on a malformed message.
+bool relocalizationRequestFromMsg(const sensor_msgs::PointCloud& msg,
+                                  RelocalizationRequest* request, std::string* error);
+
+// /vins_estimator/relo_relative_pose: pose = T_old_cur, twist.linear.x = relative yaw (rad),
+// twist.linear.y = the current keyframe's index (what the pose graph reads back).
+nav_msgs::Odometry reloRelativePoseMsg(const RelocalizationResult& result, const ros::Time& stamp);
 
 }  // namespace ros_io
 }  // namespace vins_estimator

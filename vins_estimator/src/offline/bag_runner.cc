@@ -98,6 +98,11 @@ void BagRunner::warn(const std::string& kind, const std::string& message) {
 
 void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator) {
   estimator_ms_.push_back(frame.process_ms);
+  if (options_.on_relocalization) {
+    if (const std::optional<RelocalizationResult> result = estimator.relocalization()) {
+      options_.on_relocalization(*result);
+    }
+  }
   if (options_.on_keyframe) {
     if (const std::optional<KeyframeOutput> keyframe = estimator.newKeyframe()) {
       handOutKeyframe(*keyframe, estimator);
@@ -135,7 +140,9 @@ void BagRunner::handOutKeyframe(const KeyframeOutput& keyframe, const Estimator&
   out.keyframe = keyframe;
   out.R_bc = estimator.extrinsicRotation();
   out.t_bc = estimator.extrinsicTranslation();
-  options_.on_keyframe(out);
+  if (const std::optional<RelocalizationRequest> request = options_.on_keyframe(out)) {
+    loop_->setRelocalization(*request);
+  }
 }
 
 RunSummary BagRunner::run() {

@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -27,6 +28,7 @@
 #include "offline/run_statistics.h"
 #include "vins_estimator/estimator_params.h"
 #include "vins_estimator/output/estimation_loop.h"
+#include "vins_estimator/relocalization.h"
 
 namespace vins_estimator {
 namespace offline {
@@ -40,7 +42,10 @@ struct KeyframeWithImage {
   Eigen::Matrix3d R_bc = Eigen::Matrix3d::Identity();  // the estimator's current extrinsic
   Eigen::Vector3d t_bc = Eigen::Vector3d::Zero();
 };
-using KeyframeCallback = std::function<void(const KeyframeWithImage&)>;
+// May answer with a relocalization request (a loop found for this keyframe) for the next solve.
+using KeyframeCallback =
+    std::function<std::optional<RelocalizationRequest>(const KeyframeWithImage&)>;
+using RelocalizationCallback = std::function<void(const RelocalizationResult&)>;
 
 struct BagRunOptions {
   std::string config_file;
@@ -57,6 +62,8 @@ struct BagRunOptions {
   // Called on the estimator thread, in bag order, for every new keyframe (empty: images are not
   // kept and the run is exactly the plain VIO run). Exceptions end the run.
   KeyframeCallback on_keyframe;
+  // Called on the estimator thread after each solve that used a relocalization request.
+  RelocalizationCallback on_relocalization;
 };
 
 class BagRunner {

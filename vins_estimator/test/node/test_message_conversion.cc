@@ -1,10 +1,11 @@
 // ROS message <-> estimator type conversions: feature PointCloud round trip, malformed feature
-// messages, IMU, stamps, odometry and the keyframe_point layout.
+// messages, IMU, stamps, odometry, the keyframe_point layout and the relocalization messages.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 
 #include "node/message_conversion.h"
 
@@ -193,6 +194,63 @@ TEST(MessageConversion, KeyframePointLayout) {
     EXPECT_FLOAT_EQ(msg.channels[i].values[3], 200.25f - i);
     EXPECT_FLOAT_EQ(msg.channels[i].values[4], 40.0f + i);
   }
+}
+
+sensor_msgs::PointCloud matchPoints() {
+  sensor_msgs::PointCloud msg;
+  msg.header.stamp = stampOf(FeatureFrame());
+  for (int i = 0; i < 3; ++i) {
+    geometry_msgs::Point32 p;
+    p.x = 0.1f * i;
+    p.y = -0.2f * i;
+    p.z = static_cast<float>(40 + i);
+    msg.points.push_back(p);
+  }
+  sensor_msgs::ChannelFloat32 pose;
+  pose.values = {1.0f, 2.0f, 3.0f, 0.0f, 0.0f, 0.0f, 1.0f, 17.0f};  // q = (w 0, z 1): yaw 180 deg
+  msg.channels.push_back(pose);
+  return msg;
+}
+
+TEST(MessageConversion, MatchPointsToRelocalizationRequest) {
+  RelocalizationRequest r;
+  std::string error;
+  ASSERT_TRUE(relocalizationRequestFromMsg(matchPoints(), &r, &error)) << error;
+  EXPECT_DOUBLE_EQ(r.timestamp, stampOf(FeatureFrame()).toSec());
+  EXPECT_EQ(r.keyframe_index, 17);
+  EXPECT_EQ(r.old_p, Eigen::Vector3d(1, 2, 3));
+  EXPECT_NEAR(r.old_q.z(), 1.0, 1e-12);
+  ASSERT_EQ(r.matches.size(), 3u);
+  EXPECT_EQ(r.matches[2].feature_id, 42);
+  EXPECT_NEAR(r.matches[2].old_normalized.y(), -0.4, 1e-6);
+}
+
+TEST(MessageConversion, MalformedMatchPointsAreRefused) {
+  RelocalizationRequest r;
+  std::string error;
+  sensor_msgs::PointCloud no_pose = matchPoints();
+  no_pose.channels.clear();
+  EXPECT_FALSE(relocalizationRequestFromMsg(no_pose, &r, &error));
+  EXPECT_NE(error.find("channel 0"), std::string::npos) << error;
+  sensor_msgs::PointCloud nan_point = matchPoints();
+  nan_point.points[1].x = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(relocalizationRequestFromMsg(nan_point, &r, &error));
+  sensor_msgs::PointCloud zero_q = matchPoints();
+  zero_q.channels[0].values[6] = 0.0f;
+  EXPECT_FALSE(relocalizationRequestFromMsg(zero_q, &r, &error));
+}
+
+TEST(MessageConversion, ReloRelativePoseLayout) {
+  RelocalizationResult result;
+  result.keyframe_index = 23;
+  result.relative_t = Eigen::Vector3d(0.5, -0.25, 0.125);
+  result.relative_yaw = 0.3;
+  const nav_msgs::Odometry msg = reloRelativePoseMsg(result, stampOf(FeatureFrame()));
+  EXPECT_EQ(msg.header.stamp, stampOf(FeatureFrame()));
+  EXPECT_DOUBLE_EQ(msg.pose.pose.position.y, -0.25);
+  EXPECT_DOUBLE_EQ(msg.pose.pose.orientation.w, 1.0);
+  EXPECT_DOUBLE_EQ(msg.twist.twist.linear.x, 0.3);
+  EXPECT_DOUBLE_EQ(msg.twist.twist.linear.y, 23.0);
 }
 
 }  // namespace

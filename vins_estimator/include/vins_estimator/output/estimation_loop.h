@@ -50,6 +50,10 @@ class EstimationLoop {
   InputOutcome addFrame(const FeatureFrame& frame, int64_t stamp_ns);
   // Resets the estimator and forgets all buffered input (the tracker restarted its tracks).
   void restart();
+  // A loop match from the pose graph, for the next solve (Estimator::setRelocalization).
+  void setRelocalization(const RelocalizationRequest& request) {
+    estimator_->setRelocalization(request);
+  }
 
   const Estimator& estimator() const { return *estimator_; }
   const EstimatorParams& params() const { return params_; }
