@@ -239,6 +239,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
           features_.triangulate(window_.cameraPoses(R_bc_, t_bc_));
           const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_);
           report.solve_ms = solve.solve_ms;
+          report.solver_iterations = solve.iterations;
           report.outcome = FrameOutcome::kInitialized;
           std::ostringstream msg;
           msg << "initialized: scale " << init.scale << ", gyro bias "
@@ -261,6 +262,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
     const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_,
                                                    relocalization ? &*relocalization : nullptr);
     report.solve_ms = solve.solve_ms;
+    report.solver_iterations = solve.iterations;
     if (solve.relocalization) {
       const FrameState& f = window_.frame(relocalization->frame);
       relocalization_result_ = relocalizationResult(

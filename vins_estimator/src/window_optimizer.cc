@@ -208,7 +208,8 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
 
   SolveSummary result;
   result.usable = summary.IsSolutionUsable();
-  result.iterations = static_cast<int>(summary.iterations.size());
+  // Ceres lists the initial evaluation as iteration 0: the steps taken are one fewer.
+  result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
   result.visual_residuals = visual_residuals;

@@ -3,8 +3,11 @@
 short simulated bag, played with `rosbag play` at 2x: the estimator initializes within a few
 seconds, keeps publishing at the feature rate, and its trajectory's 4-DOF ATE against the bag's
 ground truth stays under a threshold. Then the offline runner on the same bag: two runs give
-byte-identical CSVs, with an ATE close to the node's."""
+byte-identical CSVs, with an ATE close to the node's. Relocalization wiring: one keyframe's own
+observations are sent back on /pose_graph/match_points as a loop to itself, and the estimator must
+answer on relo_relative_pose with the echoed index and a near-identity relative pose."""
 import filecmp
+import math
 import os
 import shutil
 import subprocess
@@ -17,7 +20,8 @@ import rosbag
 import rospy
 import rostest
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import PointCloud
+from geometry_msgs.msg import Point32
+from sensor_msgs.msg import ChannelFloat32, PointCloud
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 from rostest_support import (count_lines, evaluate, figure, private_param,  # noqa: E402
@@ -34,6 +38,10 @@ MIN_COVERAGE = 0.85
 MAX_NODE_OFFLINE_ATE_DIFFERENCE_M = 0.015
 FEATURE_RATE_HZ = 10.0         # freq of config/euroc/euroc_config.yaml
 PLAY_RATE = 1.0                # real time, as users play bags: tracker + estimator + pose graph keep up
+RELOCALIZATION_AFTER_KEYFRAMES = 5   # the loop to itself is sent for a later keyframe
+RELOCALIZATION_INDEX = 777           # a pose graph index, echoed in relo_relative_pose
+MAX_RELOCALIZATION_TRANSLATION_M = 0.05
+MAX_RELOCALIZATION_ROTATION_DEG = 1.0
 
 
 class EurocLaunch(unittest.TestCase):
@@ -48,11 +56,18 @@ class EurocLaunch(unittest.TestCase):
         cls.node_output_dir = private_param("node_output_dir")
         cls.lock = threading.Lock()
         cls.odometry, cls.propagated, cls.keyframe_points = [], 0, []
+        cls.keyframe_poses, cls.relocalization_sent, cls.relocalization_results = {}, None, []
+        cls.match_points_pub = rospy.Publisher("/pose_graph/match_points", PointCloud,
+                                               queue_size=10)
         rospy.Subscriber("/vins_estimator/odometry", Odometry, cls.on_odometry, queue_size=5000)
         rospy.Subscriber("/vins_estimator/imu_propagate", Odometry, cls.on_propagated,
                          queue_size=5000)
+        rospy.Subscriber("/vins_estimator/keyframe_pose", Odometry, cls.on_keyframe_pose,
+                         queue_size=1000)
         rospy.Subscriber("/vins_estimator/keyframe_point", PointCloud, cls.on_keyframe_point,
                          queue_size=1000)
+        rospy.Subscriber("/vins_estimator/relo_relative_pose", Odometry, cls.on_relocalization,
+                         queue_size=100)
 
         cls.bag, cls.ground_truth = ensure_short_bag(os.path.join(cls.work_dir, "data"),
                                                      cls.repo_dir, cls.python)
@@ -81,9 +96,35 @@ class EurocLaunch(unittest.TestCase):
             cls.propagated += 1
 
     @classmethod
+    def on_keyframe_pose(cls, msg):
+        with cls.lock:
+            cls.keyframe_poses[msg.header.stamp] = msg.pose.pose
+
+    @classmethod
     def on_keyframe_point(cls, msg):
         with cls.lock:
             cls.keyframe_points.append(msg)
+            pose = cls.keyframe_poses.get(msg.header.stamp)
+            if (cls.relocalization_sent is not None or pose is None or
+                    len(cls.keyframe_points) < RELOCALIZATION_AFTER_KEYFRAMES):
+                return
+            cls.relocalization_sent = msg.header.stamp
+        # The pose graph's match_points layout: (old x, y, current feature id) per point; channel
+        # 0 = old pose [t, q(w x y z)] and the current keyframe's index. Old = the keyframe itself.
+        matches = PointCloud()
+        matches.header = msg.header
+        for channel in msg.channels:
+            x, y, _, _, feature_id = channel.values
+            matches.points.append(Point32(x, y, feature_id))
+        p, q = pose.position, pose.orientation
+        matches.channels.append(ChannelFloat32(name="pose_and_index", values=[
+            p.x, p.y, p.z, q.w, q.x, q.y, q.z, RELOCALIZATION_INDEX]))
+        cls.match_points_pub.publish(matches)
+
+    @classmethod
+    def on_relocalization(cls, msg):
+        with cls.lock:
+            cls.relocalization_results.append(msg)
 
     def stamps(self):
         with self.lock:
@@ -140,6 +181,24 @@ class EurocLaunch(unittest.TestCase):
         figure("node trajectory coverage", "%.3f" % report["coverage"], MIN_COVERAGE)
         self.assertLessEqual(report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
         self.assertGreaterEqual(report["coverage"], MIN_COVERAGE)
+
+    def test_6_relocalization_round_trip(self):
+        with self.lock:
+            sent, results = self.relocalization_sent, list(self.relocalization_results)
+        self.assertIsNotNone(sent, "no keyframe with a known pose to send a loop for")
+        figure("relo_relative_pose answers to one match_points", len(results), 1)
+        self.assertEqual(len(results), 1)
+        result = results[0]
+        self.assertEqual(int(round(result.twist.twist.linear.y)), RELOCALIZATION_INDEX)
+        t, q = result.pose.pose.position, result.pose.pose.orientation
+        translation = math.sqrt(t.x ** 2 + t.y ** 2 + t.z ** 2)
+        rotation_deg = math.degrees(2.0 * math.acos(min(1.0, abs(q.w))))
+        figure("relocalization to itself: translation, m", "%.4f" % translation,
+               MAX_RELOCALIZATION_TRANSLATION_M)
+        figure("relocalization to itself: rotation, deg", "%.3f" % rotation_deg,
+               MAX_RELOCALIZATION_ROTATION_DEG)
+        self.assertLessEqual(translation, MAX_RELOCALIZATION_TRANSLATION_M)
+        self.assertLessEqual(rotation_deg, MAX_RELOCALIZATION_ROTATION_DEG)
 
     def run_offline(self, name):
         output = os.path.join(self.work_dir, "offline_" + name)

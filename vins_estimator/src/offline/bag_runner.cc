@@ -98,6 +98,10 @@ void BagRunner::warn(const std::string& kind, const std::string& message) {
 
 void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator) {
   estimator_ms_.push_back(frame.process_ms);
+  if (frame.report.outcome == FrameOutcome::kTracking) {
+    solve_ms_.push_back(frame.report.solve_ms);
+    solver_iterations_.push_back(frame.report.solver_iterations);
+  }
   if (options_.on_relocalization) {
     if (const std::optional<RelocalizationResult> result = estimator.relocalization()) {
       options_.on_relocalization(*result);
@@ -149,6 +153,8 @@ RunSummary BagRunner::run() {
   summary_ = RunSummary{};
   recent_images_.clear();
   estimator_ms_.clear();
+  solve_ms_.clear();
+  solver_iterations_.clear();
   std::vector<double> tracker_ms;
   wall_start_ = std::chrono::steady_clock::now();
   const double cpu_start = cpuSeconds();
@@ -209,6 +215,8 @@ RunSummary BagRunner::run() {
   summary_.cpu_s = cpuSeconds() - cpu_start;
   summary_.tracker = summarizeTimes(tracker_ms);
   summary_.estimator = summarizeTimes(estimator_ms_);
+  summary_.window_solve = summarizeTimes(solve_ms_);
+  summary_.solver_iterations = summarizeTimes(solver_iterations_);
   if (loop_->writeFailures() > 0) {
     warn("write", std::to_string(loop_->writeFailures()) + " lines could not be written to " +
                       estimator_params_.result_csv);

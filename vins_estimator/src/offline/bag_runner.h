@@ -117,6 +117,7 @@ class BagRunner {
   double next_progress_ = 0.0;  // estimator thread
   std::chrono::steady_clock::time_point wall_start_;
   std::vector<double> estimator_ms_;
+  std::vector<double> solve_ms_, solver_iterations_;  // tracking frames only
   double bag_start_ = 0.0;
   // Estimator thread, with on_keyframe: the images of the last frames fed (the keyframe is the
   // frame two before the newest processed one; frames may wait for IMU data before processing).

@@ -51,6 +51,11 @@ void printSummary(const RunSummary& s, std::FILE* out) {
                "  estimator ms/frame: median %.2f, p95 %.2f, mean %.2f, max %.2f (%zu frames)\n",
                s.estimator.median_ms, s.estimator.p95_ms, s.estimator.mean_ms, s.estimator.max_ms,
                s.estimator.count);
+  std::fprintf(out, "  window solve ms/frame: median %.2f, p95 %.2f, max %.2f; iterations: median "
+               "%.0f, p95 %.0f, max %.0f (%zu solves)\n",
+               s.window_solve.median_ms, s.window_solve.p95_ms, s.window_solve.max_ms,
+               s.solver_iterations.median_ms, s.solver_iterations.p95_ms,
+               s.solver_iterations.max_ms, s.window_solve.count);
 }
 
 }  // namespace offline

@@ -34,6 +34,8 @@ struct RunSummary {
   double cpu_s = 0.0;              // user + system time of the process during the run
   TimingStats tracker;             // FeatureTracker::processImage per image
   TimingStats estimator;           // Estimator::process per frame
+  TimingStats window_solve;        // the Ceres window solve, per tracking frame
+  TimingStats solver_iterations;   // iterations of that solve (counts, not ms)
 
   double realTimeFactor() const { return wall_s > 0.0 ? bag_duration_s / wall_s : 0.0; }
 };
