@@ -1,5 +1,8 @@
-"""The short simulated EuRoC bag of the estimator's rostests (the simulator's CI variant: builtin
-trajectory, 20 s, seed 0), generated once per build folder and shared by the tests.
+"""The short simulated EuRoC bags of the tests, generated once per build folder and shared:
+- "ci" (default): the simulator's CI variant, builtin trajectory, 20 s, seed 0 (the estimator's
+  and the pose graph's rostests, the offline pytest);
+- "loop": the first 42 s of V1_02_medium (real ground truth from ../shared/data, seed 1), which
+  revisits its start: ~13 verified loops, for the loop-closure / relocalization pytest.
 
 The folder name carries a hash of the simulator's sources and options, so a changed simulator
 regenerates it; a lock file serializes tests that start at the same time; generation goes to a
@@ -14,37 +17,52 @@ import subprocess
 import sys
 import time
 
-SIMULATOR_OPTIONS = ["--duration", "20", "--seed", "0", "--no-asl"]
-BAG_NAME = "ci_20s.bag"
+
+def _variants(repo_dir):
+    """name -> (folder prefix, bag file name, simulator options)."""
+    v1_02 = os.path.join(os.path.dirname(os.path.realpath(repo_dir)), "shared", "data", "euroc_gt",
+                         "V1_02_medium.csv")
+    return {
+        "ci": ("ci_20s_", "ci_20s.bag", ["--duration", "20", "--seed", "0", "--no-asl"]),
+        "loop": ("loop_42s_", "loop_42s.bag",
+                 ["--trajectory", v1_02, "--duration", "42", "--seed", "1", "--no-asl"]),
+    }
 
 
-def _simulator_hash(repo_dir):
-    digest = hashlib.sha1(" ".join(SIMULATOR_OPTIONS).encode())
+def _simulator_hash(repo_dir, options):
+    digest = hashlib.sha1(" ".join(options).encode())
     sources = sorted(glob.glob(os.path.join(repo_dir, "support_files", "vins_sim", "*.py")))
     sources.append(os.path.join(repo_dir, "support_files", "scripts", "simulate_euroc.py"))
     sources.append(os.path.join(repo_dir, "config", "euroc", "euroc_config.yaml"))
+    if "--trajectory" in options:
+        sources.append(options[options.index("--trajectory") + 1])
     for path in sources:
         with open(path, "rb") as stream:
             digest.update(stream.read())
     return digest.hexdigest()[:10]
 
 
-def ensure_short_bag(data_dir, repo_dir, python):
-    """Returns (bag path, ground-truth TUM path), generating them first when needed."""
-    name = "ci_20s_" + _simulator_hash(repo_dir)
+def ensure_short_bag(data_dir, repo_dir, python, variant="ci"):
+    """Returns (bag path, ground-truth TUM path), generating them first when needed. Raises
+    FileNotFoundError when the variant's trajectory (../shared/data) is missing."""
+    prefix, bag_name, options = _variants(repo_dir)[variant]
+    if "--trajectory" in options and not os.path.isfile(options[options.index("--trajectory") + 1]):
+        raise FileNotFoundError("the '%s' test bag needs %s"
+                                % (variant, options[options.index("--trajectory") + 1]))
+    name = prefix + _simulator_hash(repo_dir, options)
     final = os.path.join(data_dir, name)
-    bag = os.path.join(final, BAG_NAME)
+    bag = os.path.join(final, bag_name)
     ground_truth = os.path.join(final, "groundtruth.tum")
     os.makedirs(data_dir, exist_ok=True)
     with open(os.path.join(data_dir, ".short_bag.lock"), "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if os.path.isfile(bag) and os.path.isfile(ground_truth):
             return bag, ground_truth
-        for stale in glob.glob(os.path.join(data_dir, "ci_20s_*")):
+        for stale in glob.glob(os.path.join(data_dir, prefix + "*")):
             shutil.rmtree(stale, ignore_errors=True)
         partial = final + ".partial"
         command = [python, os.path.join(repo_dir, "support_files", "scripts", "simulate_euroc.py"),
-                   "--out", partial, "--bag-name", BAG_NAME] + SIMULATOR_OPTIONS
+                   "--out", partial, "--bag-name", bag_name] + options
         env = dict(os.environ)
         env["PATH"] = "/usr/bin:/bin:" + env.get("PATH", "")
         print("[short_bag] generating the test bag: " + " ".join(command))
@@ -62,7 +80,7 @@ def ensure_short_bag(data_dir, repo_dir, python):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4:
-        print("usage: short_bag.py <data dir> <repo dir> <python>", file=sys.stderr)
+    if len(sys.argv) not in (4, 5):
+        print("usage: short_bag.py <data dir> <repo dir> <python> [ci|loop]", file=sys.stderr)
         sys.exit(2)
     print(ensure_short_bag(*sys.argv[1:]))

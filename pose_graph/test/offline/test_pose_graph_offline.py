@@ -2,6 +2,9 @@
 give byte-identical vins_result_loop.csv and vins_result_no_loop.csv; the loop CSV has the
 original's format, one line per graph keyframe, and scores against the ground truth; with
 loop_closure 0 it is the VIO keyframe poses; a bad config and a missing vocabulary fail clearly.
+On a 42 s bag that revisits its start (short_bag.py "loop"), loops are found and, with
+fast_relocalization 1, refined by the estimator; two such runs are identical and the loop-closed
+keyframes score better than the VIO.
 
 Settings (paths of the build) come from the JSON file named by POSE_GRAPH_OFFLINE_TEST_SETTINGS
 (written by pose_graph/offline.cmake)."""
@@ -31,15 +34,19 @@ CSV_LINE = re.compile(r"^\d+(,-?\d+\.\d{5}){7},$")
 MIN_KEYFRAMES = 60
 MAX_ATE_4DOF_M = 0.05
 MAX_KEYFRAME_REFINEMENT_M = 0.01
+# Loop bag, measured (docs/benchmarks.md): 13 loops accepted, all 13 refined by relocalization,
+# keyframes 0.011 m 4-DOF against 0.014 m for the VIO.
+MIN_LOOPS_ON_LOOP_BAG = 5
+MAX_LOOP_BAG_ATE_4DOF_M = 0.025
 
 
 def figure(what, value, threshold):
     print("  figure: %s = %s (threshold %s)" % (what, value, threshold))
 
 
-def run(config, output, extra=(), check=True):
+def run(config, output, extra=(), check=True, bag=None):
     shutil.rmtree(output, ignore_errors=True)
-    command = [SETTINGS["exe"], config, BAG, "--output-dir", output, "--progress", "0",
+    command = [SETTINGS["exe"], config, bag or BAG, "--output-dir", output, "--progress", "0",
                "--vins-folder", REPO_DIR] + list(extra)
     result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             universal_newlines=True)
@@ -60,10 +67,10 @@ def lines(path):
         return [line.rstrip("\n") for line in stream if line.strip()]
 
 
-def ate_4dof(path):
+def ate_4dof(path, ground_truth=None):
     command = [SETTINGS["python"], os.path.join(REPO_DIR, "support_files", "scripts",
                                                 "evaluate_trajectory.py"),
-               "--gt", GROUND_TRUTH, "--gt-format", "tum", "--est", path, "--est-format", "vins",
+               "--gt", ground_truth or GROUND_TRUTH, "--gt-format", "tum", "--est", path, "--est-format", "vins",
                "--json", path + ".json"]
     result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             universal_newlines=True)
@@ -137,3 +144,36 @@ def test_bad_config_and_missing_vocabulary(tmp_path):
                  check=False)
     assert result.returncode == 2
     assert "vocabulary" in result.stdout and "brief_k10L4.bin" in result.stdout
+
+
+def test_loops_and_relocalization_on_a_revisiting_bag(tmp_path):
+    try:
+        bag, ground_truth = ensure_short_bag(SETTINGS["bag_dir"], REPO_DIR, SETTINGS["python"],
+                                             variant="loop")
+    except FileNotFoundError as error:
+        pytest.skip(str(error))
+    config = tmp_path / "relocalization.yaml"
+    text = open(LOOP_CONFIG).read()
+    config.write_text(re.sub(r"\nfast_relocalization: *0", "\nfast_relocalization: 1", text))
+    assert "fast_relocalization: 1" in config.read_text()
+    first, second = str(tmp_path / "first"), str(tmp_path / "second")
+    output = run(str(config), first, bag=bag).stdout
+    run(str(config), second, bag=bag)
+    for name in ("vins_result_loop.csv", "vins_result_no_loop.csv"):
+        identical = filecmp.cmp(os.path.join(first, name), os.path.join(second, name),
+                                shallow=False)
+        figure("two relocalization runs give identical " + name, int(identical), 1)
+        assert identical, name + " differs between two runs"
+
+    accepted = int(re.search(r"loops: \d+ candidates, \d+ verified, (\d+) accepted", output).group(1))
+    refined = int(re.search(r"relocalization: (\d+) loop edges refined", output).group(1))
+    figure("loops accepted on the loop bag", accepted, MIN_LOOPS_ON_LOOP_BAG)
+    figure("loops refined by relocalization", refined, "> 0")
+    assert accepted >= MIN_LOOPS_ON_LOOP_BAG
+    assert 0 < refined <= accepted
+    loop_ate = ate_4dof(os.path.join(first, "vins_result_loop.csv"), ground_truth)
+    vio_ate = ate_4dof(os.path.join(first, "vins_result_no_loop.csv"), ground_truth)
+    figure("loop bag 4-DOF ATE RMSE: loop-closed keyframes / VIO, m",
+           "%.4f / %.4f" % (loop_ate, vio_ate), MAX_LOOP_BAG_ATE_4DOF_M)
+    assert loop_ate <= MAX_LOOP_BAG_ATE_4DOF_M
+    assert loop_ate < vio_ate, "loop closure did not improve on the VIO"
