@@ -23,8 +23,8 @@ namespace {
 namespace enc = sensor_msgs::image_encodings;
 
 bool isSupportedEncoding(const std::string& encoding) {
-  return encoding == enc::MONO8 || encoding == enc::BGR8 || encoding == enc::RGB8 ||
-         encoding == enc::BGRA8 || encoding == enc::RGBA8;
+  return encoding == enc::MONO8 || encoding == enc::TYPE_8UC1 || encoding == enc::BGR8 ||
+         encoding == enc::RGB8 || encoding == enc::BGRA8 || encoding == enc::RGBA8;
 }
 
 // Empty if the message's size fields agree with its data (cv_bridge trusts them).
@@ -86,8 +86,8 @@ class TrackerNode {
     if (!isSupportedEncoding(msg->encoding)) {
       // Once per encoding: a misconfigured camera would otherwise flood the log.
       if (reported_encodings_.insert(msg->encoding).second) {
-        ROS_ERROR("feature_tracker: images on %s have encoding '%s'; expected mono8, bgr8, rgb8, "
-                  "bgra8 or rgba8. These images are skipped.",
+        ROS_ERROR("feature_tracker: images on %s have encoding '%s'; expected mono8, 8UC1, bgr8, "
+                  "rgb8, bgra8 or rgba8. These images are skipped.",
                   tracker_.params().image_topic.c_str(), msg->encoding.c_str());
       }
       return false;
@@ -98,7 +98,14 @@ class TrackerNode {
       return false;
     }
     try {
-      grey = cv_bridge::toCvShare(msg, enc::MONO8);
+      if (msg->encoding == enc::TYPE_8UC1) {
+        // Some camera drivers label grey images 8UC1, which cv_bridge will not convert to mono8.
+        cv_bridge::CvImagePtr copy = cv_bridge::toCvCopy(msg);
+        copy->encoding = enc::MONO8;
+        grey = copy;
+      } else {
+        grey = cv_bridge::toCvShare(msg, enc::MONO8);
+      }
     } catch (const cv_bridge::Exception& e) {
       ROS_ERROR_THROTTLE(1.0, "feature_tracker: image conversion failed: %s", e.what());
       return false;

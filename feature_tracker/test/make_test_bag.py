@@ -3,7 +3,9 @@
 
 The bag plays the images at their 20 Hz rate; header stamps jump forward by JUMP_S at image
 JUMP_INDEX (the record time does not, so playback has no pause), and a few bad messages are mixed
-in: a 16-bit image (unsupported encoding), a wrong-size image and a truncated image.
+in: a 16-bit image (unsupported encoding), a wrong-size image and a truncated image. Images
+UC1_FIRST_INDEX .. UC1_LAST_INDEX - 1 are labelled 8UC1 (as some camera drivers do) instead of
+mono8: the tracker must treat them as grey images.
 Usage: make_test_bag.py <output.bag> [<cam0 folder>]
 """
 import csv
@@ -21,6 +23,8 @@ JUMP_S = 3.0
 BAD_ENCODING_INDEX = 20   # inserted before this image
 WRONG_SIZE_INDEX = 30
 TRUNCATED_INDEX = 40
+UC1_FIRST_INDEX = 45
+UC1_LAST_INDEX = 55
 
 
 def default_cam0_dir():
@@ -75,7 +79,8 @@ def write_test_bag(bag_path, cam0_dir):
                 truncated = image_msg(grey, stamp - half_step)
                 truncated.data = truncated.data[:1000]
                 bag.write(TOPIC, truncated, record - half_step)
-            bag.write(TOPIC, image_msg(grey, stamp, seq=k), record)
+            encoding = "8UC1" if UC1_FIRST_INDEX <= k < UC1_LAST_INDEX else "mono8"
+            bag.write(TOPIC, image_msg(grey, stamp, encoding, seq=k), record)
             info["stamps"].append(stamp.to_sec())
     return info
 

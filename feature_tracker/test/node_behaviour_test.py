@@ -151,6 +151,15 @@ class NodeBehaviour(unittest.TestCase):
         figure("ids shared across the restart", len(old_ids & new_ids), "0")
         self.assertFalse(old_ids & new_ids)
 
+    def test_tracks_8uc1_images(self):
+        stamps = self.stamps()
+        first = self.info["stamps"][make_test_bag.UC1_FIRST_INDEX]
+        last = self.info["stamps"][make_test_bag.UC1_LAST_INDEX - 1]
+        inside = [s for s in stamps if first <= s <= last]
+        # 10 images at 20 Hz, published at 10 Hz: ~5 messages.
+        figure("feature messages from the 8UC1 images", len(inside), ">= 3")
+        self.assertGreaterEqual(len(inside), 3)
+
     def test_survives_bad_messages(self):
         # Bad images come at indices 20, 30 and 40; features must keep flowing after them.
         stamps = self.stamps()

@@ -115,8 +115,11 @@ bool keyframeInputFromMsgs(const nav_msgs::Odometry& pose, const sensor_msgs::Po
     return false;
   }
   try {
-    // A copy: the keyframe may keep its image after the message is gone.
-    input->image = cv_bridge::toCvCopy(image, sensor_msgs::image_encodings::MONO8)->image;
+    // A copy: the keyframe may keep its image after the message is gone. 8UC1 is grey already
+    // (cv_bridge refuses to "convert" it to mono8), so it is copied as it is.
+    input->image = image.encoding == sensor_msgs::image_encodings::TYPE_8UC1
+                       ? cv_bridge::toCvCopy(image)->image
+                       : cv_bridge::toCvCopy(image, sensor_msgs::image_encodings::MONO8)->image;
   } catch (const cv_bridge::Exception& e) {
     *error = std::string("image conversion failed: ") + e.what();
     return false;

@@ -71,6 +71,17 @@ TEST(MessageConversion, KeyframeFromMessages) {
   EXPECT_EQ(input.image.at<uint8_t>(3, 7), 7);
 }
 
+TEST(MessageConversion, KeyframeImageLabelled8UC1IsGrey) {
+  // Some camera drivers label grey images 8UC1; cv_bridge refuses to convert those to mono8.
+  KeyframeInput input;
+  std::string error;
+  ASSERT_TRUE(keyframeInputFromMsgs(odometry(1.0), keyframePoints(3),
+                                    image(sensor_msgs::image_encodings::TYPE_8UC1), &input, &error))
+      << error;
+  EXPECT_EQ(input.image.type(), CV_8UC1);
+  EXPECT_EQ(input.image.at<uint8_t>(1, 2), 7);
+}
+
 TEST(MessageConversion, BadKeyframesAreRefusedWithAReason) {
   KeyframeInput input;
   std::string error;

@@ -256,7 +256,12 @@ void BagRunner::readAndTrack(rosbag::View& view,
     }
     cv_bridge::CvImageConstPtr grey;
     try {
-      grey = cv_bridge::toCvShare(image, sensor_msgs::image_encodings::MONO8);
+      if (image->encoding == sensor_msgs::image_encodings::TYPE_8UC1) {
+        // Grey already, but cv_bridge will not relabel 8UC1 as mono8 (the node does the same).
+        grey = cv_bridge::toCvCopy(image);
+      } else {
+        grey = cv_bridge::toCvShare(image, sensor_msgs::image_encodings::MONO8);
+      }
     } catch (const cv_bridge::Exception& e) {
       ++summary_.images_skipped;
       warn("image conversion", std::string("image conversion failed: ") + e.what());
