@@ -54,6 +54,7 @@ fisheye: 0              # 1 = apply config/fisheye_mask.jpg to drop the noisy ri
 # --- sliding-window optimization ---
 max_solver_time: 0.04   # time budget of one window solve (s)
 max_num_iterations: 8   # iteration budget of one window solve
+window_solver: "schur_dogleg"  # "ceres" = Ceres DENSE_SCHUR + DOGLEG (the original's; slower)
 keyframe_parallax: 10.0 # mean rotation-compensated parallax (px) that makes a keyframe
 
 # --- IMU noise, in the original VINS-Mono's convention (vins_estimator/include/vins_estimator/imu_noise.h):

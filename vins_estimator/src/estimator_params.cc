@@ -63,6 +63,15 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
 
   p.max_solver_time = cfg.getDoubleInRange("max_solver_time", 1e-4, 10.0);
   p.max_num_iterations = cfg.getIntInRange("max_num_iterations", 1, 1000);
+  // Not a key of the original: which minimizer solves the window (the same dogleg either way).
+  const std::string solver = cfg.getString("window_solver", "schur_dogleg");
+  if (solver == "schur_dogleg") {
+    p.window_solver = WindowSolver::kSchurDogleg;
+  } else if (solver == "ceres") {
+    p.window_solver = WindowSolver::kCeresDogleg;
+  } else {
+    cfg.fail("window_solver", "must be \"schur_dogleg\" or \"ceres\", not \"" + solver + "\"");
+  }
   p.keyframe_parallax_px = cfg.getDoubleInRange("keyframe_parallax", 0.1, 1000.0);
 
   p.acc_n = cfg.getDoubleInRange("acc_n", 1e-9, 100.0);

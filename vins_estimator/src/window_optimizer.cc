@@ -11,6 +11,7 @@
 #include "vins_estimator/factor/marginalization_factor.h"
 #include "vins_estimator/factor/projection_factor.h"
 #include "vins_estimator/factor/projection_td_factor.h"
+#include "window_problem.h"
 
 namespace vins_estimator {
 
@@ -78,35 +79,26 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
   pose_blocks_.assign(newest + 1, nullptr);
   speed_bias_blocks_.assign(newest + 1, nullptr);
 
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
+  std::unique_ptr<WindowProblem> problem = makeWindowProblem(options_);
   std::vector<std::shared_ptr<ceres::CostFunction>> factors;  // alive for the solve
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
 
   for (int i = 0; i <= newest; ++i) {
     pose_blocks_[i] = window.poseBlock(i);
     speed_bias_blocks_[i] = window.speedBiasBlock(i);
-    problem.AddParameterBlock(pose_blocks_[i], kPoseSize, &pose_manifold_);
-    problem.AddParameterBlock(speed_bias_blocks_[i], kSpeedBiasSize);
-    ordering->AddElementToGroup(pose_blocks_[i], 1);
-    ordering->AddElementToGroup(speed_bias_blocks_[i], 1);
+    problem->addBlock(pose_blocks_[i], kPoseSize, &pose_manifold_);
+    problem->addBlock(speed_bias_blocks_[i], kSpeedBiasSize, nullptr);
   }
-  problem.AddParameterBlock(extrinsic_block_, kPoseSize, &pose_manifold_);
-  ordering->AddElementToGroup(extrinsic_block_, 1);
-  if (!options_.estimate_extrinsic) problem.SetParameterBlockConstant(extrinsic_block_);
+  problem->addBlock(extrinsic_block_, kPoseSize, &pose_manifold_);
+  if (!options_.estimate_extrinsic) problem->setConstant(extrinsic_block_);
   if (usesTimeOffsetFactor()) {
-    problem.AddParameterBlock(td_block_, kTimeOffsetSize);
-    ordering->AddElementToGroup(td_block_, 1);
-    if (!options_.estimate_td) problem.SetParameterBlockConstant(td_block_);
+    problem->addBlock(td_block_, kTimeOffsetSize, nullptr);
+    if (!options_.estimate_td) problem->setConstant(td_block_);
   }
 
   if (prior_) {
     auto prior = std::make_shared<MarginalizationFactor>(*prior_);
     factors.push_back(prior);
-    problem.AddResidualBlock(prior.get(), nullptr, prior_blocks_);
+    problem->addResidual(prior.get(), nullptr, prior_blocks_);
   }
 
   for (int j = 1; j <= newest; ++j) {
@@ -117,8 +109,9 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
     }
     auto imu = std::make_shared<ImuFactor>(*preintegration);
     factors.push_back(imu);
-    problem.AddResidualBlock(imu.get(), nullptr, pose_blocks_[j - 1], speed_bias_blocks_[j - 1],
-                             pose_blocks_[j], speed_bias_blocks_[j]);
+    problem->addResidual(imu.get(), nullptr,
+                         {pose_blocks_[j - 1], speed_bias_blocks_[j - 1], pose_blocks_[j],
+                          speed_bias_blocks_[j]});
   }
 
   const Eigen::VectorXd initial_inverse_depths = features.inverseDepths();
@@ -150,22 +143,22 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
     for (size_t k = 1; k < track.observations.size(); ++k) {
       const int j = track.start_frame + static_cast<int>(k);
       if (j > newest) break;
+      if (k == 1) problem->addInverseDepth(inverse_depth);
       auto factor = makeVisualFactor(obs_i, track.observations[k]);
       factors.push_back(factor);
       if (usesTimeOffsetFactor()) {
-        problem.AddResidualBlock(factor.get(), visual_loss_shared_.get(),
-                                 pose_blocks_[track.start_frame], pose_blocks_[j],
-                                 extrinsic_block_, inverse_depth, td_block_);
+        problem->addResidual(factor.get(), visual_loss_shared_.get(),
+                             {pose_blocks_[track.start_frame], pose_blocks_[j], extrinsic_block_,
+                              inverse_depth, td_block_});
       } else {
-        problem.AddResidualBlock(factor.get(), visual_loss_shared_.get(),
-                                 pose_blocks_[track.start_frame], pose_blocks_[j],
-                                 extrinsic_block_, inverse_depth);
+        problem->addResidual(factor.get(), visual_loss_shared_.get(),
+                             {pose_blocks_[track.start_frame], pose_blocks_[j], extrinsic_block_,
+                              inverse_depth});
       }
       ++visual_residuals;
     }
-    if (problem.HasParameterBlock(inverse_depth)) ordering->AddElementToGroup(inverse_depth, 0);
     if (!relocalization_matches.empty() && track.start_frame <= relocalization->frame &&
-        problem.HasParameterBlock(inverse_depth)) {
+        problem->hasBlock(inverse_depth)) {
       const auto match = relocalization_matches.find(track.id);
       if (match != relocalization_matches.end()) {
         relocalization_observations.push_back({&track, inverse_depth, match->second});
@@ -179,41 +172,26 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
     // Started at the matched frame's pose, as the loop's two keyframes see the same place.
     std::copy(pose_blocks_[relocalization->frame], pose_blocks_[relocalization->frame] + kPoseSize,
               relocalization_pose_block_);
-    problem.AddParameterBlock(relocalization_pose_block_, kPoseSize, &pose_manifold_);
-    ordering->AddElementToGroup(relocalization_pose_block_, 1);
+    problem->addBlock(relocalization_pose_block_, kPoseSize, &pose_manifold_);
     for (const RelocalizationObservation& o : relocalization_observations) {
       const Eigen::Vector3d old_ray(o.old_normalized.x(), o.old_normalized.y(), 1.0);
       auto factor = std::make_shared<ProjectionFactor>(o.track->observations.front().point, old_ray,
                                                        options_.projection);
       factors.push_back(factor);
-      problem.AddResidualBlock(factor.get(), visual_loss_shared_.get(),
-                               pose_blocks_[o.track->start_frame], relocalization_pose_block_,
-                               extrinsic_block_, o.inverse_depth);
+      problem->addResidual(factor.get(), visual_loss_shared_.get(),
+                           {pose_blocks_[o.track->start_frame], relocalization_pose_block_,
+                            extrinsic_block_, o.inverse_depth});
     }
   }
 
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
-  solver_options.trust_region_strategy_type = ceres::DOGLEG;
-  solver_options.max_num_iterations = options_.max_iterations;
-  if (options_.max_solver_time > 0.0) {
-    solver_options.max_solver_time_in_seconds = options_.max_solver_time;
-  }
-  solver_options.num_threads = options_.num_threads;
-  solver_options.minimizer_progress_to_stdout = false;
-  solver_options.logging_type = ceres::SILENT;
-  if (visual_residuals > 0) solver_options.linear_solver_ordering = ordering;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
-
+  const WindowSolveOutcome outcome = problem->solve(options_);
   SolveSummary result;
-  result.usable = summary.IsSolutionUsable();
-  // Ceres lists the initial evaluation as iteration 0: the steps taken are one fewer.
-  result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
-  result.initial_cost = summary.initial_cost;
-  result.final_cost = summary.final_cost;
+  result.usable = outcome.usable;
+  result.iterations = outcome.iterations;
+  result.initial_cost = outcome.initial_cost;
+  result.final_cost = outcome.final_cost;
   result.visual_residuals = visual_residuals;
-  result.message = summary.message;
+  result.message = outcome.message;
   if (result.usable) {
     // The old keyframe relative to the matched frame, before the gauge fix moves the window.
     Eigen::Isometry3d old_in_frame = Eigen::Isometry3d::Identity();

@@ -40,8 +40,20 @@ TEST(EstimatorParams, LoadsEurocConfig) {
   EXPECT_DOUBLE_EQ(p.acc_n, 0.08);
   EXPECT_DOUBLE_EQ(p.g_norm, 9.81007);
   EXPECT_EQ(p.max_num_iterations, 8);
+  EXPECT_EQ(p.window_solver, WindowSolver::kSchurDogleg);
   EXPECT_NEAR(p.minParallaxNormalized(), 10.0 / 460.0, 1e-12);
   EXPECT_EQ(p.result_csv, "/tmp/vins_params_test_out/vins_result_no_loop.csv");
+}
+
+TEST(EstimatorParams, WindowSolverIsOptional) {
+  // Not a key of the original: configs without it get the specialized solver.
+  const auto solver = [](const std::string& name, const std::string& line) {
+    return loadEstimatorParams(variantConfig(name, "window_solver: .*\n", line)).window_solver;
+  };
+  EXPECT_EQ(solver("no_solver", ""), WindowSolver::kSchurDogleg);
+  EXPECT_EQ(solver("ceres", "window_solver: \"ceres\"\n"), WindowSolver::kCeresDogleg);
+  expectKeyError(variantConfig("bad_solver", "window_solver: .*", "window_solver: \"lm\""),
+                 "window_solver");
 }
 
 TEST(EstimatorParams, MissingKeyIsNamed) {

@@ -6,6 +6,8 @@
 #include <Eigen/Geometry>
 #include <string>
 
+#include "vins_estimator/window_solver.h"
+
 namespace vins_estimator {
 
 enum class ExtrinsicMode {
@@ -36,6 +38,7 @@ struct EstimatorParams {
   // Solver.
   double max_solver_time = 0.04;  // s
   int max_num_iterations = 8;
+  WindowSolver window_solver = WindowSolver::kSchurDogleg;
   double keyframe_parallax_px = 10.0;  // in pixels at focal_length
   double minParallaxNormalized() const { return keyframe_parallax_px / focal_length; }
 

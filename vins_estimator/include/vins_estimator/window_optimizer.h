@@ -1,7 +1,8 @@
 // The nonlinear optimization of the sliding window (paper VI): IMU factors between consecutive
 // frames, visual factors of every optimizable feature, the marginalization prior, solved with
-// Ceres (DENSE_SCHUR, inverse depths eliminated first); and the marginalization (VI-D, Fig. 7)
-// that turns the terms of a frame leaving the window into the prior for the next solve.
+// a Schur-complement dogleg (or Ceres' DENSE_SCHUR), inverse depths eliminated
+// first; and the marginalization (VI-D, Fig. 7) that turns the terms of a frame leaving the
+// window into the prior for the next solve.
 #pragma once
 
 #include <memory>
@@ -18,6 +19,7 @@
 #include "vins_estimator/marginalization.h"
 #include "vins_estimator/relocalization.h"
 #include "vins_estimator/sliding_window.h"
+#include "vins_estimator/window_solver.h"
 
 namespace ceres {
 class CostFunction;
@@ -27,6 +29,7 @@ class LossFunction;
 namespace vins_estimator {
 
 struct WindowOptimizerOptions {
+  WindowSolver solver = WindowSolver::kSchurDogleg;
   int max_iterations = 8;
   double max_solver_time = 0.04;  // s; <= 0: no time limit (deterministic offline runs)
   int num_threads = 1;

@@ -1,0 +1,160 @@
+// Trust-region dogleg for the sliding window's least-squares problem, specialized to its
+// structure: a few dozen "camera-side" variables (poses, velocities and biases, extrinsic, time
+// offset) that form a small dense reduced system, and hundreds of one-dimensional variables (the
+// inverse depths), each touched at most once per residual, that are eliminated exactly by the
+// Schur complement. The cost functions, loss functions and manifolds are the Ceres ones used
+// everywhere else; only the minimizer is specialized. Ceres' DENSE_SCHUR has no fixed-size kernel
+// for one-dimensional eliminated blocks and spends most of a window solve in per-block overhead;
+// this solver does the same algebra in dense Eigen kernels.
+//
+// The algorithm follows Ceres' TRADITIONAL DOGLEG (the original VINS-Mono's choice): a
+// Gauss-Newton step with a tiny Levenberg-Marquardt regularization, the Cauchy point, and Powell's
+// dogleg between them inside a trust region measured in Jacobi-scaled variables (each scaled by
+// 1 + its Jacobian column norm); a rejected step shrinks the region and reuses both steps. Robust
+// losses are handled as Ceres' Corrector does (Triggs et al.); the function / gradient /
+// parameter tolerances are Ceres' defaults.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace ceres {
+class CostFunction;
+class LossFunction;
+class Manifold;
+}  // namespace ceres
+
+namespace vins_estimator {
+
+struct SchurDoglegOptions {
+  int max_iterations = 8;          // steps tried, accepted or not (Ceres counts the same way)
+  double max_solver_time = 0.0;    // s; <= 0: no limit
+  double function_tolerance = 1e-6;   // stop when |cost change| <= this * cost
+  double gradient_tolerance = 1e-10;  // stop when max |gradient| <= this
+  double parameter_tolerance = 1e-8;  // stop when |step| <= this * (|x| + this)
+  double initial_trust_radius = 1e4;
+  double min_trust_radius = 1e-32;
+  double max_trust_radius = 1e16;
+  double min_relative_decrease = 1e-3;  // least gain ratio of an accepted step
+  // Regularization of the Gauss-Newton step: mu * diag(J^T J), mu raised 10x while the system is
+  // not positive definite.
+  double min_mu = 1e-8;
+  double max_mu = 1.0;
+  double min_diagonal = 1e-6;  // clamp of diag(J^T J) in that regularization
+  double max_diagonal = 1e32;
+};
+
+struct SchurDoglegSummary {
+  bool usable = false;  // the blocks hold a state no worse than the initial one
+  int iterations = 0;   // steps tried
+  int successful_steps = 0;
+  double initial_cost = 0.0;  // 1/2 sum of rho(|r|^2), as Ceres
+  double final_cost = 0.0;
+  std::string message;
+};
+
+class SchurDoglegSolver {
+ public:
+  // A variable of the reduced (dense) system; `manifold` may be null (Euclidean). Adding a block
+  // twice is an error (std::invalid_argument).
+  void addParameterBlock(double* x, int size, const ceres::Manifold* manifold = nullptr);
+  // A one-dimensional Euclidean variable eliminated by the Schur complement.
+  void addEliminatedBlock(double* x);
+  void setParameterBlockConstant(double* x);
+  bool hasParameterBlock(const double* x) const { return index_.count(x) > 0; }
+
+  // The blocks must have been added, in the order the cost function expects them; at most one of
+  // them may be an eliminated block. `loss` may be null. Neither is owned: both must outlive
+  // solve().
+  void addResidualBlock(const ceres::CostFunction* cost, const ceres::LossFunction* loss,
+                        const std::vector<double*>& blocks);
+
+  int numResidualBlocks() const { return static_cast<int>(residuals_.size()); }
+
+  // Minimizes in place, writing the final state into the blocks.
+  SchurDoglegSummary solve(const SchurDoglegOptions& options);
+
+ private:
+  struct Block {
+    double* x = nullptr;
+    int size = 0;
+    int tangent_size = 0;
+    const ceres::Manifold* manifold = nullptr;
+    bool eliminated = false;
+    bool constant = false;
+    int offset = -1;          // reduced-system column (camera side) or landmark index
+    int state_offset = 0;     // ambient offset in the candidate state buffer
+    int plus_jacobian_offset = -1;  // into plus_jacobians_ (manifold blocks)
+    bool plus_is_selection = false; // plus-Jacobian = [I; 0]: the tangent Jacobian is a slice
+  };
+  struct ResidualBlock {
+    const ceres::CostFunction* cost = nullptr;
+    const ceres::LossFunction* loss = nullptr;
+    std::vector<int> blocks;
+    int num_residuals = 0;
+    int landmark = -1;            // index of the eliminated variable, or -1
+    int landmark_block_slot = -1; // its position in `blocks`
+    int residual_offset = 0;      // into residuals_buffer_
+    std::vector<int> jacobian_offsets;  // per block, its tangent Jacobian's start (-1: none)
+    std::vector<int> landmark_slots;    // per block, slot in the landmark's coupling row (-1: none)
+  };
+  // Coupling W of one eliminated variable with the camera-side blocks of its residuals.
+  struct Landmark {
+    std::vector<int> camera_blocks;  // block indices, the order of the coupling row
+    std::vector<int> row_offsets;    // start of each block in the row
+    int coupling_offset = 0;         // into coupling_buffer_
+  };
+
+  int blockIndex(const double* x) const;
+  void prepare();
+  // Cost at the state in `parameter_pointers` (the blocks or the candidate buffer); with
+  // `linearize`, also the corrected residuals and tangent Jacobians. False if a cost function
+  // fails or returns non-finite values.
+  bool evaluate(bool linearize, const std::vector<std::vector<const double*>>& parameter_pointers,
+                double* cost);
+  void updatePlusJacobians();
+  // J^T J (camera block H_cc, landmark diagonal H_ll, coupling W) and J^T r; returns max |J^T r|.
+  double buildNormalEquations();
+  // (H + mu D) step = -g with the landmarks eliminated; false when the reduced system is not
+  // positive definite.
+  bool solveGaussNewton(double mu, const SchurDoglegOptions& options);
+  // H v (undamped), v and result split as camera side / landmarks.
+  void multiplyHessian(const Eigen::VectorXd& v_c, const Eigen::VectorXd& v_l,
+                       Eigen::VectorXd* out_c, Eigen::VectorXd* out_l) const;
+  // The dogleg step for `radius` from the Gauss-Newton and Cauchy steps, into step_c_ / step_l_.
+  void doglegStep(double radius);
+  double scaledNorm(const Eigen::VectorXd& v_c, const Eigen::VectorXd& v_l) const;
+  void writeCandidate();
+  void acceptCandidate();
+
+  std::vector<Block> blocks_;
+  std::unordered_map<const double*, int> index_;
+  std::vector<ResidualBlock> residuals_;
+  std::vector<Landmark> landmarks_;
+  bool prepared_ = false;
+
+  int camera_size_ = 0;    // dimension of the reduced system
+  int num_landmarks_ = 0;
+  std::vector<std::vector<const double*>> current_pointers_, candidate_pointers_;
+  std::vector<double*> jacobian_pointers_;  // scratch for one Evaluate call
+  std::vector<double> candidate_state_;
+  std::vector<double> plus_jacobians_;
+  std::vector<double> residuals_buffer_, jacobian_buffer_, ambient_jacobian_buffer_;
+  std::vector<double> coupling_buffer_;
+
+  // Normal equations at the current state, camera side (c) and landmarks (l).
+  Eigen::MatrixXd H_cc_;
+  Eigen::VectorXd g_c_, H_ll_, g_l_;
+  Eigen::VectorXd scale_c_, scale_l_;  // Jacobi scaling: 1 + Jacobian column norm
+  Eigen::MatrixXd reduced_;
+  Eigen::VectorXd reduced_rhs_, landmark_inverse_;
+  // The two steps of the current linearization, and the dogleg step built from them.
+  Eigen::VectorXd gauss_newton_c_, gauss_newton_l_, cauchy_c_, cauchy_l_;
+  Eigen::VectorXd step_c_, step_l_;
+  Eigen::VectorXd product_c_, product_l_;  // scratch for multiplyHessian
+};
+
+}  // namespace vins_estimator

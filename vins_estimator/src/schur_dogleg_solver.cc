@@ -1,0 +1,667 @@
+#include "vins_estimator/schur_dogleg_solver.h"
+
+#include <ceres/cost_function.h>
+#include <ceres/loss_function.h>
+#include <ceres/manifold.h>
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace vins_estimator {
+
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using ConstRowMap = Eigen::Map<const RowMatrix>;
+using RowMap = Eigen::Map<RowMatrix>;
+
+double clampDiagonal(double value, const SchurDoglegOptions& o) {
+  return std::min(std::max(value, o.min_diagonal), o.max_diagonal);
+}
+
+}  // namespace
+
+int SchurDoglegSolver::blockIndex(const double* x) const {
+  const auto it = index_.find(x);
+  if (it == index_.end()) {
+    throw std::invalid_argument("SchurDoglegSolver: a residual uses a parameter block never added");
+  }
+  return it->second;
+}
+
+void SchurDoglegSolver::addParameterBlock(double* x, int size, const ceres::Manifold* manifold) {
+  if (x == nullptr || size < 1) {
+    throw std::invalid_argument("SchurDoglegSolver: bad parameter block");
+  }
+  if (index_.count(x)) {
+    throw std::invalid_argument("SchurDoglegSolver: parameter block added twice");
+  }
+  if (manifold && manifold->AmbientSize() != size) {
+    throw std::invalid_argument("SchurDoglegSolver: manifold size does not match the block size");
+  }
+  Block b;
+  b.x = x;
+  b.size = size;
+  b.tangent_size = manifold ? manifold->TangentSize() : size;
+  b.manifold = manifold;
+  index_[x] = static_cast<int>(blocks_.size());
+  blocks_.push_back(b);
+  prepared_ = false;
+}
+
+void SchurDoglegSolver::addEliminatedBlock(double* x) {
+  addParameterBlock(x, 1);
+  blocks_.back().eliminated = true;
+}
+
+void SchurDoglegSolver::setParameterBlockConstant(double* x) {
+  blocks_[blockIndex(x)].constant = true;
+  prepared_ = false;
+}
+
+void SchurDoglegSolver::addResidualBlock(const ceres::CostFunction* cost,
+                                         const ceres::LossFunction* loss,
+                                         const std::vector<double*>& blocks) {
+  if (cost == nullptr) throw std::invalid_argument("SchurDoglegSolver: null cost function");
+  const std::vector<int32_t>& sizes = cost->parameter_block_sizes();
+  if (sizes.size() != blocks.size()) {
+    throw std::invalid_argument(
+        "SchurDoglegSolver: the cost function expects another number of blocks");
+  }
+  ResidualBlock r;
+  r.cost = cost;
+  r.loss = loss;
+  r.num_residuals = cost->num_residuals();
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    const int b = blockIndex(blocks[k]);
+    if (blocks_[b].size != sizes[k]) {
+      throw std::invalid_argument(
+          "SchurDoglegSolver: a block's size differs from the cost function's");
+    }
+    if (blocks_[b].eliminated) {
+      if (r.landmark_block_slot >= 0) {
+        throw std::invalid_argument(
+            "SchurDoglegSolver: a residual touches two eliminated blocks");
+      }
+      r.landmark_block_slot = static_cast<int>(k);
+    }
+    r.blocks.push_back(b);
+  }
+  residuals_.push_back(std::move(r));
+  prepared_ = false;
+}
+
+void SchurDoglegSolver::prepare() {
+  camera_size_ = 0;
+  num_landmarks_ = 0;
+  int state_size = 0, plus_size = 0;
+  for (Block& b : blocks_) {
+    b.state_offset = state_size;
+    state_size += b.size;
+    b.plus_jacobian_offset = -1;
+    b.offset = -1;
+    if (b.constant) continue;
+    if (b.eliminated) {
+      b.offset = num_landmarks_++;
+    } else {
+      b.offset = camera_size_;
+      camera_size_ += b.tangent_size;
+    }
+    if (b.manifold) {
+      b.plus_jacobian_offset = plus_size;
+      plus_size += b.size * b.tangent_size;
+    }
+  }
+  candidate_state_.assign(state_size, 0.0);
+  plus_jacobians_.assign(plus_size, 0.0);
+
+  landmarks_.assign(num_landmarks_, Landmark());
+  int residual_size = 0, jacobian_size = 0, ambient_size = 0;
+  current_pointers_.resize(residuals_.size());
+  candidate_pointers_.resize(residuals_.size());
+  for (size_t i = 0; i < residuals_.size(); ++i) {
+    ResidualBlock& r = residuals_[i];
+    r.residual_offset = residual_size;
+    residual_size += r.num_residuals;
+    r.jacobian_offsets.assign(r.blocks.size(), -1);
+    r.landmark_slots.assign(r.blocks.size(), -1);
+    r.landmark = -1;
+    int ambient = 0;
+    current_pointers_[i].clear();
+    candidate_pointers_[i].clear();
+    for (size_t k = 0; k < r.blocks.size(); ++k) {
+      const Block& b = blocks_[r.blocks[k]];
+      current_pointers_[i].push_back(b.x);
+      candidate_pointers_[i].push_back(candidate_state_.data() + b.state_offset);
+      if (b.constant) continue;
+      r.jacobian_offsets[k] = jacobian_size;
+      jacobian_size += r.num_residuals * b.tangent_size;
+      ambient += r.num_residuals * b.size;
+      if (b.eliminated) r.landmark = b.offset;
+    }
+    ambient_size = std::max(ambient_size, ambient);
+    if (r.landmark < 0) continue;
+    Landmark& l = landmarks_[r.landmark];
+    for (size_t k = 0; k < r.blocks.size(); ++k) {
+      const Block& b = blocks_[r.blocks[k]];
+      if (b.constant || b.eliminated) continue;
+      const auto found = std::find(l.camera_blocks.begin(), l.camera_blocks.end(), r.blocks[k]);
+      r.landmark_slots[k] = static_cast<int>(found - l.camera_blocks.begin());
+      if (found == l.camera_blocks.end()) l.camera_blocks.push_back(r.blocks[k]);
+    }
+  }
+  int coupling_size = 0;
+  for (Landmark& l : landmarks_) {
+    l.coupling_offset = coupling_size;
+    l.row_offsets.clear();
+    for (int b : l.camera_blocks) {
+      l.row_offsets.push_back(coupling_size - l.coupling_offset);
+      coupling_size += blocks_[b].tangent_size;
+    }
+  }
+  residuals_buffer_.assign(residual_size, 0.0);
+  jacobian_buffer_.assign(jacobian_size, 0.0);
+  ambient_jacobian_buffer_.assign(ambient_size, 0.0);
+  coupling_buffer_.assign(coupling_size, 0.0);
+  H_cc_.setZero(camera_size_, camera_size_);
+  g_c_.setZero(camera_size_);
+  H_ll_.setZero(num_landmarks_);
+  g_l_.setZero(num_landmarks_);
+  jacobian_pointers_.clear();
+  prepared_ = true;
+}
+
+void SchurDoglegSolver::updatePlusJacobians() {
+  for (Block& b : blocks_) {
+    if (b.plus_jacobian_offset < 0) continue;
+    double* P = plus_jacobians_.data() + b.plus_jacobian_offset;
+    b.manifold->PlusJacobian(b.x, P);
+    // The pose manifold's [I; 0] (and any like it) needs no multiplication.
+    b.plus_is_selection = true;
+    for (int i = 0; i < b.size && b.plus_is_selection; ++i) {
+      for (int j = 0; j < b.tangent_size; ++j) {
+        if (P[i * b.tangent_size + j] != (i == j ? 1.0 : 0.0)) {
+          b.plus_is_selection = false;
+          break;
+        }
+      }
+    }
+  }
+}
+
+bool SchurDoglegSolver::evaluate(
+    bool linearize, const std::vector<std::vector<const double*>>& parameter_pointers,
+    double* cost) {
+  double total = 0.0;
+  std::vector<double*>& jacobians = jacobian_pointers_;
+  for (size_t i = 0; i < residuals_.size(); ++i) {
+    const ResidualBlock& rb = residuals_[i];
+    const int m = rb.num_residuals;
+    double* residual = residuals_buffer_.data() + rb.residual_offset;
+    jacobians.assign(rb.blocks.size(), nullptr);
+    if (linearize) {
+      double* ambient = ambient_jacobian_buffer_.data();
+      for (size_t k = 0; k < rb.blocks.size(); ++k) {
+        if (rb.jacobian_offsets[k] < 0) continue;
+        jacobians[k] = ambient;
+        ambient += m * blocks_[rb.blocks[k]].size;
+      }
+    }
+    if (!rb.cost->Evaluate(parameter_pointers[i].data(), residual,
+                           linearize ? jacobians.data() : nullptr)) {
+      return false;
+    }
+    Eigen::Map<Eigen::VectorXd> r(residual, m);
+    if (!r.allFinite()) return false;
+    const double squared_norm = r.squaredNorm();
+    double rho[3] = {squared_norm, 1.0, 0.0};
+    if (rb.loss) rb.loss->Evaluate(squared_norm, rho);
+    total += 0.5 * rho[0];
+    if (!linearize) continue;
+
+    // Tangent Jacobians: ambient Jacobian times the manifold's plus-Jacobian.
+    for (size_t k = 0; k < rb.blocks.size(); ++k) {
+      if (rb.jacobian_offsets[k] < 0) continue;
+      const Block& b = blocks_[rb.blocks[k]];
+      ConstRowMap ambient(jacobians[k], m, b.size);
+      RowMap tangent(jacobian_buffer_.data() + rb.jacobian_offsets[k], m, b.tangent_size);
+      if (b.manifold && b.plus_is_selection) {
+        tangent = ambient.leftCols(b.tangent_size);
+      } else if (b.manifold) {
+        tangent.noalias() =
+            ambient * ConstRowMap(plus_jacobians_.data() + b.plus_jacobian_offset, b.size,
+                                  b.tangent_size);
+      } else {
+        tangent = ambient;
+      }
+      if (!tangent.allFinite()) return false;
+    }
+    if (!rb.loss) continue;
+    // Robust loss: the residual and Jacobian that make the Gauss-Newton model match the loss to
+    // second order (Triggs et al., as Ceres' Corrector); plain sqrt(rho') scaling when rho'' <= 0.
+    const double sqrt_rho1 = std::sqrt(std::max(rho[1], 0.0));
+    double residual_scaling = sqrt_rho1, alpha_sq_norm = 0.0;
+    if (squared_norm > 0.0 && rho[2] > 0.0 && rho[1] > 0.0) {
+      const double alpha = 1.0 - std::sqrt(1.0 + 2.0 * squared_norm * rho[2] / rho[1]);
+      residual_scaling = sqrt_rho1 / (1.0 - alpha);
+      alpha_sq_norm = alpha / squared_norm;
+    }
+    for (size_t k = 0; k < rb.blocks.size(); ++k) {
+      if (rb.jacobian_offsets[k] < 0) continue;
+      RowMap J(jacobian_buffer_.data() + rb.jacobian_offsets[k], m,
+               blocks_[rb.blocks[k]].tangent_size);
+      if (alpha_sq_norm != 0.0) {
+        const Eigen::RowVectorXd rtJ = r.transpose() * J;
+        J -= alpha_sq_norm * r * rtJ;
+      }
+      J *= sqrt_rho1;
+    }
+    r *= residual_scaling;
+  }
+  *cost = total;
+  return true;
+}
+
+namespace {
+
+// H(o_a.., o_b..) += A^T B for row-major A (m x na), B (m x nb), column-major H with leading
+// dimension ld. Plain loops (fixed-size for the visual factors' 2 x 6 blocks): the blocks are a
+// few columns wide, where Eigen's dynamic-size products spend more time dispatching than
+// multiplying.
+template <int M, int NA, int NB>
+void addTransposedProductFixed(const double* A, const double* B, double* H, int ld) {
+  // Row-major M x N (a single column is stored the same either way; Eigen wants it ColMajor).
+  using MatA = Eigen::Matrix<double, M, NA, NA == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
+  using MatB = Eigen::Matrix<double, M, NB, NB == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
+  Eigen::Map<Eigen::Matrix<double, NA, NB>, 0, Eigen::OuterStride<>> block(H, NA, NB,
+                                                                          Eigen::OuterStride<>(ld));
+  block.noalias() += Eigen::Map<const MatA>(A).transpose() * Eigen::Map<const MatB>(B);
+}
+
+void addTransposedProduct(const double* A, int na, const double* B, int nb, int m, double* H,
+                          int ld) {
+  if (m == 2 && na == 6 && nb == 6) return addTransposedProductFixed<2, 6, 6>(A, B, H, ld);
+  if (m == 2 && na == 6 && nb == 1) return addTransposedProductFixed<2, 6, 1>(A, B, H, ld);
+  for (int k = 0; k < m; ++k) {
+    const double* a = A + k * na;
+    const double* b = B + k * nb;
+    for (int j = 0; j < nb; ++j) {
+      const double bj = b[j];
+      double* column = H + j * ld;
+      for (int i = 0; i < na; ++i) column[i] += a[i] * bj;
+    }
+  }
+}
+
+// Residuals with more rows than this (the marginalization prior) go through one dense product.
+constexpr int kDenseResidualRows = 16;
+
+}  // namespace
+
+double SchurDoglegSolver::buildNormalEquations() {
+  H_cc_.setZero();
+  g_c_.setZero();
+  H_ll_.setZero();
+  g_l_.setZero();
+  std::fill(coupling_buffer_.begin(), coupling_buffer_.end(), 0.0);
+  const int ld = camera_size_;
+  Eigen::MatrixXd dense_jacobian, dense_product;
+  std::vector<int> dense_slots;
+  for (const ResidualBlock& rb : residuals_) {
+    const int m = rb.num_residuals;
+    const double* r = residuals_buffer_.data() + rb.residual_offset;
+    const int n = static_cast<int>(rb.blocks.size());
+    const double* J_landmark = nullptr;
+    if (rb.landmark >= 0) {
+      J_landmark = jacobian_buffer_.data() + rb.jacobian_offsets[rb.landmark_block_slot];
+      double hll = 0.0, gl = 0.0;
+      for (int k = 0; k < m; ++k) {
+        hll += J_landmark[k] * J_landmark[k];
+        gl += J_landmark[k] * r[k];
+      }
+      H_ll_(rb.landmark) += hll;
+      g_l_(rb.landmark) += gl;
+    }
+    const auto isCameraSlot = [&](int k) {
+      return rb.jacobian_offsets[k] >= 0 && k != rb.landmark_block_slot;
+    };
+    for (int a = 0; a < n; ++a) {
+      if (!isCameraSlot(a)) continue;
+      const Block& ba = blocks_[rb.blocks[a]];
+      const double* Ja = jacobian_buffer_.data() + rb.jacobian_offsets[a];
+      addTransposedProduct(Ja, ba.tangent_size, r, 1, m, g_c_.data() + ba.offset, ld);
+      if (J_landmark) {
+        const Landmark& l = landmarks_[rb.landmark];
+        double* w =
+            coupling_buffer_.data() + l.coupling_offset + l.row_offsets[rb.landmark_slots[a]];
+        addTransposedProduct(Ja, ba.tangent_size, J_landmark, 1, m, w, ba.tangent_size);
+      }
+    }
+    if (m > kDenseResidualRows) {
+      // J^T J of all camera blocks at once, then scattered (upper triangle).
+      dense_slots.clear();
+      int columns = 0;
+      for (int a = 0; a < n; ++a) {
+        if (!isCameraSlot(a)) continue;
+        dense_slots.push_back(a);
+        columns += blocks_[rb.blocks[a]].tangent_size;
+      }
+      dense_jacobian.resize(m, columns);
+      int column = 0;
+      for (int a : dense_slots) {
+        const int t = blocks_[rb.blocks[a]].tangent_size;
+        dense_jacobian.middleCols(column, t) =
+            ConstRowMap(jacobian_buffer_.data() + rb.jacobian_offsets[a], m, t);
+        column += t;
+      }
+      dense_product.setZero(columns, columns);
+      dense_product.selfadjointView<Eigen::Upper>().rankUpdate(dense_jacobian.transpose());
+      int column_a = 0;
+      for (size_t ia = 0; ia < dense_slots.size(); ++ia) {
+        const Block& ba = blocks_[rb.blocks[dense_slots[ia]]];
+        int column_b = column_a;
+        for (size_t ib = ia; ib < dense_slots.size(); ++ib) {
+          const Block& bb = blocks_[rb.blocks[dense_slots[ib]]];
+          const auto product = dense_product.block(column_a, column_b, ba.tangent_size,
+                                                   bb.tangent_size);
+          if (ba.offset <= bb.offset) {
+            if (ia == ib) {
+              H_cc_.block(ba.offset, ba.offset, ba.tangent_size, ba.tangent_size) +=
+                  product.selfadjointView<Eigen::Upper>().toDenseMatrix();
+            } else {
+              H_cc_.block(ba.offset, bb.offset, ba.tangent_size, bb.tangent_size) += product;
+            }
+          } else {
+            H_cc_.block(bb.offset, ba.offset, bb.tangent_size, ba.tangent_size) +=
+                product.transpose();
+          }
+          column_b += bb.tangent_size;
+        }
+        column_a += ba.tangent_size;
+      }
+      continue;
+    }
+    for (int a = 0; a < n; ++a) {
+      if (!isCameraSlot(a)) continue;
+      const Block& ba = blocks_[rb.blocks[a]];
+      const double* Ja = jacobian_buffer_.data() + rb.jacobian_offsets[a];
+      for (int b = a; b < n; ++b) {
+        if (!isCameraSlot(b)) continue;
+        const Block& bb = blocks_[rb.blocks[b]];
+        const double* Jb = jacobian_buffer_.data() + rb.jacobian_offsets[b];
+        // Upper triangle only; mirrored once all terms are in.
+        if (ba.offset <= bb.offset) {
+          addTransposedProduct(Ja, ba.tangent_size, Jb, bb.tangent_size, m,
+                               H_cc_.data() + ba.offset + bb.offset * ld, ld);
+        } else {
+          addTransposedProduct(Jb, bb.tangent_size, Ja, ba.tangent_size, m,
+                               H_cc_.data() + bb.offset + ba.offset * ld, ld);
+        }
+      }
+    }
+  }
+  H_cc_.triangularView<Eigen::StrictlyLower>() = H_cc_.transpose();
+
+  scale_c_ = (Eigen::VectorXd::Ones(camera_size_) + H_cc_.diagonal().cwiseSqrt());
+  scale_l_ = (Eigen::VectorXd::Ones(num_landmarks_) + H_ll_.cwiseSqrt());
+  const double max_c = camera_size_ > 0 ? g_c_.cwiseAbs().maxCoeff() : 0.0;
+  const double max_l = num_landmarks_ > 0 ? g_l_.cwiseAbs().maxCoeff() : 0.0;
+  return std::max(max_c, max_l);
+}
+
+bool SchurDoglegSolver::solveGaussNewton(double mu, const SchurDoglegOptions& options) {
+  // [H_cc + mu D_c, W; W^T, H_ll + mu D_l] [dc; dl] = -[g_c; g_l]; the inverse depths are
+  // eliminated: (H_cc + mu D_c - W diag(d)^-1 W^T) dc = -g_c + W diag(d)^-1 g_l.
+  reduced_ = H_cc_;
+  for (int i = 0; i < camera_size_; ++i) {
+    reduced_(i, i) += mu * clampDiagonal(H_cc_(i, i), options);
+  }
+  reduced_rhs_ = -g_c_;
+  landmark_inverse_.resize(num_landmarks_);
+  const int ld = camera_size_;
+  for (int l = 0; l < num_landmarks_; ++l) {
+    const double inverse = 1.0 / (H_ll_(l) + mu * clampDiagonal(H_ll_(l), options));
+    landmark_inverse_(l) = inverse;
+    const Landmark& lm = landmarks_[l];
+    const double* w = coupling_buffer_.data() + lm.coupling_offset;
+    const int nb = static_cast<int>(lm.camera_blocks.size());
+    for (int a = 0; a < nb; ++a) {
+      const Block& ba = blocks_[lm.camera_blocks[a]];
+      const double* wa = w + lm.row_offsets[a];
+      const double rhs_weight = g_l_(l) * inverse;
+      for (int i = 0; i < ba.tangent_size; ++i) reduced_rhs_(ba.offset + i) += rhs_weight * wa[i];
+      for (int b = 0; b < nb; ++b) {
+        const Block& bb = blocks_[lm.camera_blocks[b]];
+        if (ba.offset > bb.offset) continue;  // upper triangle
+        const double* wb = w + lm.row_offsets[b];
+        double* H = reduced_.data() + ba.offset + bb.offset * ld;
+        if (ba.tangent_size == 6 && bb.tangent_size == 6) {
+          Eigen::Map<Eigen::Matrix<double, 6, 6>, 0, Eigen::OuterStride<>> block(
+              H, 6, 6, Eigen::OuterStride<>(ld));
+          block.noalias() -= (inverse * Eigen::Map<const Eigen::Matrix<double, 6, 1>>(wa)) *
+                             Eigen::Map<const Eigen::Matrix<double, 6, 1>>(wb).transpose();
+          continue;
+        }
+        for (int j = 0; j < bb.tangent_size; ++j) {
+          const double scaled = inverse * wb[j];
+          double* column = H + j * ld;
+          for (int i = 0; i < ba.tangent_size; ++i) column[i] -= wa[i] * scaled;
+        }
+      }
+    }
+  }
+  const Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt(reduced_);
+  if (llt.info() != Eigen::Success) return false;
+  gauss_newton_c_ = llt.solve(reduced_rhs_);
+  if (!gauss_newton_c_.allFinite()) return false;
+  gauss_newton_l_.resize(num_landmarks_);
+  for (int l = 0; l < num_landmarks_; ++l) {
+    const Landmark& lm = landmarks_[l];
+    const double* w = coupling_buffer_.data() + lm.coupling_offset;
+    double coupled = 0.0;
+    for (size_t a = 0; a < lm.camera_blocks.size(); ++a) {
+      const Block& ba = blocks_[lm.camera_blocks[a]];
+      const double* wa = w + lm.row_offsets[a];
+      for (int i = 0; i < ba.tangent_size; ++i) coupled += wa[i] * gauss_newton_c_(ba.offset + i);
+    }
+    gauss_newton_l_(l) = -(g_l_(l) + coupled) * landmark_inverse_(l);
+  }
+  return gauss_newton_l_.allFinite();
+}
+
+void SchurDoglegSolver::multiplyHessian(const Eigen::VectorXd& v_c, const Eigen::VectorXd& v_l,
+                                        Eigen::VectorXd* out_c, Eigen::VectorXd* out_l) const {
+  out_c->noalias() = H_cc_ * v_c;
+  *out_l = H_ll_.cwiseProduct(v_l);
+  for (int l = 0; l < num_landmarks_; ++l) {
+    const Landmark& lm = landmarks_[l];
+    const double* w = coupling_buffer_.data() + lm.coupling_offset;
+    double coupled = 0.0;
+    for (size_t a = 0; a < lm.camera_blocks.size(); ++a) {
+      const Block& ba = blocks_[lm.camera_blocks[a]];
+      const double* wa = w + lm.row_offsets[a];
+      for (int i = 0; i < ba.tangent_size; ++i) {
+        (*out_c)(ba.offset + i) += wa[i] * v_l(l);
+        coupled += wa[i] * v_c(ba.offset + i);
+      }
+    }
+    (*out_l)(l) += coupled;
+  }
+}
+
+double SchurDoglegSolver::scaledNorm(const Eigen::VectorXd& v_c, const Eigen::VectorXd& v_l) const {
+  return std::sqrt(v_c.cwiseProduct(scale_c_).squaredNorm() +
+                   v_l.cwiseProduct(scale_l_).squaredNorm());
+}
+
+void SchurDoglegSolver::doglegStep(double radius) {
+  const double gauss_newton_norm = scaledNorm(gauss_newton_c_, gauss_newton_l_);
+  if (gauss_newton_norm <= radius) {
+    step_c_ = gauss_newton_c_;
+    step_l_ = gauss_newton_l_;
+    return;
+  }
+  const double cauchy_norm = scaledNorm(cauchy_c_, cauchy_l_);
+  if (cauchy_norm >= radius) {
+    step_c_ = (radius / cauchy_norm) * cauchy_c_;
+    step_l_ = (radius / cauchy_norm) * cauchy_l_;
+    return;
+  }
+  // The point of the segment Cauchy -> Gauss-Newton on the trust region's boundary.
+  const Eigen::VectorXd d_c = (gauss_newton_c_ - cauchy_c_).cwiseProduct(scale_c_);
+  const Eigen::VectorXd d_l = (gauss_newton_l_ - cauchy_l_).cwiseProduct(scale_l_);
+  const Eigen::VectorXd s_c = cauchy_c_.cwiseProduct(scale_c_);
+  const Eigen::VectorXd s_l = cauchy_l_.cwiseProduct(scale_l_);
+  const double a = d_c.squaredNorm() + d_l.squaredNorm();
+  const double b = 2.0 * (s_c.dot(d_c) + s_l.dot(d_l));
+  const double c = cauchy_norm * cauchy_norm - radius * radius;
+  const double beta =
+      a > 0.0 ? (-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * c))) / (2.0 * a) : 0.0;
+  step_c_ = cauchy_c_ + beta * (gauss_newton_c_ - cauchy_c_);
+  step_l_ = cauchy_l_ + beta * (gauss_newton_l_ - cauchy_l_);
+}
+
+void SchurDoglegSolver::writeCandidate() {
+  for (const Block& b : blocks_) {
+    double* out = candidate_state_.data() + b.state_offset;
+    if (b.constant) {
+      std::copy(b.x, b.x + b.size, out);
+    } else if (b.eliminated) {
+      out[0] = b.x[0] + step_l_(b.offset);
+    } else if (b.manifold) {
+      b.manifold->Plus(b.x, step_c_.data() + b.offset, out);
+    } else {
+      for (int k = 0; k < b.size; ++k) out[k] = b.x[k] + step_c_(b.offset + k);
+    }
+  }
+}
+
+void SchurDoglegSolver::acceptCandidate() {
+  for (const Block& b : blocks_) {
+    if (b.constant) continue;
+    const double* in = candidate_state_.data() + b.state_offset;
+    std::copy(in, in + b.size, b.x);
+  }
+}
+
+SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
+  SchurDoglegSummary summary;
+  if (!prepared_) prepare();
+
+  updatePlusJacobians();
+  double cost = 0.0;
+  if (!evaluate(true, current_pointers_, &cost)) {
+    summary.message = "the initial state does not evaluate (cost function failed or non-finite)";
+    return summary;
+  }
+  summary.usable = true;
+  summary.initial_cost = summary.final_cost = cost;
+  if (camera_size_ + num_landmarks_ == 0) {
+    summary.message = "no free parameter";
+    return summary;
+  }
+  if (buildNormalEquations() <= options.gradient_tolerance) {
+    summary.message = "gradient tolerance reached";
+    return summary;
+  }
+
+  double radius = options.initial_trust_radius;
+  double mu = options.min_mu;
+  bool have_steps = false;  // Gauss-Newton and Cauchy steps of the current linearization
+  while (summary.iterations < options.max_iterations) {
+    if (options.max_solver_time > 0.0 &&
+        std::chrono::duration<double>(Clock::now() - start).count() >= options.max_solver_time) {
+      summary.message = "time limit reached";
+      break;
+    }
+    ++summary.iterations;
+    if (!have_steps) {
+      bool solved = false;
+      for (; mu <= options.max_mu; mu *= 10.0) {
+        if ((solved = solveGaussNewton(mu, options))) break;
+      }
+      if (!solved) {
+        summary.message = "the linearized system is singular";
+        mu = options.min_mu;
+        break;
+      }
+      // Cauchy point: the model's minimum along the scaled steepest descent -g / scale^2.
+      const Eigen::VectorXd p_c = g_c_.cwiseQuotient(scale_c_.cwiseAbs2());
+      const Eigen::VectorXd p_l = g_l_.cwiseQuotient(scale_l_.cwiseAbs2());
+      multiplyHessian(p_c, p_l, &product_c_, &product_l_);
+      const double curvature = p_c.dot(product_c_) + p_l.dot(product_l_);
+      const double alpha = curvature > 0.0 ? (g_c_.dot(p_c) + g_l_.dot(p_l)) / curvature : 0.0;
+      cauchy_c_ = -alpha * p_c;
+      cauchy_l_ = -alpha * p_l;
+      have_steps = true;
+    }
+    doglegStep(radius);
+
+    double state_norm = 0.0;
+    for (const Block& b : blocks_) {
+      if (!b.constant) state_norm += Eigen::Map<const Eigen::VectorXd>(b.x, b.size).squaredNorm();
+    }
+    const double step_norm = std::sqrt(step_c_.squaredNorm() + step_l_.squaredNorm());
+    if (step_norm <= options.parameter_tolerance *
+                         (std::sqrt(state_norm) + options.parameter_tolerance)) {
+      summary.message = "parameter tolerance reached";
+      break;
+    }
+    // Decrease predicted by the quadratic model: -(g.d + d^T H d / 2).
+    multiplyHessian(step_c_, step_l_, &product_c_, &product_l_);
+    const double model_decrease = -(g_c_.dot(step_c_) + g_l_.dot(step_l_)) -
+                                  0.5 * (step_c_.dot(product_c_) + step_l_.dot(product_l_));
+    writeCandidate();
+    double new_cost = 0.0;
+    double gain_ratio = -1.0;
+    if (model_decrease > 0.0 && evaluate(false, candidate_pointers_, &new_cost)) {
+      gain_ratio = (cost - new_cost) / model_decrease;
+    }
+    if (gain_ratio <= options.min_relative_decrease) {
+      radius *= 0.5;  // rejected: a smaller region, the same two steps
+      if (radius < options.min_trust_radius) {
+        summary.message = "trust region radius below its minimum";
+        break;
+      }
+      continue;
+    }
+
+    const double step_scaled_norm = scaledNorm(step_c_, step_l_);
+    if (gain_ratio > 0.75) {
+      radius = std::min(options.max_trust_radius, std::max(radius, 3.0 * step_scaled_norm));
+    } else if (gain_ratio < 0.25) {
+      radius *= 0.5;
+    }
+    mu = std::max(options.min_mu, mu / 5.0);
+    acceptCandidate();
+    ++summary.successful_steps;
+    const double cost_change = cost - new_cost;
+    cost = new_cost;
+    summary.final_cost = cost;
+    if (std::abs(cost_change) <= options.function_tolerance * cost) {
+      summary.message = "function tolerance reached";
+      break;
+    }
+    updatePlusJacobians();
+    double relinearized_cost = 0.0;
+    if (!evaluate(true, current_pointers_, &relinearized_cost)) {
+      summary.message = "the Jacobians at the accepted state do not evaluate";
+      break;
+    }
+    have_steps = false;
+    if (buildNormalEquations() <= options.gradient_tolerance) {
+      summary.message = "gradient tolerance reached";
+      break;
+    }
+  }
+  if (summary.message.empty()) summary.message = "iteration limit reached";
+  return summary;
+}
+
+}  // namespace vins_estimator

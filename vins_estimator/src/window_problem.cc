@@ -1,0 +1,108 @@
+#include "window_problem.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+
+#include "vins_estimator/schur_dogleg_solver.h"
+
+namespace vins_estimator {
+
+namespace {
+
+class CeresWindowProblem : public WindowProblem {
+ public:
+  CeresWindowProblem() : problem_(problemOptions()) {}
+
+  void addBlock(double* x, int size, const ceres::Manifold* manifold) override {
+    // Ceres takes a non-const manifold but never changes it.
+    problem_.AddParameterBlock(x, size, const_cast<ceres::Manifold*>(manifold));
+    ordering_->AddElementToGroup(x, 1);
+  }
+  void addInverseDepth(double* x) override {
+    problem_.AddParameterBlock(x, 1);
+    ordering_->AddElementToGroup(x, 0);
+    has_inverse_depths_ = true;
+  }
+  void setConstant(double* x) override { problem_.SetParameterBlockConstant(x); }
+  bool hasBlock(double* x) const override { return problem_.HasParameterBlock(x); }
+  void addResidual(ceres::CostFunction* cost, ceres::LossFunction* loss,
+                   const std::vector<double*>& blocks) override {
+    problem_.AddResidualBlock(cost, loss, blocks);
+  }
+
+  WindowSolveOutcome solve(const WindowOptimizerOptions& o) override {
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::DENSE_SCHUR;
+    options.trust_region_strategy_type = ceres::DOGLEG;
+    options.max_num_iterations = o.max_iterations;
+    if (o.max_solver_time > 0.0) options.max_solver_time_in_seconds = o.max_solver_time;
+    options.num_threads = o.num_threads;
+    options.logging_type = ceres::SILENT;
+    if (has_inverse_depths_) options.linear_solver_ordering = ordering_;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem_, &summary);
+    WindowSolveOutcome outcome;
+    outcome.usable = summary.IsSolutionUsable();
+    // Ceres lists the initial evaluation as iteration 0: the steps taken are one fewer.
+    outcome.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+    outcome.initial_cost = summary.initial_cost;
+    outcome.final_cost = summary.final_cost;
+    outcome.message = summary.message;
+    return outcome;
+  }
+
+ private:
+  static ceres::Problem::Options problemOptions() {
+    ceres::Problem::Options options;
+    options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    return options;
+  }
+
+  ceres::Problem problem_;
+  std::shared_ptr<ceres::ParameterBlockOrdering> ordering_ =
+      std::make_shared<ceres::ParameterBlockOrdering>();
+  bool has_inverse_depths_ = false;
+};
+
+class SchurDoglegWindowProblem : public WindowProblem {
+ public:
+  void addBlock(double* x, int size, const ceres::Manifold* manifold) override {
+    solver_.addParameterBlock(x, size, manifold);
+  }
+  void addInverseDepth(double* x) override { solver_.addEliminatedBlock(x); }
+  void setConstant(double* x) override { solver_.setParameterBlockConstant(x); }
+  bool hasBlock(double* x) const override { return solver_.hasParameterBlock(x); }
+  void addResidual(ceres::CostFunction* cost, ceres::LossFunction* loss,
+                   const std::vector<double*>& blocks) override {
+    solver_.addResidualBlock(cost, loss, blocks);
+  }
+
+  WindowSolveOutcome solve(const WindowOptimizerOptions& o) override {
+    SchurDoglegOptions options;
+    options.max_iterations = o.max_iterations;
+    options.max_solver_time = o.max_solver_time;
+    const SchurDoglegSummary summary = solver_.solve(options);
+    WindowSolveOutcome outcome;
+    outcome.usable = summary.usable;
+    outcome.iterations = summary.iterations;
+    outcome.initial_cost = summary.initial_cost;
+    outcome.final_cost = summary.final_cost;
+    outcome.message = summary.message;
+    return outcome;
+  }
+
+ private:
+  SchurDoglegSolver solver_;
+};
+
+}  // namespace
+
+std::unique_ptr<WindowProblem> makeWindowProblem(const WindowOptimizerOptions& options) {
+  if (options.solver == WindowSolver::kCeresDogleg) return std::make_unique<CeresWindowProblem>();
+  return std::make_unique<SchurDoglegWindowProblem>();
+}
+
+}  // namespace vins_estimator

@@ -1,0 +1,46 @@
+// The window's least-squares problem as WindowOptimizer builds it, behind one interface with two
+// solvers: the specialized Schur-complement dogleg (schur_dogleg_solver.h, the default)
+// and Ceres' DENSE_SCHUR with the original's DOGLEG settings (for comparison and as a fallback).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vins_estimator/window_optimizer.h"
+
+namespace ceres {
+class CostFunction;
+class LossFunction;
+class Manifold;
+}  // namespace ceres
+
+namespace vins_estimator {
+
+struct WindowSolveOutcome {
+  bool usable = false;
+  int iterations = 0;  // steps tried
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  std::string message;
+};
+
+class WindowProblem {
+ public:
+  virtual ~WindowProblem() = default;
+  // A state of the reduced system (pose, speed/bias, extrinsic, time offset); `manifold` may be
+  // null (Euclidean).
+  virtual void addBlock(double* x, int size, const ceres::Manifold* manifold) = 0;
+  // An inverse depth: eliminated first (Schur complement).
+  virtual void addInverseDepth(double* x) = 0;
+  virtual void setConstant(double* x) = 0;
+  virtual bool hasBlock(double* x) const = 0;
+  // Cost and loss are not owned and must outlive solve(); the blocks must have been added.
+  virtual void addResidual(ceres::CostFunction* cost, ceres::LossFunction* loss,
+                           const std::vector<double*>& blocks) = 0;
+  virtual WindowSolveOutcome solve(const WindowOptimizerOptions& options) = 0;
+};
+
+std::unique_ptr<WindowProblem> makeWindowProblem(const WindowOptimizerOptions& options);
+
+}  // namespace vins_estimator
