@@ -1,6 +1,7 @@
 #include "vins_estimator/marginalization.h"
 
 #include "vins_estimator/factor/pose_manifold.h"
+#include "vins_estimator/normal_equations.h"
 #include "vins_estimator/state_layout.h"
 
 #include <Eigen/Cholesky>
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -19,30 +21,6 @@ namespace {
 
 // Eigenvalues at or below this are treated as zero (unobservable directions), as the original.
 constexpr double kEigenvalueThreshold = 1e-8;
-
-using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// Ceres' robust-loss correction (Triggs et al., "Bundle adjustment - a modern synthesis"): scales
-// r and J so that 1/2 |r'|^2's gradient and Gauss-Newton Hessian match those of 1/2 rho(|r|^2).
-void applyLoss(const ceres::LossFunction& loss, Eigen::VectorXd* residual,
-               std::vector<Eigen::MatrixXd>* jacobians) {
-  const double sq_norm = residual->squaredNorm();
-  double rho[3];
-  loss.Evaluate(sq_norm, rho);
-  const double sqrt_rho1 = std::sqrt(std::max(rho[1], 0.0));
-  double residual_scale = sqrt_rho1;
-  double alpha_sq_norm = 0.0;
-  if (sq_norm > 0.0 && rho[2] > 0.0 && rho[1] > 0.0) {
-    const double alpha = 1.0 - std::sqrt(1.0 + 2.0 * sq_norm * rho[2] / rho[1]);
-    residual_scale = sqrt_rho1 / (1.0 - alpha);
-    alpha_sq_norm = alpha / sq_norm;
-  }
-  for (Eigen::MatrixXd& J : *jacobians) {
-    const Eigen::RowVectorXd rT_J = residual->transpose() * J;
-    J = sqrt_rho1 * (J - alpha_sq_norm * (*residual) * rT_J);
-  }
-  *residual *= residual_scale;
-}
 
 // The dropped one-dimensional parameters (columns < m) that share no Hessian entry with each
 // other: eliminating them is a diagonal inverse. `remaining` lists every other column in order
@@ -127,49 +105,64 @@ void MarginalizationInfo::addResidualBlock(std::shared_ptr<const ceres::CostFunc
 
 void MarginalizationInfo::accumulateTerms(size_t begin, size_t end, Eigen::MatrixXd* H,
                                           Eigen::VectorXd* b) const {
+  // Fills the upper triangle of H and b = J^T r; marginalize() mirrors H and negates b.
   const PoseManifold pose_manifold;
   Eigen::Matrix<double, kPoseSize, kPoseTangentSize, Eigen::RowMajor> plus_jacobian;
+  Eigen::VectorXd residual;
+  std::vector<double> ambient, tangent;
+  std::vector<double*> jacobian_ptrs;
+  std::vector<normal_equations::JacobianBlock> jacobian_blocks;
+  normal_equations::Accumulator accumulator;
+  const int ld = static_cast<int>(H->rows());
   for (size_t t = begin; t < end; ++t) {
     const Term& term = terms_[t];
     const std::vector<int32_t>& sizes = term.cost->parameter_block_sizes();
-    const int num_residuals = term.cost->num_residuals();
-    Eigen::VectorXd residual(num_residuals);
-    std::vector<RowMajorMatrix> ambient(sizes.size());
-    std::vector<double*> jacobian_ptrs(sizes.size());
-    for (size_t k = 0; k < sizes.size(); ++k) {
-      ambient[k].resize(num_residuals, sizes[k]);
-      jacobian_ptrs[k] = ambient[k].data();
+    const int rows = term.cost->num_residuals();
+    int ambient_size = 0, tangent_size = 0;
+    for (int32_t size : sizes) {
+      ambient_size += rows * size;
+      tangent_size += rows * (size == kPoseSize ? kPoseTangentSize : size);
+    }
+    residual.resize(rows);
+    ambient.resize(ambient_size);
+    tangent.resize(tangent_size);
+    jacobian_ptrs.resize(sizes.size());
+    for (size_t k = 0, offset = 0; k < sizes.size(); offset += rows * sizes[k], ++k) {
+      jacobian_ptrs[k] = ambient.data() + offset;
     }
     if (!term.cost->Evaluate(term.blocks.data(), residual.data(), jacobian_ptrs.data()) ||
         !residual.allFinite()) {
       throw std::runtime_error("MarginalizationInfo: residual block " + std::to_string(t) +
                                " failed to evaluate at the linearization point");
     }
-    // Tangent Jacobians: J_ambient * PlusJacobian for poses.
-    std::vector<Eigen::MatrixXd> tangent(sizes.size());
-    for (size_t k = 0; k < sizes.size(); ++k) {
+    std::optional<normal_equations::RobustCorrection> correction;
+    if (term.loss) {
+      double rho[3];
+      const double squared_norm = residual.squaredNorm();
+      term.loss->Evaluate(squared_norm, rho);
+      correction.emplace(rho, squared_norm);
+    }
+    // Tangent Jacobians: J_ambient * PlusJacobian for poses, robustified.
+    jacobian_blocks.clear();
+    for (size_t k = 0, offset = 0; k < sizes.size(); ++k) {
+      const BlockInfo& info = blocks_.at(term.blocks[k]);
+      double* J = tangent.data() + offset;
       if (sizes[k] == kPoseSize) {
         pose_manifold.PlusJacobian(term.blocks[k], plus_jacobian.data());
-        tangent[k] = ambient[k] * plus_jacobian;
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, kPoseTangentSize, Eigen::RowMajor>>(
+            J, rows, kPoseTangentSize) =
+            Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, kPoseSize, Eigen::RowMajor>>(
+                jacobian_ptrs[k], rows, kPoseSize) *
+            plus_jacobian;
       } else {
-        tangent[k] = ambient[k];
+        std::copy(jacobian_ptrs[k], jacobian_ptrs[k] + rows * sizes[k], J);
       }
+      if (correction) correction->correctJacobian(residual, J, info.tangent_size);
+      jacobian_blocks.push_back({J, info.tangent_size, info.tangent_offset});
+      offset += rows * info.tangent_size;
     }
-    if (term.loss) applyLoss(*term.loss, &residual, &tangent);
-
-    for (size_t i = 0; i < sizes.size(); ++i) {
-      const BlockInfo& bi = blocks_.at(term.blocks[i]);
-      for (size_t j = i; j < sizes.size(); ++j) {
-        const BlockInfo& bj = blocks_.at(term.blocks[j]);
-        const Eigen::MatrixXd Hij = tangent[i].transpose() * tangent[j];
-        H->block(bi.tangent_offset, bj.tangent_offset, bi.tangent_size, bj.tangent_size) += Hij;
-        if (j != i) {
-          H->block(bj.tangent_offset, bi.tangent_offset, bj.tangent_size, bi.tangent_size) +=
-              Hij.transpose();
-        }
-      }
-      b->segment(bi.tangent_offset, bi.tangent_size) -= tangent[i].transpose() * residual;
-    }
+    if (correction) correction->correctResidual(residual);
+    accumulator.add(jacobian_blocks, rows, residual.data(), H->data(), ld, b->data());
   }
 }
 
@@ -236,6 +229,8 @@ void MarginalizationInfo::marginalize() {
     H += thread_H[t];
     b += thread_b[t];
   }
+  normal_equations::mirrorUpperTriangle(H);
+  b = -b;  // accumulated as J^T r; the system is H dx = -J^T r
 
   // Schur complement onto the kept blocks, with a pseudo-inverse of the dropped block. The
   // dropped inverse depths (one-dimensional blocks no residual shares) form a diagonal part of

@@ -11,6 +11,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "vins_estimator/normal_equations.h"
+
 namespace vins_estimator {
 
 namespace {
@@ -241,66 +243,17 @@ bool SchurDoglegSolver::evaluate(
       if (!tangent.allFinite()) return false;
     }
     if (!rb.loss) continue;
-    // Robust loss: the residual and Jacobian that make the Gauss-Newton model match the loss to
-    // second order (Triggs et al., as Ceres' Corrector); plain sqrt(rho') scaling when rho'' <= 0.
-    const double sqrt_rho1 = std::sqrt(std::max(rho[1], 0.0));
-    double residual_scaling = sqrt_rho1, alpha_sq_norm = 0.0;
-    if (squared_norm > 0.0 && rho[2] > 0.0 && rho[1] > 0.0) {
-      const double alpha = 1.0 - std::sqrt(1.0 + 2.0 * squared_norm * rho[2] / rho[1]);
-      residual_scaling = sqrt_rho1 / (1.0 - alpha);
-      alpha_sq_norm = alpha / squared_norm;
-    }
+    const normal_equations::RobustCorrection correction(rho, squared_norm);
     for (size_t k = 0; k < rb.blocks.size(); ++k) {
       if (rb.jacobian_offsets[k] < 0) continue;
-      RowMap J(jacobian_buffer_.data() + rb.jacobian_offsets[k], m,
-               blocks_[rb.blocks[k]].tangent_size);
-      if (alpha_sq_norm != 0.0) {
-        const Eigen::RowVectorXd rtJ = r.transpose() * J;
-        J -= alpha_sq_norm * r * rtJ;
-      }
-      J *= sqrt_rho1;
+      correction.correctJacobian(r, jacobian_buffer_.data() + rb.jacobian_offsets[k],
+                                 blocks_[rb.blocks[k]].tangent_size);
     }
-    r *= residual_scaling;
+    correction.correctResidual(r);
   }
   *cost = total;
   return true;
 }
-
-namespace {
-
-// H(o_a.., o_b..) += A^T B for row-major A (m x na), B (m x nb), column-major H with leading
-// dimension ld. Plain loops (fixed-size for the visual factors' 2 x 6 blocks): the blocks are a
-// few columns wide, where Eigen's dynamic-size products spend more time dispatching than
-// multiplying.
-template <int M, int NA, int NB>
-void addTransposedProductFixed(const double* A, const double* B, double* H, int ld) {
-  // Row-major M x N (a single column is stored the same either way; Eigen wants it ColMajor).
-  using MatA = Eigen::Matrix<double, M, NA, NA == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
-  using MatB = Eigen::Matrix<double, M, NB, NB == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
-  Eigen::Map<Eigen::Matrix<double, NA, NB>, 0, Eigen::OuterStride<>> block(H, NA, NB,
-                                                                          Eigen::OuterStride<>(ld));
-  block.noalias() += Eigen::Map<const MatA>(A).transpose() * Eigen::Map<const MatB>(B);
-}
-
-void addTransposedProduct(const double* A, int na, const double* B, int nb, int m, double* H,
-                          int ld) {
-  if (m == 2 && na == 6 && nb == 6) return addTransposedProductFixed<2, 6, 6>(A, B, H, ld);
-  if (m == 2 && na == 6 && nb == 1) return addTransposedProductFixed<2, 6, 1>(A, B, H, ld);
-  for (int k = 0; k < m; ++k) {
-    const double* a = A + k * na;
-    const double* b = B + k * nb;
-    for (int j = 0; j < nb; ++j) {
-      const double bj = b[j];
-      double* column = H + j * ld;
-      for (int i = 0; i < na; ++i) column[i] += a[i] * bj;
-    }
-  }
-}
-
-// Residuals with more rows than this (the marginalization prior) go through one dense product.
-constexpr int kDenseResidualRows = 16;
-
-}  // namespace
 
 double SchurDoglegSolver::buildNormalEquations() {
   H_cc_.setZero();
@@ -308,13 +261,9 @@ double SchurDoglegSolver::buildNormalEquations() {
   H_ll_.setZero();
   g_l_.setZero();
   std::fill(coupling_buffer_.begin(), coupling_buffer_.end(), 0.0);
-  const int ld = camera_size_;
-  Eigen::MatrixXd dense_jacobian, dense_product;
-  std::vector<int> dense_slots;
   for (const ResidualBlock& rb : residuals_) {
     const int m = rb.num_residuals;
     const double* r = residuals_buffer_.data() + rb.residual_offset;
-    const int n = static_cast<int>(rb.blocks.size());
     const double* J_landmark = nullptr;
     if (rb.landmark >= 0) {
       J_landmark = jacobian_buffer_.data() + rb.jacobian_offsets[rb.landmark_block_slot];
@@ -326,85 +275,23 @@ double SchurDoglegSolver::buildNormalEquations() {
       H_ll_(rb.landmark) += hll;
       g_l_(rb.landmark) += gl;
     }
-    const auto isCameraSlot = [&](int k) {
-      return rb.jacobian_offsets[k] >= 0 && k != rb.landmark_block_slot;
-    };
-    for (int a = 0; a < n; ++a) {
-      if (!isCameraSlot(a)) continue;
-      const Block& ba = blocks_[rb.blocks[a]];
-      const double* Ja = jacobian_buffer_.data() + rb.jacobian_offsets[a];
-      addTransposedProduct(Ja, ba.tangent_size, r, 1, m, g_c_.data() + ba.offset, ld);
+    camera_jacobians_.clear();
+    for (size_t k = 0; k < rb.blocks.size(); ++k) {
+      if (rb.jacobian_offsets[k] < 0 || static_cast<int>(k) == rb.landmark_block_slot) continue;
+      const Block& block = blocks_[rb.blocks[k]];
+      const double* J = jacobian_buffer_.data() + rb.jacobian_offsets[k];
+      camera_jacobians_.push_back({J, block.tangent_size, block.offset});
       if (J_landmark) {
         const Landmark& l = landmarks_[rb.landmark];
         double* w =
-            coupling_buffer_.data() + l.coupling_offset + l.row_offsets[rb.landmark_slots[a]];
-        addTransposedProduct(Ja, ba.tangent_size, J_landmark, 1, m, w, ba.tangent_size);
+            coupling_buffer_.data() + l.coupling_offset + l.row_offsets[rb.landmark_slots[k]];
+        normal_equations::addTransposedProduct(J, block.tangent_size, J_landmark, 1, m, w,
+                                               block.tangent_size);
       }
     }
-    if (m > kDenseResidualRows) {
-      // J^T J of all camera blocks at once, then scattered (upper triangle).
-      dense_slots.clear();
-      int columns = 0;
-      for (int a = 0; a < n; ++a) {
-        if (!isCameraSlot(a)) continue;
-        dense_slots.push_back(a);
-        columns += blocks_[rb.blocks[a]].tangent_size;
-      }
-      dense_jacobian.resize(m, columns);
-      int column = 0;
-      for (int a : dense_slots) {
-        const int t = blocks_[rb.blocks[a]].tangent_size;
-        dense_jacobian.middleCols(column, t) =
-            ConstRowMap(jacobian_buffer_.data() + rb.jacobian_offsets[a], m, t);
-        column += t;
-      }
-      dense_product.setZero(columns, columns);
-      dense_product.selfadjointView<Eigen::Upper>().rankUpdate(dense_jacobian.transpose());
-      int column_a = 0;
-      for (size_t ia = 0; ia < dense_slots.size(); ++ia) {
-        const Block& ba = blocks_[rb.blocks[dense_slots[ia]]];
-        int column_b = column_a;
-        for (size_t ib = ia; ib < dense_slots.size(); ++ib) {
-          const Block& bb = blocks_[rb.blocks[dense_slots[ib]]];
-          const auto product = dense_product.block(column_a, column_b, ba.tangent_size,
-                                                   bb.tangent_size);
-          if (ba.offset <= bb.offset) {
-            if (ia == ib) {
-              H_cc_.block(ba.offset, ba.offset, ba.tangent_size, ba.tangent_size) +=
-                  product.selfadjointView<Eigen::Upper>().toDenseMatrix();
-            } else {
-              H_cc_.block(ba.offset, bb.offset, ba.tangent_size, bb.tangent_size) += product;
-            }
-          } else {
-            H_cc_.block(bb.offset, ba.offset, bb.tangent_size, ba.tangent_size) +=
-                product.transpose();
-          }
-          column_b += bb.tangent_size;
-        }
-        column_a += ba.tangent_size;
-      }
-      continue;
-    }
-    for (int a = 0; a < n; ++a) {
-      if (!isCameraSlot(a)) continue;
-      const Block& ba = blocks_[rb.blocks[a]];
-      const double* Ja = jacobian_buffer_.data() + rb.jacobian_offsets[a];
-      for (int b = a; b < n; ++b) {
-        if (!isCameraSlot(b)) continue;
-        const Block& bb = blocks_[rb.blocks[b]];
-        const double* Jb = jacobian_buffer_.data() + rb.jacobian_offsets[b];
-        // Upper triangle only; mirrored once all terms are in.
-        if (ba.offset <= bb.offset) {
-          addTransposedProduct(Ja, ba.tangent_size, Jb, bb.tangent_size, m,
-                               H_cc_.data() + ba.offset + bb.offset * ld, ld);
-        } else {
-          addTransposedProduct(Jb, bb.tangent_size, Ja, ba.tangent_size, m,
-                               H_cc_.data() + bb.offset + ba.offset * ld, ld);
-        }
-      }
-    }
+    accumulator_.add(camera_jacobians_, m, r, H_cc_.data(), camera_size_, g_c_.data());
   }
-  H_cc_.triangularView<Eigen::StrictlyLower>() = H_cc_.transpose();
+  normal_equations::mirrorUpperTriangle(H_cc_);
 
   scale_c_ = (Eigen::VectorXd::Ones(camera_size_) + H_cc_.diagonal().cwiseSqrt());
   scale_l_ = (Eigen::VectorXd::Ones(num_landmarks_) + H_ll_.cwiseSqrt());

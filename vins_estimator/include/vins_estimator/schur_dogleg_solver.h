@@ -21,6 +21,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "vins_estimator/normal_equations.h"
+
 namespace ceres {
 class CostFunction;
 class LossFunction;
@@ -144,6 +146,8 @@ class SchurDoglegSolver {
   std::vector<double> plus_jacobians_;
   std::vector<double> residuals_buffer_, jacobian_buffer_, ambient_jacobian_buffer_;
   std::vector<double> coupling_buffer_;
+  std::vector<normal_equations::JacobianBlock> camera_jacobians_;  // scratch: one residual's
+  normal_equations::Accumulator accumulator_;
 
   // Normal equations at the current state, camera side (c) and landmarks (l).
   Eigen::MatrixXd H_cc_;
