@@ -149,6 +149,30 @@ INSTANTIATE_TEST_SUITE_P(BothResiduals, ProjectionFactorTest,
                                            ProjectionResidual::kNormalizedPlane));
 
 // The weighting: 1 px of image error at the virtual focal length is 1/1.5 in residual units.
+// Ceres passes no Jacobian for constant blocks (the extrinsic, usually); the factors then skip it
+// and the other Jacobians must not change.
+TEST_P(ProjectionFactorTest, JacobiansWithoutTheExtrinsicAreTheSame) {
+  ProjectionOptions options;
+  options.residual = GetParam();
+  RandomState random(31);
+  for (int trial = 0; trial < 10; ++trial) {
+    Scene s = randomScene(&random);
+    s.inverse_depth[0] *= 1.2;
+    const ProjectionFactor factor(s.ray_i, s.ray_j, options);
+    double all[4][14], some[4][14], r_all[2], r_some[2];
+    double* all_ptrs[4] = {all[0], all[1], all[2], all[3]};
+    double* some_ptrs[4] = {some[0], some[1], nullptr, some[3]};
+    ASSERT_TRUE(factor.Evaluate(s.blocks().data(), r_all, all_ptrs));
+    ASSERT_TRUE(factor.Evaluate(s.blocks().data(), r_some, some_ptrs));
+    EXPECT_EQ(r_all[0], r_some[0]);
+    EXPECT_EQ(r_all[1], r_some[1]);
+    for (int block : {0, 1}) {
+      for (int k = 0; k < 14; ++k) EXPECT_EQ(all[block][k], some[block][k]);
+    }
+    for (int k = 0; k < 2; ++k) EXPECT_EQ(all[3][k], some[3][k]);
+  }
+}
+
 TEST(ProjectionFactor, WeightIsFocalLengthOverPixelSigma) {
   RandomState random(31);
   Scene s = randomScene(&random);

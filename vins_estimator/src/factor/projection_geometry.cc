@@ -31,10 +31,12 @@ Eigen::Vector3d transferPoint(const double* pose_i, const double* pose_j, const 
   jacobians->pose_i.rightCols<3>() = -camj_from_bodyi * skewSymmetric(point_body_i);
   jacobians->pose_j.leftCols<3>() = -camj_from_world;
   jacobians->pose_j.rightCols<3>() = R_cb * skewSymmetric(point_body_j);
-  jacobians->extrinsic.leftCols<3>() = camj_from_bodyi - R_cb;
-  jacobians->extrinsic.rightCols<3>() =
-      -camj_from_bodyi * R_bc * skewSymmetric(point_camera_i) + skewSymmetric(point_camera_j);
   jacobians->point_i = camj_from_bodyi * R_bc;
+  if (jacobians->with_extrinsic) {
+    jacobians->extrinsic.leftCols<3>() = camj_from_bodyi - R_cb;
+    jacobians->extrinsic.rightCols<3>() =
+        -jacobians->point_i * skewSymmetric(point_camera_i) + skewSymmetric(point_camera_j);
+  }
   return point_camera_j;
 }
 

@@ -16,9 +16,11 @@ using Matrix23 = Eigen::Matrix<double, 2, 3>;
 
 // d p_cj / d(tangent of pose_i, pose_j, extrinsic) and d p_cj / d p_ci.
 struct TransferJacobians {
+  // Set by the caller: false skips the extrinsic block (constant in most configurations).
+  bool with_extrinsic = true;
   Matrix36 pose_i;
   Matrix36 pose_j;
-  Matrix36 extrinsic;
+  Matrix36 extrinsic;  // untouched unless with_extrinsic
   Eigen::Matrix3d point_i;
 };
 
