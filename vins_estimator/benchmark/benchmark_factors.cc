@@ -9,6 +9,7 @@
 #include "vins_estimator/factor/projection_factor.h"
 #include "vins_estimator/factor/projection_td_factor.h"
 #include "vins_estimator/marginalization.h"
+#include "vins_estimator/schur_dogleg_solver.h"
 #include "vins_estimator/so3.h"
 
 #include "../test/synthetic_motion.h"
@@ -240,6 +241,40 @@ void runWindowBenchmark(int repetitions) {
                 "%.2f ms | %d iterations, cost %.3g -> %.3g |\n",
                 w.features.size(), terms_b.size(), info->keptTangentSize(), threads, threads > 1 ? "s" : "",
                 median(solve_ms), static_cast<int>(last.iterations.size()) - 1, last.initial_cost, last.final_cost);
+  }
+  {
+    // The same window with the specialized solver (the estimator's default).
+    std::vector<double> solve_ms;
+    SchurDoglegSummary last;
+    for (int rep = 0; rep < repetitions; ++rep) {
+      for (size_t b = 0; b < blocks.size(); ++b) std::copy(initial[b].begin(), initial[b].end(), blocks[b]);
+      const auto start = Clock::now();
+      SchurDoglegSolver solver;
+      for (int k = 1; k < Window::kFrames; ++k) {
+        solver.addParameterBlock(w.pose[k], 7, &w.manifold);
+        solver.addParameterBlock(w.speed_bias[k], 9);
+      }
+      solver.addParameterBlock(w.extrinsic, 7, &w.manifold);
+      solver.setParameterBlockConstant(w.extrinsic);
+      for (auto& d : depth_b) {
+        if (std::any_of(terms_b.begin(), terms_b.end(),
+                        [&](const VisualTerm& t) { return depth_b[t.feature].data() == d.data(); })) {
+          solver.addEliminatedBlock(d.data());
+        }
+      }
+      solver.addResidualBlock(prior.get(), nullptr, info->keptParameterBlocks());
+      for (int k = 1; k + 1 < Window::kFrames; ++k)
+        solver.addResidualBlock(w.imu[k].get(), nullptr, {w.pose[k], w.speed_bias[k], w.pose[k + 1], w.speed_bias[k + 1]});
+      for (const VisualTerm& t : terms_b)
+        solver.addResidualBlock(t.factor.get(), cauchy.get(), {w.pose[t.frame_i], w.pose[t.frame_j], w.extrinsic, depth_b[t.feature].data()});
+      SchurDoglegOptions options;
+      options.max_iterations = solver_options.max_num_iterations;
+      last = solver.solve(options);
+      solve_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    }
+    std::printf("| window solve, same window, SchurDoglegSolver (window_solver: schur_dogleg) | "
+                "%.2f ms | %d iterations, cost %.3g -> %.3g |\n",
+                median(solve_ms), last.iterations, last.initial_cost, last.final_cost);
   }
   std::printf("| marginalization of frame 0 (%d residual blocks, drop %d / keep %d dims, 2 threads) | %.2f ms | |\n",
               info->numResidualBlocks(), info->droppedTangentSize(), info->keptTangentSize(), median(marginalize_ms));

@@ -347,17 +347,21 @@ bool SchurDoglegSolver::solveGaussNewton(double mu, const SchurDoglegOptions& op
   if (!gauss_newton_c_.allFinite()) return false;
   gauss_newton_l_.resize(num_landmarks_);
   for (int l = 0; l < num_landmarks_; ++l) {
-    const Landmark& lm = landmarks_[l];
-    const double* w = coupling_buffer_.data() + lm.coupling_offset;
-    double coupled = 0.0;
-    for (size_t a = 0; a < lm.camera_blocks.size(); ++a) {
-      const Block& ba = blocks_[lm.camera_blocks[a]];
-      const double* wa = w + lm.row_offsets[a];
-      for (int i = 0; i < ba.tangent_size; ++i) coupled += wa[i] * gauss_newton_c_(ba.offset + i);
-    }
-    gauss_newton_l_(l) = -(g_l_(l) + coupled) * landmark_inverse_(l);
+    gauss_newton_l_(l) = -(g_l_(l) + couplingTimes(l, gauss_newton_c_)) * landmark_inverse_(l);
   }
   return gauss_newton_l_.allFinite();
+}
+
+double SchurDoglegSolver::couplingTimes(int l, const Eigen::VectorXd& v_c) const {
+  const Landmark& lm = landmarks_[l];
+  const double* w = coupling_buffer_.data() + lm.coupling_offset;
+  double sum = 0.0;
+  for (size_t a = 0; a < lm.camera_blocks.size(); ++a) {
+    const Block& ba = blocks_[lm.camera_blocks[a]];
+    const double* wa = w + lm.row_offsets[a];
+    for (int i = 0; i < ba.tangent_size; ++i) sum += wa[i] * v_c(ba.offset + i);
+  }
+  return sum;
 }
 
 void SchurDoglegSolver::multiplyHessian(const Eigen::VectorXd& v_c, const Eigen::VectorXd& v_l,
@@ -365,18 +369,15 @@ void SchurDoglegSolver::multiplyHessian(const Eigen::VectorXd& v_c, const Eigen:
   out_c->noalias() = H_cc_ * v_c;
   *out_l = H_ll_.cwiseProduct(v_l);
   for (int l = 0; l < num_landmarks_; ++l) {
+    (*out_l)(l) += couplingTimes(l, v_c);
+    // out_c += W_l v_l
     const Landmark& lm = landmarks_[l];
     const double* w = coupling_buffer_.data() + lm.coupling_offset;
-    double coupled = 0.0;
     for (size_t a = 0; a < lm.camera_blocks.size(); ++a) {
       const Block& ba = blocks_[lm.camera_blocks[a]];
-      const double* wa = w + lm.row_offsets[a];
-      for (int i = 0; i < ba.tangent_size; ++i) {
-        (*out_c)(ba.offset + i) += wa[i] * v_l(l);
-        coupled += wa[i] * v_c(ba.offset + i);
-      }
+      Eigen::Map<const Eigen::VectorXd> wa(w + lm.row_offsets[a], ba.tangent_size);
+      out_c->segment(ba.offset, ba.tangent_size) += v_l(l) * wa;
     }
-    (*out_l)(l) += coupled;
   }
 }
 

@@ -123,6 +123,8 @@ class SchurDoglegSolver {
   // (H + mu D) step = -g with the landmarks eliminated; false when the reduced system is not
   // positive definite.
   bool solveGaussNewton(double mu, const SchurDoglegOptions& options);
+  // W_l^T v_c: landmark l's coupling row times a camera-side vector.
+  double couplingTimes(int l, const Eigen::VectorXd& v_c) const;
   // H v (undamped), v and result split as camera side / landmarks.
   void multiplyHessian(const Eigen::VectorXd& v_c, const Eigen::VectorXd& v_l,
                        Eigen::VectorXd* out_c, Eigen::VectorXd* out_l) const;
