@@ -78,6 +78,9 @@ void SchurDoglegSolver::addResidualBlock(const ceres::CostFunction* cost,
   r.cost = cost;
   r.loss = loss;
   r.num_residuals = cost->num_residuals();
+  r.first_slot = static_cast<int>(slot_block_.size());
+  r.num_blocks = static_cast<int>(blocks.size());
+  std::vector<int> indices;
   for (size_t k = 0; k < blocks.size(); ++k) {
     const int b = blockIndex(blocks[k]);
     if (blocks_[b].size != sizes[k]) {
@@ -85,15 +88,16 @@ void SchurDoglegSolver::addResidualBlock(const ceres::CostFunction* cost,
           "SchurDoglegSolver: a block's size differs from the cost function's");
     }
     if (blocks_[b].eliminated) {
-      if (r.landmark_block_slot >= 0) {
+      if (r.landmark_slot >= 0) {
         throw std::invalid_argument(
             "SchurDoglegSolver: a residual touches two eliminated blocks");
       }
-      r.landmark_block_slot = static_cast<int>(k);
+      r.landmark_slot = r.first_slot + static_cast<int>(k);
     }
-    r.blocks.push_back(b);
+    indices.push_back(b);
   }
-  residuals_.push_back(std::move(r));
+  slot_block_.insert(slot_block_.end(), indices.begin(), indices.end());
+  residuals_.push_back(r);
   prepared_ = false;
 }
 
@@ -119,123 +123,137 @@ void SchurDoglegSolver::prepare() {
     }
   }
   candidate_state_.assign(state_size, 0.0);
-  plus_jacobians_.assign(plus_size, 0.0);
 
-  landmarks_.assign(num_landmarks_, Landmark());
-  int residual_size = 0, jacobian_size = 0, ambient_size = 0;
-  current_pointers_.resize(residuals_.size());
-  candidate_pointers_.resize(residuals_.size());
-  for (size_t i = 0; i < residuals_.size(); ++i) {
-    ResidualBlock& r = residuals_[i];
+  // Slots: Jacobian offsets, parameter pointers; landmarks: their camera blocks.
+  const size_t slots = slot_block_.size();
+  slot_jacobian_offset_.assign(slots, -1);
+  slot_coupling_offset_.assign(slots, -1);
+  current_pointers_.resize(slots);
+  candidate_pointers_.resize(slots);
+  std::vector<std::vector<int>> landmark_blocks(num_landmarks_);
+  std::vector<int> slot_row_position(slots, -1);  // position of the block in its landmark's row
+  int residual_size = 0, jacobian_size = 0, ambient_size = 0, max_blocks = 0;
+  for (ResidualBlock& r : residuals_) {
     r.residual_offset = residual_size;
     residual_size += r.num_residuals;
-    r.jacobian_offsets.assign(r.blocks.size(), -1);
-    r.landmark_slots.assign(r.blocks.size(), -1);
     r.landmark = -1;
     int ambient = 0;
-    current_pointers_[i].clear();
-    candidate_pointers_[i].clear();
-    for (size_t k = 0; k < r.blocks.size(); ++k) {
-      const Block& b = blocks_[r.blocks[k]];
-      current_pointers_[i].push_back(b.x);
-      candidate_pointers_[i].push_back(candidate_state_.data() + b.state_offset);
+    for (int slot = r.first_slot; slot < r.first_slot + r.num_blocks; ++slot) {
+      const Block& b = blocks_[slot_block_[slot]];
+      current_pointers_[slot] = b.x;
+      candidate_pointers_[slot] = candidate_state_.data() + b.state_offset;
       if (b.constant) continue;
-      r.jacobian_offsets[k] = jacobian_size;
+      slot_jacobian_offset_[slot] = jacobian_size;
       jacobian_size += r.num_residuals * b.tangent_size;
       ambient += r.num_residuals * b.size;
       if (b.eliminated) r.landmark = b.offset;
     }
     ambient_size = std::max(ambient_size, ambient);
+    max_blocks = std::max(max_blocks, r.num_blocks);
     if (r.landmark < 0) continue;
-    Landmark& l = landmarks_[r.landmark];
-    for (size_t k = 0; k < r.blocks.size(); ++k) {
-      const Block& b = blocks_[r.blocks[k]];
+    std::vector<int>& row = landmark_blocks[r.landmark];
+    for (int slot = r.first_slot; slot < r.first_slot + r.num_blocks; ++slot) {
+      const Block& b = blocks_[slot_block_[slot]];
       if (b.constant || b.eliminated) continue;
-      const auto found = std::find(l.camera_blocks.begin(), l.camera_blocks.end(), r.blocks[k]);
-      r.landmark_slots[k] = static_cast<int>(found - l.camera_blocks.begin());
-      if (found == l.camera_blocks.end()) l.camera_blocks.push_back(r.blocks[k]);
+      const auto found = std::find(row.begin(), row.end(), slot_block_[slot]);
+      slot_row_position[slot] = static_cast<int>(found - row.begin());
+      if (found == row.end()) row.push_back(slot_block_[slot]);
     }
   }
+  landmarks_.assign(num_landmarks_, Landmark());
   int coupling_size = 0;
-  for (Landmark& l : landmarks_) {
-    l.coupling_offset = coupling_size;
-    l.row_offsets.clear();
-    for (int b : l.camera_blocks) {
-      l.row_offsets.push_back(coupling_size - l.coupling_offset);
+  for (int l = 0; l < num_landmarks_; ++l) {
+    Landmark& lm = landmarks_[l];
+    lm.camera_blocks = landmark_blocks[l];
+    lm.coupling_offset = coupling_size;
+    for (int b : lm.camera_blocks) {
+      lm.row_offsets.push_back(coupling_size - lm.coupling_offset);
       coupling_size += blocks_[b].tangent_size;
     }
   }
-  residuals_buffer_.assign(residual_size, 0.0);
-  jacobian_buffer_.assign(jacobian_size, 0.0);
+  for (const ResidualBlock& r : residuals_) {
+    if (r.landmark < 0) continue;
+    const Landmark& lm = landmarks_[r.landmark];
+    for (int slot = r.first_slot; slot < r.first_slot + r.num_blocks; ++slot) {
+      if (slot_row_position[slot] < 0) continue;
+      slot_coupling_offset_[slot] = lm.coupling_offset + lm.row_offsets[slot_row_position[slot]];
+    }
+  }
+  for (Linearization& lin : linearizations_) {
+    lin.residuals.assign(residual_size, 0.0);
+    lin.jacobians.assign(jacobian_size, 0.0);
+    lin.plus_jacobians.assign(plus_size, 0.0);
+    lin.plus_is_selection.assign(blocks_.size(), 0);
+  }
   ambient_jacobian_buffer_.assign(ambient_size, 0.0);
+  jacobian_pointers_.assign(max_blocks, nullptr);
   coupling_buffer_.assign(coupling_size, 0.0);
   H_cc_.setZero(camera_size_, camera_size_);
   g_c_.setZero(camera_size_);
   H_ll_.setZero(num_landmarks_);
   g_l_.setZero(num_landmarks_);
-  jacobian_pointers_.clear();
   prepared_ = true;
 }
 
-void SchurDoglegSolver::updatePlusJacobians() {
-  for (Block& b : blocks_) {
+void SchurDoglegSolver::updatePlusJacobians(bool at_candidate, Linearization* lin) const {
+  for (size_t index = 0; index < blocks_.size(); ++index) {
+    const Block& b = blocks_[index];
     if (b.plus_jacobian_offset < 0) continue;
-    double* P = plus_jacobians_.data() + b.plus_jacobian_offset;
-    b.manifold->PlusJacobian(b.x, P);
+    const double* x = at_candidate ? candidate_state_.data() + b.state_offset : b.x;
+    double* P = lin->plus_jacobians.data() + b.plus_jacobian_offset;
+    b.manifold->PlusJacobian(x, P);
     // The pose manifold's [I; 0] (and any like it) needs no multiplication.
-    b.plus_is_selection = true;
-    for (int i = 0; i < b.size && b.plus_is_selection; ++i) {
+    bool selection = true;
+    for (int i = 0; i < b.size && selection; ++i) {
       for (int j = 0; j < b.tangent_size; ++j) {
         if (P[i * b.tangent_size + j] != (i == j ? 1.0 : 0.0)) {
-          b.plus_is_selection = false;
+          selection = false;
           break;
         }
       }
     }
+    lin->plus_is_selection[index] = selection;
   }
 }
 
-bool SchurDoglegSolver::evaluate(
-    bool linearize, const std::vector<std::vector<const double*>>& parameter_pointers,
-    double* cost) {
+bool SchurDoglegSolver::evaluate(bool at_candidate, Linearization* lin, double* cost) {
+  const std::vector<const double*>& pointers =
+      at_candidate ? candidate_pointers_ : current_pointers_;
+  updatePlusJacobians(at_candidate, lin);
   double total = 0.0;
-  std::vector<double*>& jacobians = jacobian_pointers_;
-  for (size_t i = 0; i < residuals_.size(); ++i) {
-    const ResidualBlock& rb = residuals_[i];
+  for (const ResidualBlock& rb : residuals_) {
     const int m = rb.num_residuals;
-    double* residual = residuals_buffer_.data() + rb.residual_offset;
-    jacobians.assign(rb.blocks.size(), nullptr);
-    if (linearize) {
-      double* ambient = ambient_jacobian_buffer_.data();
-      for (size_t k = 0; k < rb.blocks.size(); ++k) {
-        if (rb.jacobian_offsets[k] < 0) continue;
-        jacobians[k] = ambient;
-        ambient += m * blocks_[rb.blocks[k]].size;
-      }
+    double* residual = lin->residuals.data() + rb.residual_offset;
+    double** jacobians = jacobian_pointers_.data();
+    double* ambient = ambient_jacobian_buffer_.data();
+    for (int k = 0; k < rb.num_blocks; ++k) {
+      const int slot = rb.first_slot + k;
+      jacobians[k] = nullptr;
+      if (slot_jacobian_offset_[slot] < 0) continue;
+      jacobians[k] = ambient;
+      ambient += m * blocks_[slot_block_[slot]].size;
     }
-    if (!rb.cost->Evaluate(parameter_pointers[i].data(), residual,
-                           linearize ? jacobians.data() : nullptr)) {
-      return false;
-    }
+    if (!rb.cost->Evaluate(pointers.data() + rb.first_slot, residual, jacobians)) return false;
     Eigen::Map<Eigen::VectorXd> r(residual, m);
     if (!r.allFinite()) return false;
     const double squared_norm = r.squaredNorm();
     double rho[3] = {squared_norm, 1.0, 0.0};
     if (rb.loss) rb.loss->Evaluate(squared_norm, rho);
     total += 0.5 * rho[0];
-    if (!linearize) continue;
 
     // Tangent Jacobians: ambient Jacobian times the manifold's plus-Jacobian.
-    for (size_t k = 0; k < rb.blocks.size(); ++k) {
-      if (rb.jacobian_offsets[k] < 0) continue;
-      const Block& b = blocks_[rb.blocks[k]];
+    for (int k = 0; k < rb.num_blocks; ++k) {
+      const int slot = rb.first_slot + k;
+      if (slot_jacobian_offset_[slot] < 0) continue;
+      const int index = slot_block_[slot];
+      const Block& b = blocks_[index];
       ConstRowMap ambient(jacobians[k], m, b.size);
-      RowMap tangent(jacobian_buffer_.data() + rb.jacobian_offsets[k], m, b.tangent_size);
-      if (b.manifold && b.plus_is_selection) {
+      RowMap tangent(lin->jacobians.data() + slot_jacobian_offset_[slot], m, b.tangent_size);
+      if (b.manifold && lin->plus_is_selection[index]) {
         tangent = ambient.leftCols(b.tangent_size);
       } else if (b.manifold) {
         tangent.noalias() =
-            ambient * ConstRowMap(plus_jacobians_.data() + b.plus_jacobian_offset, b.size,
+            ambient * ConstRowMap(lin->plus_jacobians.data() + b.plus_jacobian_offset, b.size,
                                   b.tangent_size);
       } else {
         tangent = ambient;
@@ -244,10 +262,11 @@ bool SchurDoglegSolver::evaluate(
     }
     if (!rb.loss) continue;
     const normal_equations::RobustCorrection correction(rho, squared_norm);
-    for (size_t k = 0; k < rb.blocks.size(); ++k) {
-      if (rb.jacobian_offsets[k] < 0) continue;
-      correction.correctJacobian(r, jacobian_buffer_.data() + rb.jacobian_offsets[k],
-                                 blocks_[rb.blocks[k]].tangent_size);
+    for (int k = 0; k < rb.num_blocks; ++k) {
+      const int slot = rb.first_slot + k;
+      if (slot_jacobian_offset_[slot] < 0) continue;
+      correction.correctJacobian(r, lin->jacobians.data() + slot_jacobian_offset_[slot],
+                                 blocks_[slot_block_[slot]].tangent_size);
     }
     correction.correctResidual(r);
   }
@@ -256,6 +275,7 @@ bool SchurDoglegSolver::evaluate(
 }
 
 double SchurDoglegSolver::buildNormalEquations() {
+  const Linearization& lin = linearizations_[current_];
   H_cc_.setZero();
   g_c_.setZero();
   H_ll_.setZero();
@@ -263,10 +283,10 @@ double SchurDoglegSolver::buildNormalEquations() {
   std::fill(coupling_buffer_.begin(), coupling_buffer_.end(), 0.0);
   for (const ResidualBlock& rb : residuals_) {
     const int m = rb.num_residuals;
-    const double* r = residuals_buffer_.data() + rb.residual_offset;
+    const double* r = lin.residuals.data() + rb.residual_offset;
     const double* J_landmark = nullptr;
     if (rb.landmark >= 0) {
-      J_landmark = jacobian_buffer_.data() + rb.jacobian_offsets[rb.landmark_block_slot];
+      J_landmark = lin.jacobians.data() + slot_jacobian_offset_[rb.landmark_slot];
       double hll = 0.0, gl = 0.0;
       for (int k = 0; k < m; ++k) {
         hll += J_landmark[k] * J_landmark[k];
@@ -276,16 +296,15 @@ double SchurDoglegSolver::buildNormalEquations() {
       g_l_(rb.landmark) += gl;
     }
     camera_jacobians_.clear();
-    for (size_t k = 0; k < rb.blocks.size(); ++k) {
-      if (rb.jacobian_offsets[k] < 0 || static_cast<int>(k) == rb.landmark_block_slot) continue;
-      const Block& block = blocks_[rb.blocks[k]];
-      const double* J = jacobian_buffer_.data() + rb.jacobian_offsets[k];
+    for (int slot = rb.first_slot; slot < rb.first_slot + rb.num_blocks; ++slot) {
+      if (slot_jacobian_offset_[slot] < 0 || slot == rb.landmark_slot) continue;
+      const Block& block = blocks_[slot_block_[slot]];
+      const double* J = lin.jacobians.data() + slot_jacobian_offset_[slot];
       camera_jacobians_.push_back({J, block.tangent_size, block.offset});
       if (J_landmark) {
-        const Landmark& l = landmarks_[rb.landmark];
-        double* w =
-            coupling_buffer_.data() + l.coupling_offset + l.row_offsets[rb.landmark_slots[k]];
-        normal_equations::addTransposedProduct(J, block.tangent_size, J_landmark, 1, m, w,
+        normal_equations::addTransposedProduct(J, block.tangent_size, J_landmark, 1, m,
+                                               coupling_buffer_.data() +
+                                                   slot_coupling_offset_[slot],
                                                block.tangent_size);
       }
     }
@@ -386,6 +405,18 @@ double SchurDoglegSolver::scaledNorm(const Eigen::VectorXd& v_c, const Eigen::Ve
                    v_l.cwiseProduct(scale_l_).squaredNorm());
 }
 
+void SchurDoglegSolver::computeCauchyStep() {
+  // The model's minimum along the scaled steepest descent -g / scale^2.
+  const Eigen::VectorXd p_c = g_c_.cwiseQuotient(scale_c_.cwiseAbs2());
+  const Eigen::VectorXd p_l = g_l_.cwiseQuotient(scale_l_.cwiseAbs2());
+  multiplyHessian(p_c, p_l, &product_c_, &product_l_);
+  const double curvature = p_c.dot(product_c_) + p_l.dot(product_l_);
+  const double alpha = curvature > 0.0 ? (g_c_.dot(p_c) + g_l_.dot(p_l)) / curvature : 0.0;
+  cauchy_c_ = -alpha * p_c;
+  cauchy_l_ = -alpha * p_l;
+  have_cauchy_step_ = true;
+}
+
 void SchurDoglegSolver::doglegStep(double radius) {
   const double gauss_newton_norm = scaledNorm(gauss_newton_c_, gauss_newton_l_);
   if (gauss_newton_norm <= radius) {
@@ -393,6 +424,9 @@ void SchurDoglegSolver::doglegStep(double radius) {
     step_l_ = gauss_newton_l_;
     return;
   }
+  // Needed only when the Gauss-Newton step leaves the trust region (rarely: then computed once
+  // per linearization).
+  if (!have_cauchy_step_) computeCauchyStep();
   const double cauchy_norm = scaledNorm(cauchy_c_, cauchy_l_);
   if (cauchy_norm >= radius) {
     step_c_ = (radius / cauchy_norm) * cauchy_c_;
@@ -442,9 +476,9 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
   SchurDoglegSummary summary;
   if (!prepared_) prepare();
 
-  updatePlusJacobians();
+  current_ = 0;
   double cost = 0.0;
-  if (!evaluate(true, current_pointers_, &cost)) {
+  if (!evaluate(false, &linearizations_[current_], &cost)) {
     summary.message = "the initial state does not evaluate (cost function failed or non-finite)";
     return summary;
   }
@@ -461,7 +495,7 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
 
   double radius = options.initial_trust_radius;
   double mu = options.min_mu;
-  bool have_steps = false;  // Gauss-Newton and Cauchy steps of the current linearization
+  bool have_steps = false;  // the Gauss-Newton step of the current linearization
   while (summary.iterations < options.max_iterations) {
     if (options.max_solver_time > 0.0 &&
         std::chrono::duration<double>(Clock::now() - start).count() >= options.max_solver_time) {
@@ -479,15 +513,8 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
         mu = options.min_mu;
         break;
       }
-      // Cauchy point: the model's minimum along the scaled steepest descent -g / scale^2.
-      const Eigen::VectorXd p_c = g_c_.cwiseQuotient(scale_c_.cwiseAbs2());
-      const Eigen::VectorXd p_l = g_l_.cwiseQuotient(scale_l_.cwiseAbs2());
-      multiplyHessian(p_c, p_l, &product_c_, &product_l_);
-      const double curvature = p_c.dot(product_c_) + p_l.dot(product_l_);
-      const double alpha = curvature > 0.0 ? (g_c_.dot(p_c) + g_l_.dot(p_l)) / curvature : 0.0;
-      cauchy_c_ = -alpha * p_c;
-      cauchy_l_ = -alpha * p_l;
       have_steps = true;
+      have_cauchy_step_ = false;
     }
     doglegStep(radius);
 
@@ -506,13 +533,16 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
     const double model_decrease = -(g_c_.dot(step_c_) + g_l_.dot(step_l_)) -
                                   0.5 * (step_c_.dot(product_c_) + step_l_.dot(product_l_));
     writeCandidate();
+    // Evaluated with its Jacobians: nearly every step is accepted, and this is then the next
+    // linearization (one pass over the residuals instead of two).
+    Linearization* trial = &linearizations_[1 - current_];
     double new_cost = 0.0;
     double gain_ratio = -1.0;
-    if (model_decrease > 0.0 && evaluate(false, candidate_pointers_, &new_cost)) {
+    if (model_decrease > 0.0 && evaluate(true, trial, &new_cost)) {
       gain_ratio = (cost - new_cost) / model_decrease;
     }
     if (gain_ratio <= options.min_relative_decrease) {
-      radius *= 0.5;  // rejected: a smaller region, the same two steps
+      radius *= 0.5;  // rejected: a smaller region, the same Gauss-Newton step
       if (radius < options.min_trust_radius) {
         summary.message = "trust region radius below its minimum";
         break;
@@ -528,18 +558,13 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
     }
     mu = std::max(options.min_mu, mu / 5.0);
     acceptCandidate();
+    current_ = 1 - current_;
     ++summary.successful_steps;
     const double cost_change = cost - new_cost;
     cost = new_cost;
     summary.final_cost = cost;
     if (std::abs(cost_change) <= options.function_tolerance * cost) {
       summary.message = "function tolerance reached";
-      break;
-    }
-    updatePlusJacobians();
-    double relinearized_cost = 0.0;
-    if (!evaluate(true, current_pointers_, &relinearized_cost)) {
-      summary.message = "the Jacobians at the accepted state do not evaluate";
       break;
     }
     have_steps = false;

@@ -10,7 +10,9 @@
 // The algorithm follows Ceres' TRADITIONAL DOGLEG (the original VINS-Mono's choice): a
 // Gauss-Newton step with a tiny Levenberg-Marquardt regularization, the Cauchy point, and Powell's
 // dogleg between them inside a trust region measured in Jacobi-scaled variables (each scaled by
-// 1 + its Jacobian column norm); a rejected step shrinks the region and reuses both steps. Robust
+// 1 + its Jacobian column norm); a rejected step shrinks the region and reuses both steps. Each
+// trial state is evaluated with its Jacobians at once (nearly all steps are accepted, and the
+// trial's linearization is then the next one: one pass over the residuals per step). Robust
 // losses are handled as Ceres' Corrector does (Triggs et al.); the function / gradient /
 // parameter tolerances are Ceres' defaults.
 #pragma once
@@ -89,19 +91,19 @@ class SchurDoglegSolver {
     bool constant = false;
     int offset = -1;          // reduced-system column (camera side) or landmark index
     int state_offset = 0;     // ambient offset in the candidate state buffer
-    int plus_jacobian_offset = -1;  // into plus_jacobians_ (manifold blocks)
-    bool plus_is_selection = false; // plus-Jacobian = [I; 0]: the tangent Jacobian is a slice
+    int plus_jacobian_offset = -1;  // into Linearization::plus_jacobians (manifold blocks)
   };
+  // A residual block's parameter blocks are the slots first_slot .. first_slot + num_blocks - 1
+  // of the per-slot arrays below.
   struct ResidualBlock {
     const ceres::CostFunction* cost = nullptr;
     const ceres::LossFunction* loss = nullptr;
-    std::vector<int> blocks;
+    int first_slot = 0;
+    int num_blocks = 0;
     int num_residuals = 0;
-    int landmark = -1;            // index of the eliminated variable, or -1
-    int landmark_block_slot = -1; // its position in `blocks`
-    int residual_offset = 0;      // into residuals_buffer_
-    std::vector<int> jacobian_offsets;  // per block, its tangent Jacobian's start (-1: none)
-    std::vector<int> landmark_slots;    // per block, slot in the landmark's coupling row (-1: none)
+    int landmark = -1;        // index of the eliminated variable, or -1
+    int landmark_slot = -1;   // its slot, or -1
+    int residual_offset = 0;  // into Linearization::residuals
   };
   // Coupling W of one eliminated variable with the camera-side blocks of its residuals.
   struct Landmark {
@@ -109,16 +111,20 @@ class SchurDoglegSolver {
     std::vector<int> row_offsets;    // start of each block in the row
     int coupling_offset = 0;         // into coupling_buffer_
   };
+  // Residuals (robust-corrected) and tangent Jacobians at one state.
+  struct Linearization {
+    std::vector<double> residuals, jacobians, plus_jacobians;
+    std::vector<char> plus_is_selection;  // per block: plus-Jacobian = [I; 0], a column slice
+  };
 
   int blockIndex(const double* x) const;
   void prepare();
-  // Cost at the state in `parameter_pointers` (the blocks or the candidate buffer); with
-  // `linearize`, also the corrected residuals and tangent Jacobians. False if a cost function
+  // Cost and linearization at the blocks' state or at the candidate. False if a cost function
   // fails or returns non-finite values.
-  bool evaluate(bool linearize, const std::vector<std::vector<const double*>>& parameter_pointers,
-                double* cost);
-  void updatePlusJacobians();
-  // J^T J (camera block H_cc, landmark diagonal H_ll, coupling W) and J^T r; returns max |J^T r|.
+  bool evaluate(bool at_candidate, Linearization* lin, double* cost);
+  void updatePlusJacobians(bool at_candidate, Linearization* lin) const;
+  // J^T J (camera block H_cc, landmark diagonal H_ll, coupling W) and J^T r of the current
+  // linearization; returns max |J^T r|.
   double buildNormalEquations();
   // (H + mu D) step = -g with the landmarks eliminated; false when the reduced system is not
   // positive definite.
@@ -128,6 +134,7 @@ class SchurDoglegSolver {
   // H v (undamped), v and result split as camera side / landmarks.
   void multiplyHessian(const Eigen::VectorXd& v_c, const Eigen::VectorXd& v_l,
                        Eigen::VectorXd* out_c, Eigen::VectorXd* out_l) const;
+  void computeCauchyStep();
   // The dogleg step for `radius` from the Gauss-Newton and Cauchy steps, into step_c_ / step_l_.
   void doglegStep(double radius);
   double scaledNorm(const Eigen::VectorXd& v_c, const Eigen::VectorXd& v_l) const;
@@ -142,11 +149,15 @@ class SchurDoglegSolver {
 
   int camera_size_ = 0;    // dimension of the reduced system
   int num_landmarks_ = 0;
-  std::vector<std::vector<const double*>> current_pointers_, candidate_pointers_;
+  // Per slot: the block, its tangent Jacobian's start in a Linearization (-1: constant), its
+  // part of the landmark's coupling row in coupling_buffer_ (-1: none), the parameter pointers.
+  std::vector<int> slot_block_, slot_jacobian_offset_, slot_coupling_offset_;
+  std::vector<const double*> current_pointers_, candidate_pointers_;
   std::vector<double*> jacobian_pointers_;  // scratch for one Evaluate call
   std::vector<double> candidate_state_;
-  std::vector<double> plus_jacobians_;
-  std::vector<double> residuals_buffer_, jacobian_buffer_, ambient_jacobian_buffer_;
+  Linearization linearizations_[2];
+  int current_ = 0;  // the linearization at the blocks' state
+  std::vector<double> ambient_jacobian_buffer_;
   std::vector<double> coupling_buffer_;
   std::vector<normal_equations::JacobianBlock> camera_jacobians_;  // scratch: one residual's
   normal_equations::Accumulator accumulator_;
@@ -159,6 +170,7 @@ class SchurDoglegSolver {
   Eigen::VectorXd reduced_rhs_, landmark_inverse_;
   // The two steps of the current linearization, and the dogleg step built from them.
   Eigen::VectorXd gauss_newton_c_, gauss_newton_l_, cauchy_c_, cauchy_l_;
+  bool have_cauchy_step_ = false;
   Eigen::VectorXd step_c_, step_l_;
   Eigen::VectorXd product_c_, product_l_;  // scratch for multiplyHessian
 };
