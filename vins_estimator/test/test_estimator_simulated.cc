@@ -188,6 +188,37 @@ TEST(EstimatorSimulated, InitializesAndTracksAccurately) {
   EXPECT_GT(r.estimate.size(), seq.frames.size() * 3 / 4);
 }
 
+// window_solver "ceres" (Ceres DENSE_SCHUR + DOGLEG) and the default specialized solver run the
+// same algorithm on the same factors: equally accurate, nearly the same trajectory.
+TEST(EstimatorSimulated, CeresAndSchurDoglegSolversAgree) {
+  const Sequence seq = simulateSequence(20.0, 3);
+  EstimatorParams params = simulationParams();
+  params.window_solver = WindowSolver::kSchurDogleg;
+  const RunResult schur = run(seq, params);
+  params.window_solver = WindowSolver::kCeresDogleg;
+  const RunResult ceres = run(seq, params);
+  ASSERT_GE(schur.initialized_frame, 0);
+  ASSERT_EQ(schur.initialized_frame, ceres.initialized_frame);
+  ASSERT_EQ(schur.estimate.size(), ceres.estimate.size());
+  double max_difference = 0.0;
+  for (size_t i = 0; i < schur.estimate.size(); ++i) {
+    max_difference = std::max(max_difference, (schur.estimate[i] - ceres.estimate[i]).norm());
+  }
+  const double ate_schur = rigidAlignedRmse(schur.estimate, schur.truth);
+  const double ate_ceres = rigidAlignedRmse(ceres.estimate, ceres.truth);
+  std::printf("  figure: ATE schur_dogleg / ceres = %.4f / %.4f m (threshold 0.05)\n", ate_schur,
+              ate_ceres);
+  std::printf("  figure: max position difference between the solvers = %.4f m (threshold 0.01)\n",
+              max_difference);
+  std::printf("  figure: median window solve schur_dogleg / ceres = %.1f / %.1f ms\n",
+              schur.median_solve_ms, ceres.median_solve_ms);
+  EXPECT_LT(ate_schur, 0.05);
+  EXPECT_LT(ate_ceres, 0.05);
+  EXPECT_LT(max_difference, 0.01);
+  EXPECT_EQ(schur.failure_resets, 0);
+  EXPECT_EQ(ceres.failure_resets, 0);
+}
+
 TEST(EstimatorSimulated, RecoversAfterReset) {
   const Sequence seq = simulateSequence(20.0, 5);
   const RunResult r = run(seq, simulationParams(), /*reset_at_frame=*/100);
