@@ -62,11 +62,15 @@ void addTransposedProduct(const double* A, int na, const double* B, int nb, int 
   }
 }
 
+void addGradient(const std::vector<JacobianBlock>& blocks, int rows, const double* r, double* g) {
+  for (const JacobianBlock& a : blocks) {
+    addTransposedProduct(a.jacobian, a.tangent_size, r, 1, rows, g + a.offset, a.tangent_size);
+  }
+}
+
 void Accumulator::add(const std::vector<JacobianBlock>& blocks, int rows, const double* r,
                       double* H, int ld, double* g) {
-  for (const JacobianBlock& a : blocks) {
-    addTransposedProduct(a.jacobian, a.tangent_size, r, 1, rows, g + a.offset, ld);
-  }
+  addGradient(blocks, rows, r, g);
   if (rows > kDenseResidualRows) {
     // J^T J of all blocks at once (one symmetric rank update), then scattered.
     int columns = 0;

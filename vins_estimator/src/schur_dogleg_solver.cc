@@ -134,6 +134,8 @@ void SchurDoglegSolver::prepare() {
   std::vector<int> slot_row_position(slots, -1);  // position of the block in its landmark's row
   int residual_size = 0, jacobian_size = 0, ambient_size = 0, max_blocks = 0;
   for (ResidualBlock& r : residuals_) {
+    r.hessian_provider =
+        r.loss ? nullptr : dynamic_cast<const GaussNewtonHessianProvider*>(r.cost);
     r.residual_offset = residual_size;
     residual_size += r.num_residuals;
     r.landmark = -1;
@@ -308,7 +310,12 @@ double SchurDoglegSolver::buildNormalEquations() {
                                                block.tangent_size);
       }
     }
-    accumulator_.add(camera_jacobians_, m, r, H_cc_.data(), camera_size_, g_c_.data());
+    if (rb.hessian_provider && rb.landmark < 0) {
+      addProvidedHessian(rb);
+      normal_equations::addGradient(camera_jacobians_, m, r, g_c_.data());
+    } else {
+      accumulator_.add(camera_jacobians_, m, r, H_cc_.data(), camera_size_, g_c_.data());
+    }
   }
   normal_equations::mirrorUpperTriangle(H_cc_);
 
@@ -317,6 +324,28 @@ double SchurDoglegSolver::buildNormalEquations() {
   const double max_c = camera_size_ > 0 ? g_c_.cwiseAbs().maxCoeff() : 0.0;
   const double max_l = num_landmarks_ > 0 ? g_l_.cwiseAbs().maxCoeff() : 0.0;
   return std::max(max_c, max_l);
+}
+
+void SchurDoglegSolver::addProvidedHessian(const ResidualBlock& rb) {
+  rb.hessian_provider->gaussNewtonHessian(current_pointers_.data() + rb.first_slot,
+                                          &provided_hessian_);
+  // Upper triangle of H_cc, as the other residuals; the provider's layout is all blocks' tangent
+  // columns in parameter order.
+  int column_a = 0;
+  for (int a = rb.first_slot; a < rb.first_slot + rb.num_blocks; ++a) {
+    const Block& ba = blocks_[slot_block_[a]];
+    int column_b = 0;
+    for (int b = rb.first_slot; b < rb.first_slot + rb.num_blocks; ++b) {
+      const Block& bb = blocks_[slot_block_[b]];
+      if (slot_jacobian_offset_[a] >= 0 && slot_jacobian_offset_[b] >= 0 &&
+          ba.offset <= bb.offset) {
+        H_cc_.block(ba.offset, bb.offset, ba.tangent_size, bb.tangent_size) +=
+            provided_hessian_.block(column_a, column_b, ba.tangent_size, bb.tangent_size);
+      }
+      column_b += bb.tangent_size;
+    }
+    column_a += ba.tangent_size;
+  }
 }
 
 bool SchurDoglegSolver::solveGaussNewton(double mu, const SchurDoglegOptions& options) {

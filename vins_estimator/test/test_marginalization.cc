@@ -616,6 +616,47 @@ TEST(Marginalization, PriorFactorJacobiansMatchNumeric) {
   EXPECT_LT(worst, 1e-5);
 }
 
+// The Hessian the prior hands the window solver directly equals J^T J of its own Jacobians,
+// at and away from the linearization point.
+TEST(Marginalization, PriorGaussNewtonHessianIsJacobianProduct) {
+  NonlinearWindow window(false);
+  const auto info = window.marginalize(2);
+  const MarginalizationFactor prior(*info);
+  RandomState random(5);
+  double worst = 0.0;
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<std::vector<double>> state;
+    std::vector<double*> ptrs;
+    for (const auto& block : info->keptBlocks()) {
+      state.push_back(block.linearization_point);
+      if (trial == 0) continue;  // at the linearization point
+      if (block.size == 7) {
+        double delta[6];
+        Eigen::Map<Eigen::Matrix<double, 6, 1>>(delta) << random.vector(0.5), random.vector(0.5);
+        window.manifold.Plus(block.linearization_point.data(), delta, state.back().data());
+      } else {
+        for (double& v : state.back()) v += random.uniform(-0.5, 0.5);
+      }
+    }
+    for (auto& s : state) ptrs.push_back(s.data());
+    const auto J = testing_support::analyticTangentJacobians(prior, ptrs);
+    Eigen::MatrixXd J_full(info->keptTangentSize(), info->keptTangentSize());
+    int offset = 0;
+    for (const Eigen::MatrixXd& Jk : J) {
+      J_full.middleCols(offset, Jk.cols()) = Jk;
+      offset += static_cast<int>(Jk.cols());
+    }
+    Eigen::MatrixXd provided;
+    prior.gaussNewtonHessian(ptrs.data(), &provided);
+    const Eigen::MatrixXd expected = J_full.transpose() * J_full;
+    worst = std::max(worst, relativeError(provided, expected));
+    EXPECT_LT((provided - provided.transpose()).norm(), 1e-9 * provided.norm());
+  }
+  std::printf("  figure: prior's provided Hessian vs J^T J rel. difference = %.2e (threshold 1e-10)\n",
+              worst);
+  EXPECT_LT(worst, 1e-10);
+}
+
 TEST(Marginalization, ClearErrors) {
   double a[3] = {0, 0, 0}, b[3] = {0, 0, 0}, c[2] = {0, 0};
   auto factor = std::make_shared<LinearFactor>(

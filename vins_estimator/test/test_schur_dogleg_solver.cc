@@ -1,10 +1,12 @@
 // SchurDoglegSolver against Ceres (DENSE_SCHUR + DOGLEG) on a window-like problem: poses on the
 // pose manifold, inverse depths eliminated, visual factors with a robust loss, Euclidean
-// "velocity" blocks tied to the poses, and a dense prior wider than the dense-product threshold.
+// "velocity" blocks tied to the poses, and a dense prior wider than the dense-product threshold
+// that gives its Hessian itself (GaussNewtonHessianProvider, which Ceres does not use).
 // Both must reach the same minimum; plus the solver's contract (constant blocks, bad input,
 // budgets, failing cost functions).
 #include "vins_estimator/schur_dogleg_solver.h"
 
+#include "vins_estimator/factor/gauss_newton_hessian.h"
 #include "vins_estimator/factor/pose_manifold.h"
 #include "vins_estimator/factor/projection_factor.h"
 
@@ -45,8 +47,9 @@ class VelocityFactor : public ceres::SizedCostFunction<3, 7, 7, 3> {
 };
 
 // r = A (y - y0), y the stacked positions of some poses and some velocity blocks: a dense prior
-// with more rows than the solver's dense-product threshold.
-class LinearPrior : public ceres::CostFunction {
+// with more rows than the solver's dense-product threshold, which also hands the solver its
+// Hessian (as the marginalization prior does).
+class LinearPrior : public ceres::CostFunction, public GaussNewtonHessianProvider {
  public:
   LinearPrior(Eigen::MatrixXd A, Eigen::VectorXd y0, std::vector<int> block_sizes)
       : A_(std::move(A)), y0_(std::move(y0)) {
@@ -69,6 +72,23 @@ class LinearPrior : public ceres::CostFunction {
       J.leftCols(3) = A_.middleCols(3 * b, 3);
     }
     return true;
+  }
+  void gaussNewtonHessian(double const* const* /*x*/, Eigen::MatrixXd* hessian) const override {
+    // Tangent columns: 6 per pose block, 3 per velocity block; A acts on the first 3 of each.
+    const std::vector<int32_t>& sizes = parameter_block_sizes();
+    std::vector<int> offsets;
+    int total = 0;
+    for (int32_t s : sizes) {
+      offsets.push_back(total);
+      total += s == 7 ? 6 : s;
+    }
+    const Eigen::MatrixXd AtA = A_.transpose() * A_;
+    hessian->setZero(total, total);
+    for (size_t a = 0; a < sizes.size(); ++a) {
+      for (size_t b = 0; b < sizes.size(); ++b) {
+        hessian->block<3, 3>(offsets[a], offsets[b]) = AtA.block<3, 3>(3 * a, 3 * b);
+      }
+    }
   }
 
  private:

@@ -38,6 +38,9 @@ struct JacobianBlock {
   int offset = 0;
 };
 
+// g += J^T r for a residual of `rows` rows over `blocks`.
+void addGradient(const std::vector<JacobianBlock>& blocks, int rows, const double* r, double* g);
+
 // H += J^T J (upper triangle only, column-major with leading dimension ld) and g += J^T r for a
 // residual of `rows` rows over `blocks` (any order; each block at most once).
 class Accumulator {

@@ -23,6 +23,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "vins_estimator/factor/gauss_newton_hessian.h"
 #include "vins_estimator/normal_equations.h"
 
 namespace ceres {
@@ -104,6 +105,8 @@ class SchurDoglegSolver {
     int landmark = -1;        // index of the eliminated variable, or -1
     int landmark_slot = -1;   // its slot, or -1
     int residual_offset = 0;  // into Linearization::residuals
+    // Set (in prepare()) for loss-free cost functions that give J^T J themselves.
+    const GaussNewtonHessianProvider* hessian_provider = nullptr;
   };
   // Coupling W of one eliminated variable with the camera-side blocks of its residuals.
   struct Landmark {
@@ -126,6 +129,8 @@ class SchurDoglegSolver {
   // J^T J (camera block H_cc, landmark diagonal H_ll, coupling W) and J^T r of the current
   // linearization; returns max |J^T r|.
   double buildNormalEquations();
+  // H_cc += the Hessian a GaussNewtonHessianProvider residual gives (non-constant blocks).
+  void addProvidedHessian(const ResidualBlock& rb);
   // (H + mu D) step = -g with the landmarks eliminated; false when the reduced system is not
   // positive definite.
   bool solveGaussNewton(double mu, const SchurDoglegOptions& options);
@@ -161,6 +166,7 @@ class SchurDoglegSolver {
   std::vector<double> coupling_buffer_;
   std::vector<normal_equations::JacobianBlock> camera_jacobians_;  // scratch: one residual's
   normal_equations::Accumulator accumulator_;
+  Eigen::MatrixXd provided_hessian_;  // scratch for GaussNewtonHessianProvider residuals
 
   // Normal equations at the current state, camera side (c) and landmarks (l).
   Eigen::MatrixXd H_cc_;

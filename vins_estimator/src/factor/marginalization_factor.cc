@@ -18,6 +18,26 @@ MarginalizationFactor::MarginalizationFactor(const MarginalizationInfo& info)
     mutable_parameter_block_sizes()->push_back(kept.size);
   }
   set_num_residuals(info.keptTangentSize());
+  hessian_.setZero(jacobian_.cols(), jacobian_.cols());
+  hessian_.selfadjointView<Eigen::Lower>().rankUpdate(jacobian_.transpose());
+  hessian_.triangularView<Eigen::StrictlyUpper>() = hessian_.transpose();
+}
+
+void MarginalizationFactor::gaussNewtonHessian(double const* const* parameters,
+                                               Eigen::MatrixXd* hessian) const {
+  // J = J_p M, M = I but for the rotation part of each pose block (Jr^-1 of x (-) x0, as in
+  // Evaluate): J^T J = M^T (J_p^T J_p) M, applied 3 columns and 3 rows at a time.
+  *hessian = hessian_;
+  for (size_t k = 0; k < blocks_.size(); ++k) {
+    const Block& block = blocks_[k];
+    if (block.size != kPoseSize) continue;
+    const Eigen::Matrix3d R =
+        PoseManifold::minusTangentJacobian(parameters[k], block.linearization_point.data())
+            .bottomRightCorner<3, 3>();
+    const int c = block.tangent_offset + 3;
+    hessian->middleCols<3>(c) = (hessian->middleCols<3>(c) * R).eval();
+    hessian->middleRows<3>(c) = (R.transpose() * hessian->middleRows<3>(c)).eval();
+  }
 }
 
 bool MarginalizationFactor::Evaluate(double const* const* parameters, double* residuals,

@@ -4,6 +4,7 @@
 // d r / d dtheta = J_p,theta Jr^-1(phi), phi the rotation part of x (-) x0.
 #pragma once
 
+#include "vins_estimator/factor/gauss_newton_hessian.h"
 #include "vins_estimator/marginalization.h"
 
 #include <ceres/cost_function.h>
@@ -13,7 +14,7 @@
 
 namespace vins_estimator {
 
-class MarginalizationFactor : public ceres::CostFunction {
+class MarginalizationFactor : public ceres::CostFunction, public GaussNewtonHessianProvider {
  public:
   // Copies the prior out of a marginalized `info` (throws std::logic_error if it is not).
   // Add it with info.keptParameterBlocks(shift) as the parameter blocks.
@@ -21,6 +22,10 @@ class MarginalizationFactor : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
+  // M^T (J_p^T J_p) M with J_p^T J_p computed once: a few 3-column updates instead of an
+  // n x n x n product per linearization.
+  void gaussNewtonHessian(double const* const* parameters,
+                          Eigen::MatrixXd* hessian) const override;
 
  private:
   struct Block {
@@ -31,6 +36,7 @@ class MarginalizationFactor : public ceres::CostFunction {
   };
   std::vector<Block> blocks_;
   Eigen::MatrixXd jacobian_;  // J_p
+  Eigen::MatrixXd hessian_;   // J_p^T J_p
   Eigen::VectorXd residual_;  // r_p
 };
 
