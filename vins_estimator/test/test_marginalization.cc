@@ -587,6 +587,26 @@ TEST(Marginalization, ParallelAssemblyIsDeterministic) {
   EXPECT_LT(thread_difference, 1e-9);
 }
 
+// The prior's kept blocks moved from their linearization point by random steps of up to `scale`
+// in each tangent coordinate.
+std::vector<std::vector<double>> perturbedKeptState(const MarginalizationInfo& info,
+                                                    const PoseManifold& manifold,
+                                                    RandomState* random, double scale) {
+  std::vector<std::vector<double>> state;
+  for (const auto& block : info.keptBlocks()) {
+    state.push_back(block.linearization_point);
+    if (scale == 0.0) continue;
+    if (block.size == 7) {
+      double delta[6];
+      Eigen::Map<Eigen::Matrix<double, 6, 1>>(delta) << random->vector(scale), random->vector(scale);
+      manifold.Plus(block.linearization_point.data(), delta, state.back().data());
+    } else {
+      for (double& v : state.back()) v += random->uniform(-scale, scale);
+    }
+  }
+  return state;
+}
+
 // Away from the linearization point the pose columns carry Jr^-1 of the rotation difference.
 TEST(Marginalization, PriorFactorJacobiansMatchNumeric) {
   NonlinearWindow window(false);
@@ -595,18 +615,8 @@ TEST(Marginalization, PriorFactorJacobiansMatchNumeric) {
   RandomState random(3);
   double worst = 0.0;
   for (int trial = 0; trial < 10; ++trial) {
-    std::vector<std::vector<double>> state;
+    std::vector<std::vector<double>> state = perturbedKeptState(*info, window.manifold, &random, 0.5);
     std::vector<double*> ptrs;
-    for (const auto& block : info->keptBlocks()) {
-      state.push_back(block.linearization_point);
-      if (block.size == 7) {
-        double delta[6];
-        Eigen::Map<Eigen::Matrix<double, 6, 1>>(delta) << random.vector(0.5), random.vector(0.5);
-        window.manifold.Plus(block.linearization_point.data(), delta, state.back().data());
-      } else {
-        for (double& v : state.back()) v += random.uniform(-0.5, 0.5);
-      }
-    }
     for (auto& s : state) ptrs.push_back(s.data());
     worst = std::max(worst, testing_support::maxRelativeJacobianError(
                                 testing_support::analyticTangentJacobians(prior, ptrs),
@@ -625,19 +635,10 @@ TEST(Marginalization, PriorGaussNewtonHessianIsJacobianProduct) {
   RandomState random(5);
   double worst = 0.0;
   for (int trial = 0; trial < 5; ++trial) {
-    std::vector<std::vector<double>> state;
+    // Trial 0 at the linearization point.
+    std::vector<std::vector<double>> state =
+        perturbedKeptState(*info, window.manifold, &random, trial == 0 ? 0.0 : 0.5);
     std::vector<double*> ptrs;
-    for (const auto& block : info->keptBlocks()) {
-      state.push_back(block.linearization_point);
-      if (trial == 0) continue;  // at the linearization point
-      if (block.size == 7) {
-        double delta[6];
-        Eigen::Map<Eigen::Matrix<double, 6, 1>>(delta) << random.vector(0.5), random.vector(0.5);
-        window.manifold.Plus(block.linearization_point.data(), delta, state.back().data());
-      } else {
-        for (double& v : state.back()) v += random.uniform(-0.5, 0.5);
-      }
-    }
     for (auto& s : state) ptrs.push_back(s.data());
     const auto J = testing_support::analyticTangentJacobians(prior, ptrs);
     Eigen::MatrixXd J_full(info->keptTangentSize(), info->keptTangentSize());
