@@ -10,7 +10,7 @@
 // The algorithm follows Ceres' TRADITIONAL DOGLEG (the original VINS-Mono's choice): a
 // Gauss-Newton step with a tiny Levenberg-Marquardt regularization, the Cauchy point, and Powell's
 // dogleg between them inside a trust region measured in Jacobi-scaled variables (each scaled by
-// 1 + its Jacobian column norm); a rejected step shrinks the region and reuses both steps. Each
+// 1 + its Jacobian column norm); a rejected step shrinks the region and reuses the steps. Each
 // trial state is evaluated with its Jacobians at once (nearly all steps are accepted, and the
 // trial's linearization is then the next one: one pass over the residuals per step). Robust
 // losses are handled as Ceres' Corrector does (Triggs et al.); the function / gradient /
