@@ -291,6 +291,11 @@ void MarginalizationInfo::marginalize() {
       sqrt_pivots.matrix().asDiagonal() * (ldlt.matrixL().transpose() * P);
   const Eigen::VectorXd forward = ldlt.matrixL().solve(P * schur_b_);
   linearized_residual_ = -(inv_sqrt_pivots.matrix().asDiagonal() * forward);
+  // J_p^T J_p, once per prior: the window solver's Gauss-Newton Hessian of the prior is this
+  // matrix with the pose-rotation rows and columns transformed (MarginalizationFactor).
+  linearized_hessian_.setZero(linearized_jacobian_.cols(), linearized_jacobian_.cols());
+  linearized_hessian_.selfadjointView<Eigen::Lower>().rankUpdate(linearized_jacobian_.transpose());
+  linearized_hessian_.triangularView<Eigen::StrictlyUpper>() = linearized_hessian_.transpose();
   marginalized_ = true;
 }
 

@@ -155,6 +155,7 @@ TEST_P(ProjectionFactorTest, JacobiansWithoutTheExtrinsicAreTheSame) {
   ProjectionOptions options;
   options.residual = GetParam();
   RandomState random(31);
+  double max_difference = 0.0;
   for (int trial = 0; trial < 10; ++trial) {
     Scene s = randomScene(&random);
     s.inverse_depth[0] *= 1.2;
@@ -170,7 +171,15 @@ TEST_P(ProjectionFactorTest, JacobiansWithoutTheExtrinsicAreTheSame) {
       for (int k = 0; k < 14; ++k) EXPECT_EQ(all[block][k], some[block][k]);
     }
     for (int k = 0; k < 2; ++k) EXPECT_EQ(all[3][k], some[3][k]);
+    for (int block : {0, 1}) {
+      for (int k = 0; k < 14; ++k) {
+        max_difference = std::max(max_difference, std::abs(all[block][k] - some[block][k]));
+      }
+    }
   }
+  std::printf("  figure: ProjectionFactor (%s) Jacobian difference without the extrinsic's = %.1e "
+              "(threshold 0: bit-identical)\n",
+              name(GetParam()), max_difference);
 }
 
 TEST(ProjectionFactor, WeightIsFocalLengthOverPixelSigma) {

@@ -15,6 +15,8 @@
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -280,6 +282,21 @@ TEST_P(SchurDoglegAgainstCeres, ReachesTheSameMinimum) {
 
   ASSERT_TRUE(summary.usable) << summary.message;
   ASSERT_TRUE(ceres_summary.IsSolutionUsable());
+  double max_state_difference = 0.0;
+  for (int k = 0; k < WindowLikeProblem::kPoses; ++k) {
+    for (int i = 0; i < 7; ++i) {
+      max_state_difference =
+          std::max(max_state_difference, std::abs(ours.poses[k][i] - theirs.poses[k][i]));
+    }
+  }
+  for (size_t f = 0; f < ours.inverse_depths.size(); ++f) {
+    max_state_difference = std::max(
+        max_state_difference, std::abs(ours.inverse_depths[f] - theirs.inverse_depths[f]));
+  }
+  std::printf("  figure: loss %d: final cost %.9g vs Ceres %.9g (rel. threshold 1e-7), "
+              "max pose / depth difference %.2e (threshold 1e-6), %d vs %d iterations\n",
+              GetParam(), summary.final_cost, ceres_summary.final_cost, max_state_difference,
+              summary.iterations, static_cast<int>(ceres_summary.iterations.size()) - 1);
   EXPECT_NEAR(summary.initial_cost, ceres_summary.initial_cost, 1e-9 * ceres_summary.initial_cost);
   EXPECT_LT(summary.final_cost, 0.1 * summary.initial_cost);  // down to the noise
   EXPECT_NEAR(summary.final_cost, ceres_summary.final_cost, 1e-7 * ceres_summary.final_cost)

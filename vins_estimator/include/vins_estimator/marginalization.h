@@ -58,6 +58,8 @@ class MarginalizationInfo {
   // Prior r_p(x) = linearizedResidual() + linearizedJacobian() * (x (-) x0), kept-block order.
   const Eigen::MatrixXd& linearizedJacobian() const { return linearized_jacobian_; }
   const Eigen::VectorXd& linearizedResidual() const { return linearized_residual_; }
+  // linearizedJacobian()^T linearizedJacobian().
+  const Eigen::MatrixXd& linearizedHessian() const { return linearized_hessian_; }
   // The marginalized system before factoring (A dx = b'), for inspection and tests.
   const Eigen::MatrixXd& schurHessian() const { return schur_hessian_; }
   const Eigen::VectorXd& schurGradient() const { return schur_b_; }
@@ -97,6 +99,7 @@ class MarginalizationInfo {
   Eigen::VectorXd schur_b_;
   Eigen::MatrixXd linearized_jacobian_;
   Eigen::VectorXd linearized_residual_;
+  Eigen::MatrixXd linearized_hessian_;
 };
 
 }  // namespace vins_estimator

@@ -8,7 +8,9 @@
 namespace vins_estimator {
 
 MarginalizationFactor::MarginalizationFactor(const MarginalizationInfo& info)
-    : jacobian_(info.linearizedJacobian()), residual_(info.linearizedResidual()) {
+    : jacobian_(info.linearizedJacobian()),
+      hessian_(info.linearizedHessian()),
+      residual_(info.linearizedResidual()) {
   if (!info.isMarginalized()) {
     throw std::logic_error("MarginalizationFactor: the MarginalizationInfo is not marginalized");
   }
@@ -18,9 +20,6 @@ MarginalizationFactor::MarginalizationFactor(const MarginalizationInfo& info)
     mutable_parameter_block_sizes()->push_back(kept.size);
   }
   set_num_residuals(info.keptTangentSize());
-  hessian_.setZero(jacobian_.cols(), jacobian_.cols());
-  hessian_.selfadjointView<Eigen::Lower>().rankUpdate(jacobian_.transpose());
-  hessian_.triangularView<Eigen::StrictlyUpper>() = hessian_.transpose();
 }
 
 void MarginalizationFactor::gaussNewtonHessian(double const* const* parameters,
