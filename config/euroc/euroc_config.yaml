@@ -46,6 +46,8 @@ extrinsicTranslation: !!opencv-matrix
 max_cnt: 150            # most features tracked per image
 min_dist: 30            # least distance between two features (px)
 freq: 10                # rate (Hz) at which features are published; 0 = every image. Keep >= 10 Hz
+track_every_image: 0    # 0 = images not published are skipped while the motion is slow (< 40 px
+                        # per published interval); 1 = track every image (the original's way)
 F_threshold: 1.0        # fundamental-matrix RANSAC threshold (px at a virtual focal length)
 show_track: 1           # publish /feature_tracker/feature_img with the tracks drawn
 equalize: 1             # CLAHE histogram equalization (helps dark or washed-out images)

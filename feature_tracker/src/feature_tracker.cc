@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -84,6 +85,7 @@ void FeatureTracker::restart() {
   published_normalized_.clear();
   current_normalized_.clear();
   has_previous_image_ = false;
+  published_motion_px_ = std::numeric_limits<double>::infinity();
   rate_limiter_ = PublishRateLimiter(params_.freq);
 }
 
@@ -134,6 +136,15 @@ FrameResult FeatureTracker::processImage(const cv::Mat& image, double timestamp)
     restart();
   }
 
+  // Decided first: a skipped image costs nothing but this check.
+  const bool first_image = !has_previous_image_;
+  const bool publish = !first_image && rate_limiter_.shouldPublish(timestamp);
+  if (!first_image && !publish && maySkipImage()) {
+    previous_timestamp_ = timestamp;
+    result.status = FrameStatus::kSkipped;
+    return result;
+  }
+
   FrameStats& stats = result.stats;
   StageTimes& times = result.times;
   Clock::time_point clock = Clock::now();
@@ -144,7 +155,7 @@ FrameResult FeatureTracker::processImage(const cv::Mat& image, double timestamp)
                               kFlowMaxLevel, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT,
                               false);
   lap(clock, times.pyramid);
-  if (!has_previous_image_) {
+  if (first_image) {
     // First image of a track: only detection; velocities need a second published frame.
     pruneByMinimumDistance(stats);
     lap(clock, times.mask);
@@ -158,11 +169,12 @@ FrameResult FeatureTracker::processImage(const cv::Mat& image, double timestamp)
   } else {
     trackFromPreviousImage(stats);
     lap(clock, times.flow);
-    if (rate_limiter_.shouldPublish(timestamp)) {
+    if (publish) {
       stats.failed_undistortion += liftCurrentFeatures(0);
       lap(clock, times.undistort);
       rejectEpipolarOutliers(stats);
       lap(clock, times.ransac);
+      measurePublishedMotion();
       pruneByMinimumDistance(stats);
       lap(clock, times.mask);
       const size_t first_new = ids_.size();
@@ -184,6 +196,27 @@ FrameResult FeatureTracker::processImage(const cv::Mat& image, double timestamp)
   has_previous_image_ = true;
   previous_timestamp_ = timestamp;
   return result;
+}
+
+bool FeatureTracker::maySkipImage() const {
+  return !params_.track_every_image && published_motion_px_ <= kMaxSkippingMotion;
+}
+
+void FeatureTracker::measurePublishedMotion() {
+  motion_px_.clear();
+  for (size_t i = 0; i < ids_.size(); ++i) {
+    if (track_lengths_[i] > 1) {
+      const cv::Point2f step = current_pixels_[i] - published_pixels_[i];
+      motion_px_.push_back(std::hypot(step.x, step.y));
+    }
+  }
+  if (motion_px_.size() < kMinMotionSamples) {
+    published_motion_px_ = std::numeric_limits<double>::infinity();
+    return;
+  }
+  const auto nth = motion_px_.begin() + static_cast<std::ptrdiff_t>(0.9 * (motion_px_.size() - 1));
+  std::nth_element(motion_px_.begin(), nth, motion_px_.end());
+  published_motion_px_ = *nth;
 }
 
 void FeatureTracker::equalize(const cv::Mat& image) {

@@ -6,6 +6,7 @@ const char* frameStatusName(FrameStatus status) {
   switch (status) {
     case FrameStatus::kPublished: return "published";
     case FrameStatus::kTrackedOnly: return "tracked only";
+    case FrameStatus::kSkipped: return "skipped (slow motion)";
     case FrameStatus::kFirstFrame: return "first frame";
     case FrameStatus::kRejectedEmpty: return "rejected: empty image";
     case FrameStatus::kRejectedWrongSize: return "rejected: wrong image size";
@@ -21,6 +22,7 @@ bool isRejected(FrameStatus status) {
   switch (status) {
     case FrameStatus::kPublished:
     case FrameStatus::kTrackedOnly:
+    case FrameStatus::kSkipped:
     case FrameStatus::kFirstFrame:
       return false;
     default:

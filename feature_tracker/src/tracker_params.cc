@@ -48,6 +48,7 @@ TrackerParams loadTrackerParams(const std::string& config_path, const std::strin
   params.max_cnt = config.getIntInRange("max_cnt", 1, kMaxFeatureCount);
   params.min_dist = config.getIntInRange("min_dist", 0, kMaxImageSide);
   params.freq = config.getDoubleInRange("freq", 0.0, 1e6);
+  params.track_every_image = config.getBool("track_every_image", false);
   params.f_threshold = positiveDouble(config, "F_threshold");
   params.show_track = config.getBool("show_track");
   params.equalize = config.getBool("equalize");

@@ -102,6 +102,8 @@ TEST(TrackerParams, EveryBadKeyIsNamed) {
       {"show_track", ""},            {"show_track", "show_track: 2"},
       {"equalize", ""},              {"equalize", "equalize: \"yes\""},
       {"fisheye", ""},               {"fisheye", "fisheye: 3"},
+      {"track_every_image", "track_every_image: 2"},
+      {"track_every_image", "track_every_image: \"always\""},
       {"image_width", ""},           {"image_width", "image_width: 0"},
       {"image_height", "image_height: \"tall\""},
       {"model_type", "model_type: SPHERICAL"},
@@ -115,6 +117,17 @@ TEST(TrackerParams, EveryBadKeyIsNamed) {
               "(threshold %d)\n",
               g_error_cases_naming_key, g_error_cases, g_error_cases);
   EXPECT_EQ(g_error_cases_naming_key, g_error_cases);
+}
+
+TEST(TrackerParams, TrackEveryImageIsOptional) {
+  EXPECT_FALSE(loadTrackerParams(kEurocConfig).track_every_image);
+  const std::string dir = makeTempDir();
+  EXPECT_FALSE(
+      loadTrackerParams(writeConfig(dir, withLine("track_every_image", ""))).track_every_image);
+  EXPECT_TRUE(loadTrackerParams(writeConfig(dir, withLine("track_every_image",
+                                                          "track_every_image: 1")))
+                  .track_every_image);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(TrackerParams, MissingFileIsAConfigError) {

@@ -201,5 +201,69 @@ TEST_F(SyntheticTracking, TracksFollowTrueProjectionsAndMovingBoardIsRejected) {
   EXPECT_GE(rejected_by_fundamental, board_continuing - board_kept);
 }
 
+// Fast turn: about 23 px of image motion per 20 Hz image, 46 px per published interval.
+CameraPose fastPoseAt(int frame) {
+  CameraPose pose;
+  pose.R_wc = Eigen::AngleAxisd(0.05 * frame, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  return pose;
+}
+
+struct SkippingRun {
+  std::map<FrameStatus, int> statuses;
+  std::map<std::pair<int, int>, cv::Point2f> published;  // (image, id) -> pixel
+};
+
+// kFrames 20 Hz images at freq 10 along `pose_at`.
+SkippingRun runAtTenHertz(TrackerParams params, const SyntheticScene& scene,
+                          CameraPose (*pose_at)(int), bool track_every_image) {
+  params.freq = 10.0;
+  params.track_every_image = track_every_image;
+  FeatureTracker tracker(params);
+  SkippingRun run;
+  for (int k = 0; k < kFrames; ++k) {
+    const FrameResult r = tracker.processImage(scene.render(pose_at(k), k, 1.0),
+                                               10.0 + k * kFramePeriod);
+    ++run.statuses[r.status];
+    for (const Feature& f : r.features) run.published[{k, f.id}] = f.pixel;
+  }
+  return run;
+}
+
+TEST_F(SyntheticTracking, SlowMotionSkipsUnpublishedImagesWithTheSameTracks) {
+  SkippingRun every = runAtTenHertz(params_, *scene_, poseAt, true);
+  SkippingRun skipping = runAtTenHertz(params_, *scene_, poseAt, false);
+  EXPECT_EQ(every.statuses[FrameStatus::kSkipped], 0);
+  EXPECT_EQ(every.statuses.at(FrameStatus::kPublished),
+            skipping.statuses.at(FrameStatus::kPublished));
+  // The first unpublished image comes before any motion is measured: it is tracked.
+  const int skipped = skipping.statuses[FrameStatus::kSkipped];
+  const int tracked_only = skipping.statuses[FrameStatus::kTrackedOnly];
+  // Tracking from two images back lands where tracking through the middle image does.
+  std::vector<double> differences;
+  for (const auto& [key, pixel] : skipping.published) {
+    const auto found = every.published.find(key);
+    if (found == every.published.end()) continue;
+    differences.push_back(cv::norm(pixel - found->second));
+  }
+  const double median = percentile(differences, 0.5);
+  std::printf("  figure: slow motion, unpublished images skipped = %d, tracked = %d "
+              "(threshold skipped >= %d)\n", skipped, tracked_only, kFrames / 2 - 2);
+  std::printf("  figure: median distance of skipping tracks to every-image tracks = %.3f px "
+              "over %zu features (threshold 0.25)\n", median, differences.size());
+  EXPECT_GE(skipped, kFrames / 2 - 2);
+  EXPECT_LE(tracked_only, 1);
+  EXPECT_GT(differences.size(), 500u);
+  EXPECT_LT(median, 0.25);
+}
+
+TEST_F(SyntheticTracking, FastMotionTracksEveryImage) {
+  SkippingRun run = runAtTenHertz(params_, *scene_, fastPoseAt, false);
+  const int tracked_only = run.statuses[FrameStatus::kTrackedOnly];
+  std::printf("  figure: fast motion, unpublished images skipped = %d, tracked = %d "
+              "(threshold 0 skipped)\n", run.statuses[FrameStatus::kSkipped], tracked_only);
+  EXPECT_EQ(run.statuses[FrameStatus::kSkipped], 0);
+  EXPECT_GE(tracked_only, kFrames / 2 - 1);
+}
+
 }  // namespace
 }  // namespace feature_tracker

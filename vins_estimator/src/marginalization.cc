@@ -208,7 +208,12 @@ void MarginalizationInfo::marginalize() {
   std::vector<Eigen::VectorXd> thread_b(num_threads, Eigen::VectorXd::Zero(total));
   std::vector<std::exception_ptr> errors(num_threads);
   std::vector<std::thread> workers;
-  for (size_t t = 0; t < num_threads; ++t) {
+  if (num_threads == 1) {
+    // In the caller's thread: a thread per prior costs a stack and a malloc arena whose freed
+    // pages go back to the kernel and fault in again next time.
+    accumulateTerms(0, num_terms, &thread_H[0], &thread_b[0]);
+  }
+  for (size_t t = 0; num_threads > 1 && t < num_threads; ++t) {
     const size_t begin = t * num_terms / num_threads;
     const size_t end = (t + 1) * num_terms / num_threads;
     workers.emplace_back([this, begin, end, t, &thread_H, &thread_b, &errors] {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <limits>
 #include <vector>
 
 #include "feature_tracker/clahe_equalizer.h"
@@ -25,6 +26,13 @@ class FeatureTracker {
   static constexpr double kMaxTimeGap = 1.0;
   // Features closer than this (px) to the image edge are dropped.
   static constexpr int kBorder = 1;
+  // Images that will not be published are skipped (unless track_every_image) while the 90th
+  // percentile of the features' motion over the last published interval is at most this (px):
+  // skipping makes the flow's step that interval, and this keeps the step within half the
+  // pyramid's capture range (half window 10 px at level 3 = 80 px at full resolution).
+  static constexpr double kMaxSkippingMotion = 40.0;
+  // Fewer features tracked over an interval than this: the motion counts as unknown (no skipping).
+  static constexpr size_t kMinMotionSamples = 8;
 
   // Throws std::invalid_argument on inconsistent parameters (no camera, bad sizes or counts).
   explicit FeatureTracker(const TrackerParams& params);
@@ -32,8 +40,9 @@ class FeatureTracker {
   // Processes one CV_8UC1 image of image_width x image_height taken at `timestamp` (s).
   // Time stamps: equal to the previous one -> rejected; older by <= kMaxTimeGap -> rejected
   // (out of order); newer by > kMaxTimeGap or older by more -> tracking restarts with this image
-  // (result.restarted). A rejected image leaves the tracker state untouched. Never throws on bad
-  // input: the status says what happened.
+  // (result.restarted). A rejected image leaves the tracker state untouched. An image that the
+  // rate limit does not publish is tracked (kTrackedOnly) or, while the motion is slow, skipped
+  // (kSkipped, see kMaxSkippingMotion). Never throws on bad input: the status says what happened.
   FrameResult processImage(const cv::Mat& image, double timestamp);
 
   // Forgets all tracks; the next image starts a new track (ids keep increasing).
@@ -46,6 +55,9 @@ class FeatureTracker {
  private:
   // False (with the rejection status and message set) if the image or its time stamp is unusable.
   bool acceptInput(const cv::Mat& image, double timestamp, FrameResult& result) const;
+  bool maySkipImage() const;
+  // Sets published_motion_px_ from the features tracked since the previous published frame.
+  void measurePublishedMotion();
   void equalize(const cv::Mat& image);
   void trackFromPreviousImage(FrameStats& stats);
   // Undistorts features [first, end) to the normalized plane; drops and counts the failures.
@@ -84,10 +96,14 @@ class FeatureTracker {
   std::vector<uchar> flow_status_, keep_;
   std::vector<size_t> order_;
   std::vector<cv::Point2f> new_corners_;
+  std::vector<double> motion_px_;
 
   bool has_previous_image_ = false;
   double previous_timestamp_ = 0.0;
   double published_timestamp_ = 0.0;
+  // 90th-percentile feature motion (px) between the last two published frames; infinite when
+  // unknown (start of a track, too few features).
+  double published_motion_px_ = std::numeric_limits<double>::infinity();
   int next_id_ = 0;
 };
 

@@ -11,6 +11,8 @@ namespace feature_tracker {
 enum class FrameStatus {
   kPublished,         // tracked and published: `features` holds the frame's features
   kTrackedOnly,       // tracked, not published (publishing rate limit)
+  kSkipped,           // not published and not tracked: slow motion, the next published image
+                      // is tracked from the last processed one directly
   kFirstFrame,        // first frame of a track: features detected, nothing to publish yet
   kRejectedEmpty,     // empty image, skipped
   kRejectedWrongSize, // not image_width x image_height, skipped

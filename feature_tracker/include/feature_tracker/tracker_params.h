@@ -13,6 +13,9 @@ struct TrackerParams {
   int max_cnt = 150;        // most features kept per image
   int min_dist = 30;        // least distance between two features (px)
   double freq = 10.0;       // publishing rate (Hz); 0 = every image
+  // false: images that will not be published are skipped while the scene moves slowly (see
+  // FeatureTracker::kMaxSkippingMotion); true: every image is tracked (the original's way).
+  bool track_every_image = false;
   double f_threshold = 1.0; // fundamental-matrix RANSAC threshold (px at the virtual focal length)
   bool show_track = true;   // publish the image with the tracks drawn
   bool equalize = true;     // CLAHE before tracking

@@ -23,6 +23,7 @@
 #include "node/estimator_publisher.h"
 #include "node/message_conversion.h"
 #include "vins_estimator/estimator_params.h"
+#include "vins_estimator/heap_retention.h"
 #include "vins_estimator/output/estimation_loop.h"
 #include "vins_estimator/output/imu_propagator.h"
 
@@ -260,6 +261,7 @@ class EstimatorNode {
 }  // namespace vins_estimator
 
 int main(int argc, char** argv) {
+  vins_estimator::retainFreedHeapMemory();
   ros::init(argc, argv, "vins_estimator");
   ros::NodeHandle nh;
   ros::NodeHandle private_nh("~");

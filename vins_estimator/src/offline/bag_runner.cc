@@ -285,6 +285,7 @@ void BagRunner::readAndTrack(rosbag::View& view,
                                  result.message);
       continue;
     }
+    if (result.status == feature_tracker::FrameStatus::kSkipped) ++summary_.images_not_tracked;
     if (result.status != feature_tracker::FrameStatus::kPublished) continue;
     ++summary_.feature_frames;
     EstimatorInput input;

@@ -44,9 +44,11 @@ void printSummary(const RunSummary& s, std::FILE* out) {
                s.failure_resets, s.input_resets);
   std::fprintf(out, "  bag: %.2f s; wall: %.2f s; real-time factor: %.2fx; CPU: %.2f s\n",
                s.bag_duration_s, s.wall_s, s.realTimeFactor(), s.cpu_s);
-  std::fprintf(out, "  tracker ms/image: median %.2f, p95 %.2f, mean %.2f, max %.2f (%zu images)\n",
+  std::fprintf(out,
+               "  tracker ms/image: median %.2f, p95 %.2f, mean %.2f, max %.2f (%zu images, %zu of "
+               "them skipped: slow motion)\n",
                s.tracker.median_ms, s.tracker.p95_ms, s.tracker.mean_ms, s.tracker.max_ms,
-               s.tracker.count);
+               s.tracker.count, s.images_not_tracked);
   std::fprintf(out,
                "  estimator ms/frame: median %.2f, p95 %.2f, mean %.2f, max %.2f (%zu frames)\n",
                s.estimator.median_ms, s.estimator.p95_ms, s.estimator.mean_ms, s.estimator.max_ms,

@@ -21,6 +21,7 @@ struct RunSummary {
   size_t images = 0;               // image messages read
   size_t images_skipped = 0;       // refused by the tracker or not convertible
   size_t feature_frames = 0;       // frames the tracker published
+  size_t images_not_tracked = 0;   // unpublished images the tracker skipped (slow motion)
   size_t frames_processed = 0;     // frames the estimator processed
   size_t poses_written = 0;        // lines of vins_result_no_loop.csv
   size_t imu_samples = 0;

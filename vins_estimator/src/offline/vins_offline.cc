@@ -9,11 +9,13 @@
 
 #include "offline/bag_runner.h"
 #include "offline/command_line.h"
+#include "vins_estimator/heap_retention.h"
 
 int main(int argc, char** argv) {
   // The tracker's OpenCV calls are small: a thread pool costs more CPU (its workers spin between
   // jobs) than it saves in wall time, and one thread keeps the run simple to reason about.
   cv::setNumThreads(1);
+  vins_estimator::retainFreedHeapMemory();
   vins_estimator::offline::BagRunOptions options;
   switch (vins_estimator::offline::parseBagRunCommandLine(argc, argv, "vins_offline",
                                                           "vins_result_no_loop.csv", &options)) {
