@@ -237,7 +237,7 @@ bool SchurDoglegSolver::evaluate(bool at_candidate, Linearization* lin, double* 
     }
     if (!rb.cost->Evaluate(pointers.data() + rb.first_slot, residual, jacobians)) return false;
     Eigen::Map<Eigen::VectorXd> r(residual, m);
-    if (!r.allFinite()) return false;
+    // Non-finite values are caught once, below: they propagate into the cost and the buffers.
     const double squared_norm = r.squaredNorm();
     double rho[3] = {squared_norm, 1.0, 0.0};
     if (rb.loss) rb.loss->Evaluate(squared_norm, rho);
@@ -260,7 +260,6 @@ bool SchurDoglegSolver::evaluate(bool at_candidate, Linearization* lin, double* 
       } else {
         tangent = ambient;
       }
-      if (!tangent.allFinite()) return false;
     }
     if (!rb.loss) continue;
     const normal_equations::RobustCorrection correction(rho, squared_norm);
@@ -271,6 +270,12 @@ bool SchurDoglegSolver::evaluate(bool at_candidate, Linearization* lin, double* 
                                  blocks_[slot_block_[slot]].tangent_size);
     }
     correction.correctResidual(r);
+  }
+  // One contiguous pass each; checking every small row-major block on its own cost more.
+  if (!std::isfinite(total) ||
+      !Eigen::Map<const Eigen::VectorXd>(lin->residuals.data(), lin->residuals.size()).allFinite() ||
+      !Eigen::Map<const Eigen::VectorXd>(lin->jacobians.data(), lin->jacobians.size()).allFinite()) {
+    return false;
   }
   *cost = total;
   return true;

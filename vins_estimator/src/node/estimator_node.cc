@@ -88,7 +88,7 @@ class EstimatorNode {
   // ---- callbacks (spinner thread): convert, queue ----
   void onImu(const sensor_msgs::ImuConstPtr& msg) {
     const ImuSample sample = ros_io::imuSampleFromMsg(*msg);
-    enqueue(sample);
+    enqueue(sample, /*always_wake=*/false);
     std::lock_guard<std::mutex> lock(propagator_mutex_);
     if (propagator_.addImu(sample)) {
       publisher_.publishPropagated(propagator_.state(), propagator_.angularVelocity());
@@ -122,20 +122,26 @@ class EstimatorNode {
     enqueue(std::move(request));
   }
 
-  void enqueue(Input input) {
+  // IMU samples (always_wake false) wake the worker only while a frame waits for them, or once
+  // kMaxUnhandledImu of them are queued: 200 wake-ups a second cost more than the samples.
+  void enqueue(Input input, bool always_wake = true) {
+    bool wake = always_wake;
     {
       std::lock_guard<std::mutex> lock(queue_mutex_);
       queue_.push_back(std::move(input));
+      wake = wake || worker_waits_for_imu_ || queue_.size() >= kMaxUnhandledImu;
     }
-    queue_cv_.notify_one();
+    if (wake) queue_cv_.notify_one();
   }
 
   // ---- worker thread: the estimation loop ----
   void work() {
     for (;;) {
       Input input;
+      const bool waits_for_imu = loop_.waitingForImu();
       {
         std::unique_lock<std::mutex> lock(queue_mutex_);
+        worker_waits_for_imu_ = waits_for_imu;
         queue_cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
         if (stopping_) return;
         input = std::move(queue_.front());
@@ -248,6 +254,8 @@ class EstimatorNode {
   std::condition_variable queue_cv_;
   std::deque<Input> queue_;
   bool stopping_ = false;
+  bool worker_waits_for_imu_ = false;  // set by the worker, under queue_mutex_
+  static constexpr size_t kMaxUnhandledImu = 100;  // 0.5 s at 200 Hz
 
   std::optional<double> last_imu_time_;  // worker thread
   size_t reported_write_failures_ = 0;   // worker thread

@@ -62,6 +62,9 @@ class EstimationLoop {
   // `image_time` (s); otherwise image_time rounded to nanoseconds.
   int64_t stampNsOf(double image_time) const;
 
+  // A buffered frame waits for the IMU samples that cover it.
+  bool waitingForImu() const { return buffer_.pendingFrames() > 0; }
+
   size_t framesProcessed() const { return frames_processed_; }
   size_t inputResets() const { return input_resets_; }      // gaps, non-finite IMU, restarts
   size_t failureResets() const { return failure_resets_; }  // the estimator's own failure resets
