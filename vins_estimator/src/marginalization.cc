@@ -228,8 +228,8 @@ void MarginalizationInfo::marginalize() {
   for (const std::exception_ptr& e : errors) {
     if (e) std::rethrow_exception(e);
   }
-  Eigen::MatrixXd H = thread_H[0];
-  Eigen::VectorXd b = thread_b[0];
+  Eigen::MatrixXd H = std::move(thread_H[0]);
+  Eigen::VectorXd b = std::move(thread_b[0]);
   for (size_t t = 1; t < num_threads; ++t) {
     H += thread_H[t];
     b += thread_b[t];
@@ -290,17 +290,22 @@ void MarginalizationInfo::marginalize() {
   const Eigen::ArrayXd sqrt_pivots = (pivots > kEigenvalueThreshold).select(pivots.sqrt(), 0.0);
   const Eigen::ArrayXd inv_sqrt_pivots =
       (pivots > kEigenvalueThreshold).select(pivots.sqrt().inverse(), 0.0);
-  const int size = static_cast<int>(schur_hessian_.rows());
-  const Eigen::MatrixXd P = ldlt.transpositionsP() * Eigen::MatrixXd::Identity(size, size);
-  linearized_jacobian_ =
-      sqrt_pivots.matrix().asDiagonal() * (ldlt.matrixL().transpose() * P);
-  const Eigen::VectorXd forward = ldlt.matrixL().solve(P * schur_b_);
+  // L^T P: the permutation applied as column swaps (a dense product with P costs n^3).
+  Eigen::MatrixXd Lt_P = ldlt.matrixL().transpose();
+  Lt_P = Lt_P * ldlt.transpositionsP().transpose();
+  linearized_jacobian_ = sqrt_pivots.matrix().asDiagonal() * Lt_P;
+  const Eigen::VectorXd forward = ldlt.matrixL().solve(ldlt.transpositionsP() * schur_b_);
   linearized_residual_ = -(inv_sqrt_pivots.matrix().asDiagonal() * forward);
   // J_p^T J_p, once per prior: the window solver's Gauss-Newton Hessian of the prior is this
-  // matrix with the pose-rotation rows and columns transformed (MarginalizationFactor).
-  linearized_hessian_.setZero(linearized_jacobian_.cols(), linearized_jacobian_.cols());
-  linearized_hessian_.selfadjointView<Eigen::Lower>().rankUpdate(linearized_jacobian_.transpose());
-  linearized_hessian_.triangularView<Eigen::StrictlyUpper>() = linearized_hessian_.transpose();
+  // matrix with the pose-rotation rows and columns transformed (MarginalizationFactor). It is
+  // the Schur complement without the dropped pivots' terms: A - sum_k d_k u_k u_k^T with
+  // u_k = (L^T P) row k, O(n^2) per dropped pivot instead of the n^3 product J_p^T J_p.
+  linearized_hessian_ = schur_hessian_;
+  for (int k = 0; k < static_cast<int>(pivots.size()); ++k) {
+    if (pivots(k) > kEigenvalueThreshold) continue;
+    const Eigen::RowVectorXd u = Lt_P.row(k);
+    linearized_hessian_.noalias() -= pivots(k) * (u.transpose() * u);
+  }
   marginalized_ = true;
 }
 
