@@ -1,5 +1,7 @@
 #include "vins_estimator/heap_retention.h"
 
+#include <cstdlib>  // defines __GLIBC__ (through <features.h>) on glibc
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
