@@ -206,27 +206,28 @@ void MarginalizationInfo::marginalize() {
       std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(num_threads_), num_terms));
   std::vector<Eigen::MatrixXd> thread_H(num_threads, Eigen::MatrixXd::Zero(total, total));
   std::vector<Eigen::VectorXd> thread_b(num_threads, Eigen::VectorXd::Zero(total));
-  std::vector<std::exception_ptr> errors(num_threads);
-  std::vector<std::thread> workers;
   if (num_threads == 1) {
     // In the caller's thread: a thread per prior costs a stack and a malloc arena whose freed
     // pages go back to the kernel and fault in again next time.
     accumulateTerms(0, num_terms, &thread_H[0], &thread_b[0]);
-  }
-  for (size_t t = 0; num_threads > 1 && t < num_threads; ++t) {
-    const size_t begin = t * num_terms / num_threads;
-    const size_t end = (t + 1) * num_terms / num_threads;
-    workers.emplace_back([this, begin, end, t, &thread_H, &thread_b, &errors] {
-      try {
-        accumulateTerms(begin, end, &thread_H[t], &thread_b[t]);
-      } catch (...) {
-        errors[t] = std::current_exception();
-      }
-    });
-  }
-  for (std::thread& w : workers) w.join();
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
+  } else {
+    std::vector<std::exception_ptr> errors(num_threads);
+    std::vector<std::thread> workers;
+    for (size_t t = 0; t < num_threads; ++t) {
+      const size_t begin = t * num_terms / num_threads;
+      const size_t end = (t + 1) * num_terms / num_threads;
+      workers.emplace_back([this, begin, end, t, &thread_H, &thread_b, &errors] {
+        try {
+          accumulateTerms(begin, end, &thread_H[t], &thread_b[t]);
+        } catch (...) {
+          errors[t] = std::current_exception();
+        }
+      });
+    }
+    for (std::thread& w : workers) w.join();
+    for (const std::exception_ptr& e : errors) {
+      if (e) std::rethrow_exception(e);
+    }
   }
   Eigen::MatrixXd H = std::move(thread_H[0]);
   Eigen::VectorXd b = std::move(thread_b[0]);
@@ -290,7 +291,9 @@ void MarginalizationInfo::marginalize() {
   const Eigen::ArrayXd sqrt_pivots = (pivots > kEigenvalueThreshold).select(pivots.sqrt(), 0.0);
   const Eigen::ArrayXd inv_sqrt_pivots =
       (pivots > kEigenvalueThreshold).select(pivots.sqrt().inverse(), 0.0);
-  // L^T P: the permutation applied as column swaps (a dense product with P costs n^3).
+  // L^T P: the permutation applied as column swaps (a dense product with P costs n^3). With P
+  // the matrix (transpositionsP() * I), Eigen's M * transpositionsP() applies the swaps in the
+  // other order: M * P is M * transpositionsP().transpose() (checked against the dense product).
   Eigen::MatrixXd Lt_P = ldlt.matrixL().transpose();
   Lt_P = Lt_P * ldlt.transpositionsP().transpose();
   linearized_jacobian_ = sqrt_pivots.matrix().asDiagonal() * Lt_P;
