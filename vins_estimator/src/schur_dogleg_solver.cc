@@ -451,12 +451,12 @@ void SchurDoglegSolver::computeCauchyStep() {
   have_cauchy_step_ = true;
 }
 
-void SchurDoglegSolver::doglegStep(double radius) {
+bool SchurDoglegSolver::doglegStep(double radius) {
   const double gauss_newton_norm = scaledNorm(gauss_newton_c_, gauss_newton_l_);
   if (gauss_newton_norm <= radius) {
     step_c_ = gauss_newton_c_;
     step_l_ = gauss_newton_l_;
-    return;
+    return true;
   }
   // Needed only when the Gauss-Newton step leaves the trust region (rarely: then computed once
   // per linearization).
@@ -465,7 +465,7 @@ void SchurDoglegSolver::doglegStep(double radius) {
   if (cauchy_norm >= radius) {
     step_c_ = (radius / cauchy_norm) * cauchy_c_;
     step_l_ = (radius / cauchy_norm) * cauchy_l_;
-    return;
+    return false;
   }
   // The point of the segment Cauchy -> Gauss-Newton on the trust region's boundary.
   const Eigen::VectorXd d_c = (gauss_newton_c_ - cauchy_c_).cwiseProduct(scale_c_);
@@ -479,6 +479,7 @@ void SchurDoglegSolver::doglegStep(double radius) {
       a > 0.0 ? (-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * c))) / (2.0 * a) : 0.0;
   step_c_ = cauchy_c_ + beta * (gauss_newton_c_ - cauchy_c_);
   step_l_ = cauchy_l_ + beta * (gauss_newton_l_ - cauchy_l_);
+  return false;
 }
 
 void SchurDoglegSolver::writeCandidate() {
@@ -550,7 +551,7 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
       have_steps = true;
       have_cauchy_step_ = false;
     }
-    doglegStep(radius);
+    const bool full_gauss_newton_step = doglegStep(radius);
 
     double state_norm = 0.0;
     for (const Block& b : blocks_) {
@@ -566,6 +567,12 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
     multiplyHessian(step_c_, step_l_, &product_c_, &product_l_);
     const double model_decrease = -(g_c_.dot(step_c_) + g_l_.dot(step_l_)) -
                                   0.5 * (step_c_.dot(product_c_) + step_l_.dot(product_l_));
+    // Only the full step measures the distance to the optimum; a truncated one says nothing.
+    if (full_gauss_newton_step && model_decrease < options.min_model_decrease) {
+      --summary.iterations;  // no step tried
+      summary.message = "converged: the Gauss-Newton step predicts a negligible decrease";
+      break;
+    }
     writeCandidate();
     // Evaluated with its Jacobians: nearly every step is accepted, and this is then the next
     // linearization (one pass over the residuals instead of two).

@@ -84,6 +84,7 @@ class SchurDoglegWindowProblem : public WindowProblem {
     SchurDoglegOptions options;
     options.max_iterations = o.max_iterations;
     options.max_solver_time = o.max_solver_time;
+    options.min_model_decrease = o.min_model_decrease;
     const SchurDoglegSummary summary = solver_.solve(options);
     WindowSolveOutcome outcome;
     outcome.usable = summary.usable;

@@ -206,7 +206,8 @@ struct WindowLikeProblem {
 constexpr double kTightTolerance = 1e-14;
 
 SchurDoglegSummary solveWithSchurDogleg(WindowLikeProblem& problem, const ceres::LossFunction* loss,
-                                        PoseManifold* manifold, int max_iterations) {
+                                        PoseManifold* manifold, int max_iterations,
+                                        double min_model_decrease = 0.0) {
   SchurDoglegSolver solver;
   for (auto& pose : problem.poses) solver.addParameterBlock(pose.data(), 7, manifold);
   for (auto& v : problem.velocities) solver.addParameterBlock(v.data(), 3);
@@ -221,6 +222,7 @@ SchurDoglegSummary solveWithSchurDogleg(WindowLikeProblem& problem, const ceres:
   options.max_iterations = max_iterations;
   options.function_tolerance = options.gradient_tolerance = options.parameter_tolerance =
       kTightTolerance;
+  options.min_model_decrease = min_model_decrease;
   return solver.solve(options);
 }
 
@@ -326,6 +328,27 @@ TEST(SchurDoglegSolver, SpendsAtMostItsIterationBudget) {
   EXPECT_EQ(summary.iterations, 2);
   EXPECT_LT(summary.final_cost, summary.initial_cost);
   EXPECT_EQ(summary.message, "iteration limit reached");
+}
+
+TEST(SchurDoglegSolver, StopsWhenTheModelPredictsANegligibleDecrease) {
+  ProjectionOptions projection;
+  PoseManifold manifold;
+  ceres::HuberLoss loss(1.0);
+  WindowLikeProblem converged(11), stopped(11);
+  converged.bind(projection);
+  stopped.bind(projection);
+  const SchurDoglegSummary full = solveWithSchurDogleg(converged, &loss, &manifold, 200);
+  const double min_decrease = 0.005;
+  const SchurDoglegSummary early =
+      solveWithSchurDogleg(stopped, &loss, &manifold, 200, min_decrease);
+  std::printf("  figure: %d iterations (cost %.9g) instead of %d (cost %.9g)\n", early.iterations,
+              early.final_cost, full.iterations, full.final_cost);
+  ASSERT_TRUE(early.usable);
+  EXPECT_EQ(early.message, "converged: the Gauss-Newton step predicts a negligible decrease");
+  EXPECT_LT(early.iterations, full.iterations);
+  // Within the quadratic model's prediction of the optimum (2x for its error).
+  EXPECT_GE(early.final_cost, full.final_cost - 1e-9);
+  EXPECT_LE(early.final_cost, full.final_cost + 2.0 * min_decrease);
 }
 
 TEST(SchurDoglegSolver, RejectsInconsistentProblems) {

@@ -40,6 +40,11 @@ struct SchurDoglegOptions {
   double function_tolerance = 1e-6;   // stop when |cost change| <= this * cost
   double gradient_tolerance = 1e-10;  // stop when max |gradient| <= this
   double parameter_tolerance = 1e-8;  // stop when |step| <= this * (|x| + this)
+  // Stop, without taking it, when the full Gauss-Newton step predicts a cost decrease below this
+  // (absolute; 0 = off, as Ceres). For whitened residuals the cost is chi^2 / 2 and the predicted
+  // decrease is d^T H d / 2, so the state is then within sqrt(2 * this) standard deviations
+  // (Mahalanobis) of the linearized optimum: further steps change nothing measurable.
+  double min_model_decrease = 0.0;
   double initial_trust_radius = 1e4;
   double min_trust_radius = 1e-32;
   double max_trust_radius = 1e16;
@@ -140,8 +145,9 @@ class SchurDoglegSolver {
   void multiplyHessian(const Eigen::VectorXd& v_c, const Eigen::VectorXd& v_l,
                        Eigen::VectorXd* out_c, Eigen::VectorXd* out_l) const;
   void computeCauchyStep();
-  // The dogleg step for `radius` from the Gauss-Newton and Cauchy steps, into step_c_ / step_l_.
-  void doglegStep(double radius);
+  // The dogleg step for `radius` from the Gauss-Newton and Cauchy steps, into step_c_ / step_l_;
+  // true when it is the full Gauss-Newton step.
+  bool doglegStep(double radius);
   double scaledNorm(const Eigen::VectorXd& v_c, const Eigen::VectorXd& v_l) const;
   void writeCandidate();
   void acceptCandidate();

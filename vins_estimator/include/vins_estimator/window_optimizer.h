@@ -32,6 +32,9 @@ struct WindowOptimizerOptions {
   WindowSolver solver = WindowSolver::kSchurDogleg;
   int max_iterations = 8;
   double max_solver_time = 0.04;  // s; <= 0: no time limit (deterministic offline runs)
+  // Schur dogleg only: converged once the Gauss-Newton step predicts a cost (chi^2 / 2) decrease
+  // below this, i.e. the window is within 0.1 standard deviation of its optimum (0 = off).
+  double min_model_decrease = 0.005;
   int num_threads = 1;
   ProjectionOptions projection;
   double visual_huber = 1.0;      // Huber threshold on the whitened visual residual
