@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -156,6 +157,76 @@ TEST_F(EurocTracking, TenHertzOnTheTwentyHertzCamera) {
               worst_velocity);
   EXPECT_NEAR(rate, 10.0, 0.5);
   EXPECT_LT(worst_velocity, 1e-9);
+}
+
+// Real textures, real sensor noise plus 2 grey levels, under a known image motion: each real
+// image warped by a random walk of similarities (up to 10 px and 0.6 deg per image, 0.5% scale),
+// tracked every image. Truth: a feature's detection pixel carried by the known warps.
+TEST_F(EurocTracking, TracksRealTexturesUnderKnownMotion) {
+  TrackerParams params = loadTrackerParams(kEurocConfig);
+  params.freq = 0.0;
+  constexpr int kSequences = 10, kFramesPerSequence = 20;
+  std::vector<double> errors;
+  int wrong = 0;
+  for (int s = 0; s < kSequences; ++s) {
+    const cv::Mat base =
+        cv::imread(images_[static_cast<size_t>(s) * 9].path, cv::IMREAD_GRAYSCALE);
+    FeatureTracker tracker(params);
+    cv::RNG rng(static_cast<uint64_t>(s) + 1);
+    cv::Matx33d warp = cv::Matx33d::eye(), previous_warp = warp;
+    std::map<int, std::pair<cv::Matx33d, cv::Point2f>> detections;  // id -> warp, pixel
+    for (int k = 0; k < kFramesPerSequence; ++k) {
+      if (k > 0) {
+        const cv::Mat step = cv::getRotationMatrix2D(cv::Point2f(376, 240), rng.uniform(-0.6, 0.6),
+                                                     1.0 + rng.uniform(-0.005, 0.005));
+        cv::Matx33d step3 = cv::Matx33d::eye();
+        for (int r = 0; r < 2; ++r) {
+          for (int c = 0; c < 3; ++c) step3(r, c) = step.at<double>(r, c);
+        }
+        step3(0, 2) += rng.uniform(-10.0, 10.0);
+        step3(1, 2) += rng.uniform(-10.0, 10.0);
+        previous_warp = warp;
+        warp = step3 * warp;
+      }
+      cv::Mat image, noisy;
+      cv::warpPerspective(base, image, cv::Mat(warp), base.size(), cv::INTER_LINEAR,
+                          cv::BORDER_REFLECT);
+      cv::Mat noise(image.size(), CV_16S);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, 2.0);
+      cv::add(image, noise, noisy, cv::noArray(), CV_8U);
+      const FrameResult r = tracker.processImage(noisy, 100.0 + 0.05 * k);
+      ASSERT_FALSE(isRejected(r.status)) << r.message;
+      for (const Feature& f : r.features) {
+        if (f.track_length == 1) {
+          detections[f.id] = {warp, f.pixel};
+          continue;
+        }
+        // Detected in the first image, which publishes nothing: seen first one image later.
+        if (!detections.count(f.id)) detections[f.id] = {previous_warp, f.previous_pixel};
+        const auto& [detection_warp, detection_pixel] = detections.at(f.id);
+        const cv::Matx33d carry = warp * detection_warp.inv();
+        const cv::Vec3d p = carry * cv::Vec3d(detection_pixel.x, detection_pixel.y, 1.0);
+        // Near the mirrored border the content is not the warped scene: no truth there.
+        const cv::Point2d truth(p[0] / p[2], p[1] / p[2]);
+        const cv::Vec3d origin = warp.inv() * cv::Vec3d(truth.x, truth.y, 1.0);
+        if (origin[0] < 25 || origin[0] > 727 || origin[1] < 25 || origin[1] > 455) continue;
+        const double error = std::hypot(f.pixel.x - truth.x, f.pixel.y - truth.y);
+        if (error > 2.0) ++wrong;
+        errors.push_back(error);
+      }
+    }
+  }
+  ASSERT_GT(errors.size(), 10000u);
+  std::sort(errors.begin(), errors.end());
+  const double median = errors[errors.size() / 2];
+  const double p90 = errors[errors.size() * 9 / 10];
+  const double wrong_fraction = static_cast<double>(wrong) / errors.size();
+  std::printf("  figure: warped real images: median tracking error %.3f px, 90th percentile %.3f px "
+              "(thresholds 0.3, 0.8) over %zu observations; off by > 2 px %.4f (threshold 0.02)\n",
+              median, p90, errors.size(), wrong_fraction);
+  EXPECT_LT(median, 0.3);
+  EXPECT_LT(p90, 0.8);
+  EXPECT_LT(wrong_fraction, 0.02);
 }
 
 TEST_F(EurocTracking, FisheyeMaskKeepsFeaturesInside) {

@@ -19,8 +19,11 @@ namespace feature_tracker {
 
 class FeatureTracker {
  public:
-  // Optical flow: 21x21 window on 4 pyramid levels (maxLevel 3).
-  static constexpr int kFlowWindow = 21;
+  // Optical flow: 16x16 window on 4 pyramid levels (maxLevel 3). The original's 21x21 costs twice
+  // as much here: OpenCV's Lucas-Kanade vectorizes 8 window columns at a time, and 21 leaves 5
+  // scalar columns that cost as much as the 16 vector ones. On the rendered EuRoC bags 16 was
+  // also more accurate (docs/benchmarks.md, "Speed, session 6").
+  static constexpr int kFlowWindow = 16;
   static constexpr int kFlowMaxLevel = 3;
   // A gap (s) between consecutive images above this is a jump in the stream: tracking restarts.
   static constexpr double kMaxTimeGap = 1.0;
@@ -29,8 +32,9 @@ class FeatureTracker {
   // Images that will not be published are skipped (unless track_every_image) while the 90th
   // percentile of the features' motion over the last published interval is at most this (px):
   // skipping makes the flow's step that interval, and this keeps the step within half the
-  // pyramid's capture range (half window 10 px at level 3 = 80 px at full resolution).
-  static constexpr double kMaxSkippingMotion = 40.0;
+  // pyramid's capture range (half window 7.5 px at level 3 = 60 px at full resolution).
+  static constexpr double kMaxSkippingMotion =
+      0.5 * (0.5 * (kFlowWindow - 1) * (1 << kFlowMaxLevel));
   // Fewer features tracked over an interval than this: the motion counts as unknown (no skipping).
   static constexpr size_t kMinMotionSamples = 8;
 
