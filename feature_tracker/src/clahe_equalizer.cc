@@ -14,6 +14,34 @@ constexpr int kBins = 256;
 // like cvRound) in a form compilers vectorize.
 constexpr float kRoundingBias = 8388608.0f;
 
+// The two blending loops, compiled twice on x86-64, AVX2 and the baseline (SSE2), one picked at
+// load time: 8-wide arithmetic cut the blend by ~25% here (explicit gathers for the look-ups
+// were no faster). AVX2 without FMA does the same IEEE single operations as the baseline, so
+// both give identical images.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define CLAHE_TARGET_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define CLAHE_TARGET_CLONES
+#endif
+
+CLAHE_TARGET_CLONES
+void blendRowTables(const float* __restrict top, const float* __restrict bottom, float top_weight,
+                    float bottom_weight, size_t size, float* __restrict out) {
+  for (size_t i = 0; i < size; ++i) out[i] = top[i] * top_weight + bottom[i] * bottom_weight;
+}
+
+CLAHE_TARGET_CLONES
+void blendPixels(const float* __restrict left_table, const float* __restrict right_table,
+                 const float* __restrict left_weight, const float* __restrict right_weight,
+                 const uchar* __restrict in, int begin, int end, uchar* __restrict out) {
+  for (int x = begin; x < end; ++x) {
+    const int v = in[x];
+    const float blended = left_table[v] * left_weight[x] + right_table[v] * right_weight[x];
+    // A convex blend of values in [0, 255]: no saturation needed.
+    out[x] = static_cast<uchar>(static_cast<int>((blended + kRoundingBias) - kRoundingBias));
+  }
+}
+
 }  // namespace
 
 ClaheEqualizer::ClaheEqualizer(double clip_limit, int tiles)
@@ -78,7 +106,8 @@ void ClaheEqualizer::buildLookUpTables(const cv::Mat& src) {
         const int step = std::max(kBins / remainder, 1);
         for (int i = 0; i < kBins && remainder > 0; i += step, --remainder) ++hist[i];
       }
-      uint8_t* table = &tables_[(static_cast<size_t>(ty) * tiles_ + tx) * kBins];
+      // Stored as float (exact: whole grey levels) for the blending, which runs on floats.
+      float* table = &tables_[(static_cast<size_t>(ty) * tiles_ + tx) * kBins];
       int cumulative = 0;
       for (int i = 0; i < kBins; ++i) {
         cumulative += hist[i];
@@ -93,25 +122,26 @@ void ClaheEqualizer::blendTables(const cv::Mat& src, cv::Mat& dst) {
   const int cols = src.cols;
   const float inv_tile_w = 1.0f / tile_size_.width;
   const float inv_tile_h = 1.0f / tile_size_.height;
-  left_offset_.resize(cols);
-  right_offset_.resize(cols);
   left_weight_.resize(cols);
   right_weight_.resize(cols);
+  // Column spans between tile centres share their two tables: span s (from -1) blends tiles
+  // max(s, 0) and min(s + 1, tiles - 1); beyond the outer centres the edge tile is used alone.
+  spans_.clear();
   for (int x = 0; x < cols; ++x) {
-    // Position between tile centres; beyond the outer centres the edge tile is used alone.
     const float txf = x * inv_tile_w - 0.5f;
     const int left = cvFloor(txf);
     right_weight_[x] = txf - left;
     left_weight_[x] = 1.0f - right_weight_[x];
-    left_offset_[x] = std::max(left, 0) * kBins;
-    right_offset_[x] = std::min(left + 1, tiles_ - 1) * kBins;
+    if (spans_.empty() || spans_.back().left_tile != left) {
+      spans_.push_back({x, x, left, std::max(left, 0) * kBins,
+                        std::min(left + 1, tiles_ - 1) * kBins});
+    }
+    spans_.back().end = x + 1;
   }
   const size_t row_table_size = static_cast<size_t>(tiles_) * kBins;
   row_tables_.resize(row_table_size);
   // Local pointers: members read through `this` would be reloaded after every store.
   float* row_tables = row_tables_.data();
-  const int* left_offset = left_offset_.data();
-  const int* right_offset = right_offset_.data();
   const float* left_weight = left_weight_.data();
   const float* right_weight = right_weight_.data();
   for (int y = 0; y < src.rows; ++y) {
@@ -119,21 +149,16 @@ void ClaheEqualizer::blendTables(const cv::Mat& src, cv::Mat& dst) {
     const int top = cvFloor(tyf);
     const float bottom_weight = tyf - top;
     const float top_weight = 1.0f - bottom_weight;
-    const uint8_t* top_tables = &tables_[static_cast<size_t>(std::max(top, 0)) * row_table_size];
-    const uint8_t* bottom_tables =
+    const float* top_tables = &tables_[static_cast<size_t>(std::max(top, 0)) * row_table_size];
+    const float* bottom_tables =
         &tables_[static_cast<size_t>(std::min(top + 1, tiles_ - 1)) * row_table_size];
-    for (size_t i = 0; i < row_table_size; ++i) {
-      row_tables[i] = top_tables[i] * top_weight + bottom_tables[i] * bottom_weight;
-    }
+    blendRowTables(top_tables, bottom_tables, top_weight, bottom_weight, row_table_size,
+                   row_tables);
     const uchar* in = src.ptr<uchar>(y);
     uchar* out = dst.ptr<uchar>(y);
-    for (int x = 0; x < cols; ++x) {
-      const int v = in[x];
-      const float blended =
-          row_tables[left_offset[x] + v] * left_weight[x] + row_tables[right_offset[x] + v] *
-                                                                right_weight[x];
-      // A convex blend of values in [0, 255]: no saturation needed.
-      out[x] = static_cast<uchar>(static_cast<int>((blended + kRoundingBias) - kRoundingBias));
+    for (const ColumnSpan& span : spans_) {
+      blendPixels(row_tables + span.left_offset, row_tables + span.right_offset, left_weight,
+                  right_weight, in, span.begin, span.end, out);
     }
   }
 }

@@ -33,10 +33,15 @@ class ClaheEqualizer {
   int tiles_;
   cv::Size tile_size_;
   cv::Mat padded_;                     // src extended to a multiple of the tile count
-  std::vector<uint8_t> tables_;        // tiles x tiles tables of 256 entries, row-major tiles
+  std::vector<float> tables_;          // tiles x tiles tables of 256 grey levels, row-major tiles
   std::vector<float> row_tables_;      // one image row: tiles tables blended vertically
-  std::vector<int> left_offset_, right_offset_;  // per column: offsets of the two tiles' tables
-  std::vector<float> left_weight_, right_weight_;
+  struct ColumnSpan {
+    int begin, end;                  // columns [begin, end)
+    int left_tile;                   // tile whose centre is at or left of the span (-1: none)
+    int left_offset, right_offset;   // of the two tables blended, in a row's tables
+  };
+  std::vector<ColumnSpan> spans_;
+  std::vector<float> left_weight_, right_weight_;  // per column
 };
 
 }  // namespace feature_tracker
