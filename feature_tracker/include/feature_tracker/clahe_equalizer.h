@@ -9,7 +9,6 @@
 // one grey level (measured by the test).
 #pragma once
 
-#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
