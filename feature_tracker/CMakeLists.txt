@@ -16,6 +16,7 @@ catkin_package(
 # ROS-free core: plain C++17 on OpenCV/Eigen and camera_model.
 add_library(feature_tracker_core
   src/tracker_params.cc
+  src/field_of_view_mask.cc
   src/publish_rate_limiter.cc
   src/clahe_equalizer.cc
   src/masked_corner_detector.cc
@@ -56,6 +57,8 @@ install(DIRECTORY include/feature_tracker/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 
 if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(feature_tracker_test_params test/test_tracker_params.cc
+    LIBRARIES feature_tracker_core)
+  vins_add_gtest(feature_tracker_test_field_of_view_mask test/test_field_of_view_mask.cc
     LIBRARIES feature_tracker_core)
   vins_add_gtest(feature_tracker_test_rate_limiter test/test_publish_rate_limiter.cc
     LIBRARIES feature_tracker_core)

@@ -50,6 +50,7 @@ class TrackerNode {
     image_sub_ = image_transport_.subscribe(params.image_topic, 100, &TrackerNode::onImage, this);
     ROS_INFO("feature_tracker: listening on %s (max_cnt %d, min_dist %d, freq %.1f Hz)",
              params.image_topic.c_str(), params.max_cnt, params.min_dist, params.freq);
+    if (params.fisheye) ROS_INFO("feature_tracker: %s", params.fisheye_mask_origin.c_str());
   }
 
  private:

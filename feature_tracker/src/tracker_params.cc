@@ -2,7 +2,10 @@
 
 #include <camera_model/config_file.h>
 
+#include "feature_tracker/field_of_view_mask.h"
+
 #include <fstream>
+#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -21,11 +24,9 @@ double positiveDouble(const camera_model::ConfigFile& config, const std::string&
 
 cv::Mat loadFisheyeMask(const camera_model::ConfigFile& config, const std::string& mask_path,
                         int width, int height) {
-  const cv::Mat raw = std::ifstream(mask_path).good() ? cv::imread(mask_path, cv::IMREAD_GRAYSCALE)
-                                                      : cv::Mat();
+  const cv::Mat raw = cv::imread(mask_path, cv::IMREAD_GRAYSCALE);
   if (raw.empty()) {
-    config.fail("fisheye", "fisheye: 1 but the mask '" + mask_path +
-                               "' is missing or not a readable image");
+    config.fail("fisheye", "fisheye: 1 but the mask '" + mask_path + "' is not a readable image");
   }
   if (raw.cols != width || raw.rows != height) {
     config.fail("fisheye", "mask '" + mask_path + "' is " + std::to_string(raw.cols) + "x" +
@@ -63,13 +64,28 @@ TrackerParams loadTrackerParams(const std::string& config_path, const std::strin
   }
 
   if (params.fisheye) {
-    if (vins_folder.empty()) {
-      config.fail("fisheye", "fisheye: 1 needs vins_folder (the folder holding "
-                             "config/fisheye_mask.jpg)");
+    // Where the original looks; a user's own mask there wins over the generated one.
+    if (!vins_folder.empty()) params.fisheye_mask_path = vins_folder + "/config/fisheye_mask.jpg";
+    if (!params.fisheye_mask_path.empty() && std::ifstream(params.fisheye_mask_path).good()) {
+      params.fisheye_mask = loadFisheyeMask(config, params.fisheye_mask_path, params.image_width,
+                                            params.image_height);
+      params.fisheye_mask_origin = "fisheye mask read from '" + params.fisheye_mask_path + "'";
+    } else {
+      const FieldOfViewMaskOptions options;
+      params.fisheye_mask = makeFieldOfViewMask(*params.camera, options);
+      const double open_percent =
+          100.0 * cv::countNonZero(params.fisheye_mask) / params.fisheye_mask.total();
+      std::ostringstream origin;
+      origin.precision(3);
+      origin << "fisheye mask generated from the camera model ("
+             << camera_model::modelTypeToString(params.camera->modelType()) << ", rays within "
+             << options.max_angle_deg << " deg of the axis, " << options.border_px
+             << " px border: " << open_percent << "% of the pixels open), as "
+             << (params.fisheye_mask_path.empty() ? std::string("no vins_folder is given")
+                                                  : "'" + params.fisheye_mask_path + "' is absent");
+      params.fisheye_mask_origin = origin.str();
+      params.fisheye_mask_path.clear();
     }
-    params.fisheye_mask_path = vins_folder + "/config/fisheye_mask.jpg";
-    params.fisheye_mask =
-        loadFisheyeMask(config, params.fisheye_mask_path, params.image_width, params.image_height);
   }
   return params;
 }

@@ -137,14 +137,32 @@ TEST(TrackerParams, MissingFileIsAConfigError) {
 TEST(TrackerParams, FisheyeMaskIsLoadedOrAClearError) {
   const std::string dir = makeTempDir();
   const std::string config = writeConfig(dir, withLine("fisheye", "fisheye: 1"));
-  // No vins_folder, then a folder without the mask.
-  expectErrorNaming(config, "fisheye");
-  expectErrorNaming(config, "fisheye", dir);
+  // No vins_folder, then a folder without the mask: generated from the camera model.
+  for (const std::string& folder : {std::string(), dir}) {
+    const TrackerParams generated = loadTrackerParams(config, folder);
+    std::printf("  %s\n", generated.fisheye_mask_origin.c_str());
+    EXPECT_TRUE(generated.fisheye_mask_path.empty());
+    ASSERT_EQ(generated.fisheye_mask.size(), cv::Size(752, 480));
+    EXPECT_NE(generated.fisheye_mask_origin.find("generated"), std::string::npos);
+    EXPECT_EQ(generated.fisheye_mask.at<uchar>(240, 376), 255);
+    EXPECT_EQ(generated.fisheye_mask.at<uchar>(0, 0), 0);  // the border
+  }
 
   ASSERT_EQ(mkdir((dir + "/config").c_str(), 0755), 0);
   const std::string mask_path = dir + "/config/fisheye_mask.jpg";
-  // A wrong-size mask is refused.
+  // A wrong-size mask is refused, naming the file and both sizes.
   ASSERT_TRUE(cv::imwrite(mask_path, cv::Mat(100, 100, CV_8UC1, cv::Scalar(255))));
+  expectErrorNaming(config, "fisheye", dir);
+  try {
+    loadTrackerParams(config, dir);
+  } catch (const camera_model::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(mask_path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("100x100"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("752x480"), std::string::npos) << msg;
+  }
+  // A file that is not an image is refused too (not silently replaced by a generated mask).
+  std::ofstream(mask_path) << "not a JPEG";
   expectErrorNaming(config, "fisheye", dir);
 
   // A disc mask of the right size: loaded and binarized (JPEG noise removed).

@@ -23,12 +23,17 @@ struct TrackerParams {
   int image_width = 0;
   int image_height = 0;
   camera_model::CameraConstPtr camera;  // undistortion model (any camera_model type)
-  std::string fisheye_mask_path;        // <vins_folder>/config/fisheye_mask.jpg when fisheye
+  std::string fisheye_mask_path;        // the mask file read (<vins_folder>/config/...); empty if none
   cv::Mat fisheye_mask;                 // CV_8UC1, image size, 0 = never track; empty unless fisheye
+  // When fisheye: where the mask came from (the file, or generated from the camera model because
+  // the file is absent), one line for the node's / offline runner's log.
+  std::string fisheye_mask_origin;
 };
 
 // Reads and validates every tracker key of `config_path` (plus the camera block of the same file).
-// `vins_folder` is the folder holding config/fisheye_mask.jpg; only needed when fisheye: 1.
+// `vins_folder` is the folder holding config/fisheye_mask.jpg (read when fisheye: 1). Without
+// that file (or without vins_folder) the mask is generated from the camera model's field of view
+// (makeFieldOfViewMask); a mask file of another size than the images is an error.
 // Throws camera_model::ConfigError naming the file and the offending key.
 TrackerParams loadTrackerParams(const std::string& config_path,
                                 const std::string& vins_folder = "");

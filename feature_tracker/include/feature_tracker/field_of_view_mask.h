@@ -1,0 +1,28 @@
+// The fisheye mask built from the camera model when config/fisheye_mask.jpg is absent.
+#pragma once
+
+#include <camera_model/camera.h>
+
+#include <opencv2/core.hpp>
+
+namespace feature_tracker {
+
+struct FieldOfViewMaskOptions {
+  // Rays further off the optical axis are masked: the tracker and the estimator put every feature
+  // on the z = 1 plane, where a ray at 80 deg already lands 5.7 focal lengths out and its pixel
+  // noise is stretched 1 / cos^2 = 33 times; beyond 90 deg the plane is not reached at all.
+  double max_angle_deg = 80.0;
+  // A pixel whose lifted ray projects back more than this far away lies outside the model's
+  // image circle (the inverse clamped to its rim): masked.
+  double max_round_trip_px = 0.5;
+  // Pixels this close to a masked pixel or to the image border are masked too, so corners are not
+  // detected on the dark rim where the lens vignetting makes the gradients unreliable.
+  int border_px = 5;
+};
+
+// CV_8UC1 of the camera's image size: 255 where a feature may be tracked (the lifted ray is finite,
+// within max_angle_deg of the optical axis and consistent with the projection), 0 elsewhere.
+cv::Mat makeFieldOfViewMask(const camera_model::Camera& camera,
+                            const FieldOfViewMaskOptions& options = FieldOfViewMaskOptions());
+
+}  // namespace feature_tracker
