@@ -55,6 +55,9 @@ add_library(vins_estimator_offline
 )
 target_include_directories(vins_estimator_offline PUBLIC src)
 target_link_libraries(vins_estimator_offline PUBLIC vins_estimator_ros feature_tracker_core)
+# Where a config outside the project finds config/ and support_files/ (chooseVinsFolder).
+target_compile_definitions(vins_estimator_offline PRIVATE VINS_SOURCE_FOLDER="${VINS_REPO_DIR}"
+  VINS_INSTALLED_FOLDER="${CMAKE_INSTALL_PREFIX}/share/vins_mono")
 add_executable(vins_offline src/offline/vins_offline.cc)
 target_link_libraries(vins_offline vins_estimator_offline)
 

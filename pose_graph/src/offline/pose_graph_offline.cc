@@ -28,7 +28,13 @@ int main(int argc, char** argv) {
     case vins_estimator::offline::CommandLineOutcome::kError: return 2;
     case vins_estimator::offline::CommandLineOutcome::kRun: break;
   }
-  if (options.vins_folder.empty()) options.vins_folder = vins_estimator::offline::defaultVinsFolder(options.config_file);
+  if (options.vins_folder.empty()) {
+    const vins_estimator::offline::VinsFolderChoice choice =
+        vins_estimator::offline::chooseVinsFolder(options.config_file);
+    std::fprintf(stderr, "[pose_graph_offline] vins_folder %s (%s)\n", choice.folder.c_str(),
+                 choice.reason.c_str());
+    options.vins_folder = choice.folder;
+  }
 
   try {
     pose_graph::PoseGraphParams params = pose_graph::loadPoseGraphParams(options.config_file);

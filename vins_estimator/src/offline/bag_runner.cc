@@ -76,9 +76,16 @@ BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
     estimator_params_.extrinsic_csv = dir + "extrinsic_parameter.csv";
   }
   estimator_params_.use_solver_time_limit = options.wall_clock_solver_budget;
-  const std::string vins_folder =
-      options.vins_folder.empty() ? defaultVinsFolder(options.config_file) : options.vins_folder;
-  tracker_params_ = feature_tracker::loadTrackerParams(options.config_file, vins_folder);
+  if (options.vins_folder.empty()) {
+    const VinsFolderChoice choice = chooseVinsFolder(options.config_file);
+    std::fprintf(options_.log, "[vins_offline] vins_folder %s (%s)\n", choice.folder.c_str(),
+                 choice.reason.c_str());
+    options_.vins_folder = choice.folder;
+  }
+  tracker_params_ = feature_tracker::loadTrackerParams(options.config_file, options_.vins_folder);
+  if (tracker_params_.fisheye) {
+    std::fprintf(options_.log, "[vins_offline] %s\n", tracker_params_.fisheye_mask_origin.c_str());
+  }
   tracker_ = std::make_unique<feature_tracker::FeatureTracker>(tracker_params_);
   loop_ = std::make_unique<EstimationLoop>(
       estimator_params_,

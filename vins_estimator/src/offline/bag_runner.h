@@ -51,7 +51,7 @@ struct BagRunOptions {
   std::string config_file;
   std::string bag_path;
   std::string output_dir;    // empty: the config's output_path
-  std::string vins_folder;   // holds config/fisheye_mask.jpg; empty: the config folder's parent's parent
+  std::string vins_folder;   // holds config/fisheye_mask.jpg; empty: chooseVinsFolder's (logged)
   // The node bounds each solve by max_solver_time of wall time; offline that would make results
   // depend on the machine's load, so by default only the iteration budget applies.
   bool wall_clock_solver_budget = false;

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <utility>
 #include <vector>
 
 namespace vins_estimator {
@@ -16,7 +17,8 @@ void printUsage(const std::string& program, const std::string& outputs, std::FIL
                "%s[--wall-clock-budget] [--single-thread] [--progress S]\n"
                "  --output-dir D        write %s there instead of the config's output_path\n"
                "  --vins-folder F       folder holding config/fisheye_mask.jpg and support_files/ "
-               "(default: two folders above the config's)\n"
+               "(default: two folders above the config's if it has config/ or support_files/, "
+               "else the project's own)\n"
                "  --wall-clock-budget   bound each solve by max_solver_time like the node (runs "
                "then depend on the machine's load)\n"
                "  --single-thread       track and estimate on one thread (same results, slower)\n"
@@ -77,8 +79,36 @@ CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::stri
   return CommandLineOutcome::kRun;
 }
 
+namespace {
+
+bool looksLikeVinsFolder(const std::filesystem::path& folder) {
+  std::error_code ec;
+  return std::filesystem::is_directory(folder / "config", ec) ||
+         std::filesystem::is_directory(folder / "support_files", ec);
+}
+
+}  // namespace
+
+VinsFolderChoice chooseVinsFolder(const std::string& config_file, const std::string& given) {
+  if (!given.empty()) return {given, "from --vins-folder"};
+  const std::filesystem::path grandparent =
+      std::filesystem::absolute(config_file).parent_path().parent_path().parent_path();
+  if (looksLikeVinsFolder(grandparent)) {
+    return {grandparent.string(), "two folders above the config's"};
+  }
+  const std::string why_not = "'" + grandparent.string() + "' (two above the config's) has no " +
+                              "config/ or support_files/";
+  // Compiled in by CMake: where this build's sources and install space are.
+  for (const auto& [folder, what] : {std::pair<std::string, std::string>{VINS_SOURCE_FOLDER,
+                                                                           "source tree"},
+                                     {VINS_INSTALLED_FOLDER, "install space"}}) {
+    if (looksLikeVinsFolder(folder)) return {folder, "the project's " + what + ": " + why_not};
+  }
+  return {grandparent.string(), why_not + ", nor do the project's source tree or install space"};
+}
+
 std::string defaultVinsFolder(const std::string& config_file) {
-  return std::filesystem::absolute(config_file).parent_path().parent_path().parent_path().string();
+  return chooseVinsFolder(config_file).folder;
 }
 
 }  // namespace offline

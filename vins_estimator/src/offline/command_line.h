@@ -19,8 +19,19 @@ CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::stri
                                           const std::string& outputs, BagRunOptions* options,
                                           std::FILE* out = stdout, std::FILE* err = stderr);
 
-// The folder two above the config's (the repository root for config/<name>/<file>.yaml): where
-// config/fisheye_mask.jpg and support_files/ are found when --vins-folder is not given.
+// The folder holding config/fisheye_mask.jpg and support_files/ when --vins-folder is not given,
+// and why it was chosen (for a log line).
+struct VinsFolderChoice {
+  std::string folder;
+  std::string reason;
+};
+
+// The original's layout first: two folders above the config's (the repository root for
+// config/<name>/<file>.yaml) when that folder has config/ or support_files/. Otherwise (a config in
+// /tmp, say) the project's own folders: this build's source tree, then its install space
+// (share/vins_mono). `given` (the --vins-folder value) wins when not empty.
+VinsFolderChoice chooseVinsFolder(const std::string& config_file, const std::string& given = "");
+// chooseVinsFolder(config_file).folder.
 std::string defaultVinsFolder(const std::string& config_file);
 
 }  // namespace offline

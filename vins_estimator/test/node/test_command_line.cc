@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -55,8 +56,35 @@ TEST(CommandLine, RefusesBadCommandLines) {
   EXPECT_EQ(parse({"--help"}, &options), CommandLineOutcome::kHelpShown);
 }
 
-TEST(CommandLine, DefaultVinsFolderIsTwoAboveTheConfigFolder) {
-  EXPECT_EQ(defaultVinsFolder("/repo/config/euroc/euroc_config.yaml"), "/repo");
+TEST(CommandLine, DefaultVinsFolderIsTwoAboveTheConfigFolderInTheOriginalsLayout) {
+  const VinsFolderChoice choice =
+      chooseVinsFolder(std::string(VINS_REPO_DIR) + "/config/euroc/euroc_config.yaml");
+  std::printf("  figure: repository config -> %s (%s)\n", choice.folder.c_str(),
+              choice.reason.c_str());
+  EXPECT_EQ(std::filesystem::path(choice.folder), std::filesystem::path(VINS_REPO_DIR));
+  EXPECT_NE(choice.reason.find("two folders above"), std::string::npos);
+
+  // A user's own tree with config/ (no support_files/) counts too.
+  const std::filesystem::path user = std::filesystem::temp_directory_path() / "vins_folder_user";
+  std::filesystem::create_directories(user / "config" / "mine");
+  EXPECT_EQ(defaultVinsFolder((user / "config/mine/cfg.yaml").string()), user.string());
+  std::filesystem::remove_all(user);
+}
+
+TEST(CommandLine, ConfigOutsideAProjectTreeUsesTheProjectsOwnFolder) {
+  // /tmp/x.yaml: two above is "/", which has neither config/ nor support_files/ (the original's
+  // rule gave "//config/fisheye_mask.jpg").
+  const VinsFolderChoice choice = chooseVinsFolder("/tmp/x.yaml");
+  std::printf("  figure: /tmp/x.yaml -> %s (%s)\n", choice.folder.c_str(), choice.reason.c_str());
+  EXPECT_EQ(std::filesystem::path(choice.folder), std::filesystem::path(VINS_REPO_DIR));
+  EXPECT_NE(choice.reason.find("source tree"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(choice.folder) / "support_files"));
+}
+
+TEST(CommandLine, GivenVinsFolderWins) {
+  const VinsFolderChoice choice = chooseVinsFolder("/tmp/x.yaml", "/somewhere");
+  EXPECT_EQ(choice.folder, "/somewhere");
+  EXPECT_NE(choice.reason.find("--vins-folder"), std::string::npos);
 }
 
 }  // namespace
