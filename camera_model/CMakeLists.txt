@@ -19,6 +19,7 @@ add_library(camera_model
   src/pinhole_camera.cc
   src/kannala_brandt_camera.cc
   src/mei_camera.cc
+  src/scaramuzza_camera.cc
   src/camera_factory.cc
 )
 target_include_directories(camera_model PUBLIC include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
@@ -39,6 +40,8 @@ if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(camera_model_test_kannala_brandt_camera test/test_kannala_brandt_camera.cc
     LIBRARIES camera_model)
   vins_add_gtest(camera_model_test_mei_camera test/test_mei_camera.cc
+    LIBRARIES camera_model)
+  vins_add_gtest(camera_model_test_scaramuzza_camera test/test_scaramuzza_camera.cc
     LIBRARIES camera_model)
   vins_add_gtest(camera_model_test_allocation_free test/test_allocation_free.cc
     LIBRARIES camera_model)

@@ -54,7 +54,8 @@ int main(int argc, char** argv) {
   const std::vector<std::string> files = {
       repo + "/config/euroc/euroc_config.yaml",
       repo + "/camera_model/test/data/kannala_brandt_512x512.yaml",
-      repo + "/camera_model/test/data/mei_752x480.yaml"};
+      repo + "/camera_model/test/data/mei_752x480.yaml",
+      repo + "/camera_model/test/data/scaramuzza_1280x960.yaml"};
   std::printf("| model | file | liftProjective (ns/call) | spaceToPlane + J (ns/call) |\n");
   std::printf("|---|---|---|---|\n");
   for (const std::string& file : files) {

@@ -6,6 +6,7 @@
 #include "camera_model/kannala_brandt_camera.h"
 #include "camera_model/mei_camera.h"
 #include "camera_model/pinhole_camera.h"
+#include "camera_model/scaramuzza_camera.h"
 
 namespace camera_model {
 
@@ -20,6 +21,8 @@ CameraPtr loadCameraFromYaml(const std::string& path) {
       return std::make_shared<KannalaBrandtCamera>(KannalaBrandtParameters::fromConfig(config));
     case ModelType::kMei:
       return std::make_shared<MeiCamera>(MeiParameters::fromConfig(config));
+    case ModelType::kScaramuzza:
+      return std::make_shared<ScaramuzzaCamera>(ScaramuzzaParameters::fromConfig(config));
   }
   config.fail("model_type", "unhandled camera model");  // unreachable: the switch is exhaustive
 }

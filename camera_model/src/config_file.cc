@@ -139,4 +139,12 @@ double ConfigFile::getNestedDouble(const std::string& map_key, const std::string
   return readNumber(*this, n, full_key);
 }
 
+std::vector<std::string> ConfigFile::nestedKeys(const std::string& map_key) const {
+  const cv::FileNode map = node(map_key);
+  if (!map.isMap()) fail(map_key, "expected a map");
+  std::vector<std::string> keys;
+  for (const cv::String& key : map.keys()) keys.push_back(key);
+  return keys;
+}
+
 }  // namespace camera_model

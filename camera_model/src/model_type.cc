@@ -15,8 +15,9 @@ ModelType modelTypeFromString(const std::string& name, const std::string& file_f
   if (upper == "PINHOLE") return ModelType::kPinhole;
   if (upper == "KANNALA_BRANDT") return ModelType::kKannalaBrandt;
   if (upper == "MEI") return ModelType::kMei;
+  if (upper == "SCARAMUZZA") return ModelType::kScaramuzza;
   throw ConfigError(file_for_errors + ": key 'model_type': unknown camera model '" + name +
-                    "' (expected PINHOLE, KANNALA_BRANDT or MEI)");
+                    "' (expected PINHOLE, KANNALA_BRANDT, MEI or SCARAMUZZA)");
 }
 
 std::string modelTypeToString(ModelType type) {
@@ -27,6 +28,8 @@ std::string modelTypeToString(ModelType type) {
       return "KANNALA_BRANDT";
     case ModelType::kMei:
       return "MEI";
+    case ModelType::kScaramuzza:
+      return "SCARAMUZZA";
   }
   return "UNKNOWN";
 }

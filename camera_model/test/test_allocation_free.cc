@@ -28,7 +28,8 @@ TEST(CameraModels, LiftAndProjectDoNotAllocate) {
   const std::vector<std::string> files = {
       testing_utils::eurocConfigPath(),
       testing_utils::testDataPath("kannala_brandt_512x512.yaml"),
-      testing_utils::testDataPath("mei_752x480.yaml")};
+      testing_utils::testDataPath("mei_752x480.yaml"),
+      testing_utils::testDataPath("scaramuzza_1280x960.yaml")};
   for (const std::string& file : files) {
     const long at_start = g_allocations.load();
     const CameraPtr camera = loadCameraFromYaml(file);

@@ -4,6 +4,7 @@
 #include "camera_model/kannala_brandt_camera.h"
 #include "camera_model/mei_camera.h"
 #include "camera_model/pinhole_camera.h"
+#include "camera_model/scaramuzza_camera.h"
 #include "camera_test_utils.h"
 
 namespace camera_model {
@@ -65,7 +66,7 @@ TEST(CameraFactory, LoadsStandalonePinholeFile) {
 
 TEST(CameraFactory, UnknownModelTypeNamesKeyAndFile) {
   const TempYamlFile yaml(
-      "unknown_model", "model_type: SCARAMUZZA\nimage_width: 10\nimage_height: 10\n");
+      "unknown_model", "model_type: OCAM_FOV\nimage_width: 10\nimage_height: 10\n");
   const std::string& path = yaml.path();
   expectConfigErrorNaming([&] { loadCameraFromYaml(path); }, "model_type", path);
 }
@@ -139,6 +140,34 @@ TEST(CameraFactory, LoadsMeiFile) {
   std::printf("%s", camera->parametersToString().c_str());
 }
 
+TEST(CameraFactory, LoadsScaramuzzaFile) {
+  // The original's layout: poly_parameters p0..p4, inv_poly_parameters p0..p19, affine_parameters.
+  const CameraPtr camera =
+      loadCameraFromYaml(testing_utils::testDataPath("scaramuzza_1280x960.yaml"));
+  EXPECT_EQ(camera->modelType(), ModelType::kScaramuzza);
+  EXPECT_EQ(camera->cameraName(), "omni_fisheye");
+  EXPECT_EQ(camera->imageWidth(), 1280);
+  EXPECT_EQ(camera->imageHeight(), 960);
+  const auto& p = dynamic_cast<const ScaramuzzaCamera&>(*camera).parameters();
+  EXPECT_DOUBLE_EQ(p.poly[0], -2.9029497e+02);
+  EXPECT_DOUBLE_EQ(p.poly[4], 2.3313972e-09);
+  ASSERT_EQ(p.inv_poly.size(), 20u);
+  EXPECT_DOUBLE_EQ(p.inv_poly[1], 2.9145727158e+02);
+  EXPECT_DOUBLE_EQ(p.inv_poly[19], 0.0);
+  EXPECT_DOUBLE_EQ(p.ac, 1.0012);
+  EXPECT_DOUBLE_EQ(p.ae, -4.5e-04);
+  EXPECT_DOUBLE_EQ(p.cx, 641.2);
+  EXPECT_DOUBLE_EQ(p.cy, 479.6);
+  std::printf("%s", camera->parametersToString().c_str());
+}
+
+TEST(CameraFactory, LoadsScaramuzzaVinsConfig) {
+  const CameraPtr camera =
+      loadCameraFromYaml(std::string(VINS_REPO_DIR) + "/config/scaramuzza/scaramuzza_config.yaml");
+  EXPECT_EQ(camera->modelType(), ModelType::kScaramuzza);
+  EXPECT_EQ(dynamic_cast<const ScaramuzzaCamera&>(*camera).parameters().inv_poly.size(), 10u);
+}
+
 TEST(CameraFactory, MissingMirrorParameterNamesKeyAndFile) {
   const TempYamlFile yaml(
       "mei_no_xi",
@@ -164,10 +193,12 @@ TEST(CameraFactory, MissingFileIsConfigError) {
 }
 
 TEST(CameraFactory, ModelTypeStringsRoundTrip) {
-  for (ModelType type : {ModelType::kPinhole, ModelType::kKannalaBrandt, ModelType::kMei}) {
+  for (ModelType type : {ModelType::kPinhole, ModelType::kKannalaBrandt, ModelType::kMei,
+                         ModelType::kScaramuzza}) {
     EXPECT_EQ(modelTypeFromString(modelTypeToString(type), "test"), type);
   }
   EXPECT_EQ(modelTypeFromString("kannala_brandt", "test"), ModelType::kKannalaBrandt);
+  EXPECT_EQ(modelTypeFromString("scaramuzza", "test"), ModelType::kScaramuzza);  // camodocal's spelling
   expectConfigErrorNaming([] { modelTypeFromString("FOV", "some_file.yaml"); }, "model_type",
                           "some_file.yaml");
 }

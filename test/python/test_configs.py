@@ -3,6 +3,7 @@ stay euroc_config.yaml with an unknown extrinsic, so a change to one config cann
 the other; and every config a launch file names exists."""
 import os
 import re
+import subprocess
 
 import cv2
 import numpy as np
@@ -12,8 +13,8 @@ CONFIG_DIR = os.path.join(REPO, "config", "euroc")
 EXTRINSIC_KEYS = {"estimate_extrinsic", "extrinsicRotation", "extrinsicTranslation"}
 
 
-def read_config(name):
-    storage = cv2.FileStorage(os.path.join(CONFIG_DIR, name), cv2.FILE_STORAGE_READ)
+def read_config(name, config_dir=CONFIG_DIR):
+    storage = cv2.FileStorage(os.path.join(config_dir, name), cv2.FILE_STORAGE_READ)
     assert storage.isOpened(), name
     values = {}
     for key in storage.root().keys():
@@ -49,3 +50,57 @@ def test_launch_files_name_existing_configs():
             named += 1
             assert os.path.isfile(os.path.join(CONFIG_DIR, config)), "%s names %s" % (name, config)
     assert named >= 2
+
+
+SCARAMUZZA_DIR = os.path.join(REPO, "config", "scaramuzza")
+PINHOLE_BLOCKS = {"distortion_parameters", "projection_parameters"}
+SCARAMUZZA_BLOCKS = {"poly_parameters", "inv_poly_parameters", "affine_parameters"}
+
+
+def test_scaramuzza_config_has_every_euroc_key():
+    euroc = read_config("euroc_config.yaml")
+    scaramuzza = read_config("scaramuzza_config.yaml", SCARAMUZZA_DIR)
+    missing = set(euroc) - PINHOLE_BLOCKS - set(scaramuzza)
+    extra = set(scaramuzza) - SCARAMUZZA_BLOCKS - set(euroc)
+    print(f"  figure: scaramuzza_config.yaml keys missing vs euroc = {sorted(missing)}, "
+          f"extra = {sorted(extra)} (threshold none)")
+    assert not missing and not extra
+    assert scaramuzza["model_type"] == "SCARAMUZZA"
+    assert set(scaramuzza["poly_parameters"]) == {"p%d" % i for i in range(5)}
+
+
+def find_built_executable(package, name):
+    # run_tests.sh sources devel/setup.bash: the devel space is on CMAKE_PREFIX_PATH.
+    prefixes = os.environ.get("CMAKE_PREFIX_PATH", "").split(":")
+    prefixes.append(os.path.join(REPO, ".ws", "devel"))
+    for prefix in prefixes:
+        path = os.path.join(prefix, "lib", package, name)
+        if prefix and os.access(path, os.X_OK):
+            return path
+    raise AssertionError(f"{package}/{name} not built (source the workspace's devel/setup.bash)")
+
+
+def run_offline_on_missing_bag(config_text, tmp_path):
+    """pose_graph_offline loads the pose graph's, the tracker's and the estimator's parameters (the
+    real loaders) before it opens the bag: a missing bag is the first error of a valid config."""
+    text = re.sub(r'output_path: *"[^"]*"', f'output_path: "{tmp_path}/out/"', config_text)
+    text = re.sub(r'pose_graph_save_path: *"[^"]*"',
+                  f'pose_graph_save_path: "{tmp_path}/out/pose_graph/"', text)
+    config = tmp_path / "config.yaml"
+    config.write_text(text)
+    exe = find_built_executable("pose_graph", "pose_graph_offline")
+    return subprocess.run([exe, str(config), str(tmp_path / "missing.bag"), "--vins-folder", REPO],
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_scaramuzza_config_loads_in_the_offline_runner(tmp_path):
+    text = open(os.path.join(SCARAMUZZA_DIR, "scaramuzza_config.yaml")).read()
+    result = run_offline_on_missing_bag(text, tmp_path)
+    print(f"  figure: pose_graph_offline on scaramuzza_config.yaml exit code = {result.returncode} "
+          f"(expected 1: the missing bag, after every parameter loaded); {result.stderr.strip()}")
+    assert result.returncode == 1, result.stderr
+    assert "cannot read the bag" in result.stderr and "bad configuration" not in result.stderr
+    # The same run refuses a broken camera block by name (so the check above can fail).
+    broken = run_offline_on_missing_bag(re.sub(r"\n   cy: [^\n]*", "", text), tmp_path)
+    print(f"  error: {broken.stderr.strip()}")
+    assert broken.returncode == 2 and "'affine_parameters.cy'" in broken.stderr, broken.stderr

@@ -8,9 +8,10 @@
 
 namespace camera_model {
 
-enum class ModelType { kPinhole, kKannalaBrandt, kMei };
+enum class ModelType { kPinhole, kKannalaBrandt, kMei, kScaramuzza };
 
-// Parses "PINHOLE", "KANNALA_BRANDT", "MEI" (the `model_type` values of the YAML files).
+// Parses "PINHOLE", "KANNALA_BRANDT", "MEI", "SCARAMUZZA" (the `model_type` values of the YAML
+// files).
 // Throws ConfigError for anything else.
 ModelType modelTypeFromString(const std::string& name, const std::string& file_for_errors);
 std::string modelTypeToString(ModelType type);
@@ -27,9 +28,10 @@ class Camera {
   // Pixel -> point on the unit sphere (|P| = 1), in the camera frame.
   virtual void liftSphere(const Eigen::Vector2d& p, Eigen::Vector3d& P) const = 0;
   // Pixel -> projective ray (x, y, z) in the camera frame, undistorted (iteratively where needed).
-  // For PINHOLE and KANNALA_BRANDT z = 1 for points in front of the camera. KANNALA_BRANDT pixels
-  // seeing 90 deg or more off the axis, and all MEI pixels, give the unit-sphere point instead
-  // (any scale of the ray is valid input to spaceToPlane). Allocation-free.
+  // For PINHOLE, KANNALA_BRANDT and SCARAMUZZA z = 1 for points in front of the camera.
+  // KANNALA_BRANDT and SCARAMUZZA pixels seeing 90 deg or more off the axis, and all MEI pixels,
+  // give the unit-sphere point instead (any scale of the ray is valid input to spaceToPlane).
+  // Allocation-free.
   virtual void liftProjective(const Eigen::Vector2d& p, Eigen::Vector3d& P) const = 0;
   // 3-D point in the camera frame -> distorted pixel.
   virtual void spaceToPlane(const Eigen::Vector3d& P, Eigen::Vector2d& p) const = 0;

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace camera_model {
 
@@ -43,6 +44,8 @@ class ConfigFile {
 
   // Nested map access, e.g. "projection_parameters" -> "fx".
   double getNestedDouble(const std::string& map_key, const std::string& key) const;
+  // The key names of the map `map_key` (e.g. to read a variable-length coefficient list).
+  std::vector<std::string> nestedKeys(const std::string& map_key) const;
 
   // Throws ConfigError("<file>: key '<key>': <message>").
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
