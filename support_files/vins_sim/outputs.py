@@ -105,6 +105,26 @@ distortion_model: radial-tangential
 distortion_coefficients: [{k1!r}, {k2!r}, {p1!r}, {p2!r}]
 """
 
+WIDE_CAMERA_SENSOR_YAML = """%YAML:1.0
+# General sensor definitions.
+sensor_type: camera
+comment: Simulated cam0 (vins_sim), {model_type} model of the camera config
+
+# Sensor extrinsics wrt. the body-frame.
+T_BS:
+  cols: 4
+  rows: 4
+  data: [{t_bs}]
+
+# Camera specific definitions (Kalibr's names; MEI = omni: xi, gamma1, gamma2, u0, v0).
+rate_hz: {rate:g}
+resolution: [{width}, {height}]
+camera_model: {model}
+intrinsics: [{intrinsics}]
+distortion_model: {distortion_model}
+distortion_coefficients: [{coefficients}]
+"""
+
 IMU_SENSOR_YAML = """%YAML:1.0
 #Default imu sensor yaml file
 sensor_type: imu
@@ -181,12 +201,20 @@ class AslWriter:
         transform[:3, 3] = rig.translation_body_camera
         rows = [", ".join(repr(float(x)) for x in row) for row in transform]
         with open(os.path.join(self.mav0, "cam0", "sensor.yaml"), "w") as handle:
-            handle.write(CAMERA_SENSOR_YAML.format(
-                t_bs=",\n         ".join(rows), rate=rig.rate_hz, width=camera.width,
-                height=camera.height, fx=float(camera.fx), fy=float(camera.fy), cx=float(camera.cx),
-                cy=float(camera.cy),
-                k1=float(camera.k1), k2=float(camera.k2), p1=float(camera.p1),
-                p2=float(camera.p2)))
+            if hasattr(camera, "yaml_description"):  # KANNALA_BRANDT, MEI: Kalibr's names
+                model, intrinsics, distortion_model, coefficients = camera.yaml_description()
+                handle.write(WIDE_CAMERA_SENSOR_YAML.format(
+                    t_bs=",\n         ".join(rows), rate=rig.rate_hz, width=camera.width,
+                    height=camera.height, model=model, model_type=camera.model_type,
+                    intrinsics=", ".join(repr(float(x)) for x in intrinsics),
+                    distortion_model=distortion_model,
+                    coefficients=", ".join(repr(float(x)) for x in coefficients)))
+            else:
+                handle.write(CAMERA_SENSOR_YAML.format(
+                    t_bs=",\n         ".join(rows), rate=rig.rate_hz, width=camera.width,
+                    height=camera.height, fx=float(camera.fx), fy=float(camera.fy),
+                    cx=float(camera.cx), cy=float(camera.cy), k1=float(camera.k1),
+                    k2=float(camera.k2), p1=float(camera.p1), p2=float(camera.p2)))
         with open(os.path.join(self.mav0, "imu0", "sensor.yaml"), "w") as handle:
             handle.write(IMU_SENSOR_YAML.format(
                 comment=imu_comment, rate=imu_noise.rate_hz,

@@ -11,6 +11,9 @@ import numpy as np
 
 TILE = 16  # rays are stored tile-major so the box test can pick whole tiles
 NEAR_PLANE = 1e-3  # boxes are clipped at this camera depth (m) before projecting their bounds
+# Wide models: rays with a smaller z (unit rays, i.e. beyond ~87 deg) skip the projected-bounds
+# box test, which needs their point on the z = 1 plane.
+MIN_PLANE_Z = 0.05
 
 
 @dataclass(frozen=True)
@@ -32,7 +35,13 @@ class RenderSettings:
 
 class PixelRayCache:
     """Undistorted normalized coordinates of every pixel centre (plus a 1-pixel border), the
-    pixel areas on the z = 1 plane, and per-tile bounds of the normalized coordinates."""
+    pixel areas on the z = 1 plane, and per-tile bounds of the normalized coordinates.
+
+    Wide models (cameras with pixel_to_ray: KANNALA_BRANDT, MEI) see rays at and beyond 90 deg,
+    which have no point on z = 1: their cache holds unit rays (`rays`, (3, N)), the solid angle
+    of each pixel as its area (ray_norms 1, so the footprint formula is the same), the pixels
+    without a ray (`invalid`, rendered black) and the tiles holding rays within MIN_PLANE_Z of
+    the image plane (`wide_tiles`), which every box test takes."""
 
     def __init__(self, camera):
         self.camera = camera
@@ -42,19 +51,59 @@ class PixelRayCache:
         cols = np.arange(-1, width + 1, dtype=float)
         rows = np.arange(-1, height + 1, dtype=float)
         grid = np.stack(np.meshgrid(cols, rows), axis=-1)  # (H + 2, W + 2, 2) pixel coordinates
+        # Tile-major order: tile k = ty * (W / TILE) + tx holds rays [k TILE^2, (k + 1) TILE^2).
+        self.tiles_y, self.tiles_x = height // TILE, width // TILE
+        self.wide = hasattr(camera, "pixel_to_ray")
+        if self.wide:
+            self._init_wide(camera.pixel_to_ray(grid))
+            return
+        self.rays = None
+        self.invalid = None
+        self.wide_tiles = np.empty(0, np.int64)
         self.padded = camera.pixel_to_normalized(grid)
         inner = self.padded[1:-1, 1:-1]
         d_du = 0.5 * (self.padded[1:-1, 2:] - self.padded[1:-1, :-2])
         d_dv = 0.5 * (self.padded[2:, 1:-1] - self.padded[:-2, 1:-1])
         area = np.abs(d_du[..., 0] * d_dv[..., 1] - d_du[..., 1] * d_dv[..., 0])
-        # Tile-major order: tile k = ty * (W / TILE) + tx holds rays [k TILE^2, (k + 1) TILE^2).
-        self.tiles_y, self.tiles_x = height // TILE, width // TILE
         self.normalized = np.ascontiguousarray(self.to_tile_major(inner).T)  # (2, N)
         self.areas = self.to_tile_major(area)
         self.ray_norms = np.sqrt(1.0 + self.normalized[0] ** 2 + self.normalized[1] ** 2)
         tiles = self.normalized.reshape(2, -1, TILE * TILE)
         self.tile_low = tiles.min(axis=2)  # (2, tiles)
         self.tile_high = tiles.max(axis=2)
+
+    def _init_wide(self, padded_rays):
+        invalid_padded = ~np.all(np.isfinite(padded_rays), axis=-1)
+        # Any finite stand-in: these pixels are painted black, and no valid pixel's neighbourhood
+        # is read through them (the edge supersampling skips pixels next to invalid ones).
+        padded_rays = np.where(invalid_padded[..., None], [0.0, 0.0, 1.0], padded_rays)
+        self.padded = padded_rays
+        inner = padded_rays[1:-1, 1:-1]
+        d_du = 0.5 * (padded_rays[1:-1, 2:] - padded_rays[1:-1, :-2])
+        d_dv = 0.5 * (padded_rays[2:, 1:-1] - padded_rays[:-2, 1:-1])
+        # Solid angle of the pixel on the unit sphere.
+        area = np.linalg.norm(np.cross(d_du, d_dv), axis=-1)
+        blocked = invalid_padded.copy()
+        for dy in (-1, 0, 1):  # a pixel is "clean" when it and its 8 neighbours have rays
+            for dx in (-1, 0, 1):
+                blocked[1:-1, 1:-1] |= invalid_padded[1 + dy:invalid_padded.shape[0] - 1 + dy,
+                                                      1 + dx:invalid_padded.shape[1] - 1 + dx]
+        self.invalid = invalid_padded[1:-1, 1:-1]
+        self.unclean = blocked[1:-1, 1:-1]
+        self.rays = np.ascontiguousarray(self.to_tile_major(inner).T)  # (3, N), unit
+        self.areas = self.to_tile_major(area)
+        self.ray_norms = np.ones(self.rays.shape[1])
+        z = self.rays[2]
+        near_plane = z <= MIN_PLANE_Z
+        with np.errstate(invalid="ignore", divide="ignore"):
+            self.normalized = np.where(near_plane, 0.0, self.rays[:2] / z)  # (2, N)
+        tiles = self.normalized.reshape(2, -1, TILE * TILE)
+        self.tile_low = tiles.min(axis=2)
+        self.tile_high = tiles.max(axis=2)
+        wide = near_plane.reshape(-1, TILE * TILE).any(axis=1)
+        self.tile_low[:, wide] = -np.inf
+        self.tile_high[:, wide] = np.inf
+        self.wide_tiles = np.nonzero(wide)[0]
 
     def to_tile_major(self, image):
         """(H, W, ...) -> (N, ...) in tile-major order."""
@@ -80,11 +129,19 @@ class PixelRayCache:
         grid = self.padded
         top = grid[y0, x0] + fx * (grid[y0, x0 + 1] - grid[y0, x0])
         bottom = grid[y0 + 1, x0] + fx * (grid[y0 + 1, x0 + 1] - grid[y0 + 1, x0])
-        return np.ascontiguousarray((top + fy * (bottom - top)).T)
+        values = top + fy * (bottom - top)
+        if self.wide:  # unit rays (3, N)
+            values /= np.linalg.norm(values, axis=-1, keepdims=True)
+        return np.ascontiguousarray(values.T)
 
 
 def world_directions(normalized, rotation_wc):
-    """Rays (x, y, 1) of normalized coordinates (2, N) rotated into the world: (3, N)."""
+    """Rays (x, y, 1) of normalized coordinates (2, N), or camera-frame rays (3, N), rotated into
+    the world: (3, N)."""
+    if len(normalized) == 3:
+        x, y, z = normalized
+        return np.stack([rotation_wc[a, 0] * x + rotation_wc[a, 1] * y + rotation_wc[a, 2] * z
+                         for a in range(3)])
     x, y = normalized
     return np.stack([rotation_wc[a, 0] * x + rotation_wc[a, 1] * y + rotation_wc[a, 2]
                      for a in range(3)])
@@ -138,22 +195,36 @@ class Renderer:
         cache = self.cache
 
         def candidates(index):
-            if bounds[index] is None:
-                return np.empty(0, np.int64)
-            low, high = bounds[index]
-            overlap = np.nonzero((cache.tile_high[0] >= low[0]) & (cache.tile_low[0] <= high[0]) &
-                                 (cache.tile_high[1] >= low[1]) & (cache.tile_low[1] <= high[1]))[0]
+            if bounds[index] is None:  # wholly behind the image plane: only wide rays reach it
+                overlap = cache.wide_tiles
+            else:
+                low, high = bounds[index]
+                overlap = np.nonzero((cache.tile_high[0] >= low[0]) & (cache.tile_low[0] <= high[0])
+                                     & (cache.tile_high[1] >= low[1])
+                                     & (cache.tile_low[1] <= high[1]))[0]
             return (overlap[:, None] * (TILE * TILE) + self._tile_rays[None, :]).ravel()
         return candidates
 
     @staticmethod
     def _ray_candidates(bounds, normalized):
+        """`normalized`: (2, N) plane points, or (3, N) unit rays of a wide model."""
+        if len(normalized) == 3:
+            near_plane = normalized[2] <= MIN_PLANE_Z
+            with np.errstate(invalid="ignore", divide="ignore"):
+                x, y = np.where(near_plane, 0.0, normalized[:2] / normalized[2])
+        else:
+            near_plane = None
+            x, y = normalized
+
         def candidates(index):
             if bounds[index] is None:
-                return np.empty(0, np.int64)
+                return (np.empty(0, np.int64) if near_plane is None
+                        else np.nonzero(near_plane)[0])
             low, high = bounds[index]
-            x, y = normalized
-            return np.nonzero((x >= low[0]) & (x <= high[0]) & (y >= low[1]) & (y <= high[1]))[0]
+            inside = (x >= low[0]) & (x <= high[0]) & (y >= low[1]) & (y <= high[1])
+            if near_plane is not None:
+                inside |= near_plane
+            return np.nonzero(inside)[0]
         return candidates
 
     def _shade(self, normalized, areas, ray_norms, rotation_wc, position_wc, candidates):
@@ -170,11 +241,18 @@ class Renderer:
         position_wc = np.asarray(position_wc, dtype=float)
         cache = self.cache
         bounds = self._box_bounds(rotation_wc, position_wc)
-        values, hits = self._shade(cache.normalized, cache.areas, cache.ray_norms, rotation_wc,
+        rays = cache.normalized if cache.rays is None else cache.rays
+        values, hits = self._shade(rays, cache.areas, cache.ray_norms, rotation_wc,
                                    position_wc, self._tile_candidates(bounds))
         image = cache.from_tile_major(values)
-        depth = cache.from_tile_major(hits.depth).astype(np.float32)
+        # Wide models cast unit rays: the hit distance times the ray's z is the z-depth.
+        z_depth = hits.depth if cache.rays is None else hits.depth * cache.rays[2]
+        depth = cache.from_tile_major(z_depth).astype(np.float32)
         surface = cache.from_tile_major(hits.surface)
+        if cache.invalid is not None:
+            image[cache.invalid] = 0.0
+            depth[cache.invalid] = np.nan
+            surface[cache.invalid] = -1
         if len(self.subpixel_offsets) > 1:
             self._supersample_edges(image, surface, rotation_wc, position_wc, bounds)
         return image, depth, surface
@@ -187,6 +265,8 @@ class Renderer:
         edge[:, :-1] |= horizontal
         edge[1:, :] |= vertical
         edge[:-1, :] |= vertical
+        if self.cache.invalid is not None:
+            edge &= ~self.cache.unclean  # sub-pixel rays there would mix in stand-in rays
         rows, cols = np.nonzero(edge)
         if len(rows) == 0:
             return
@@ -194,7 +274,10 @@ class Renderer:
         sub_cols = (cols[:, None] + self.subpixel_offsets[None, :, 0]).ravel()
         sub_rows = (rows[:, None] + self.subpixel_offsets[None, :, 1]).ravel()
         normalized = self.cache.interpolate(sub_cols, sub_rows)
-        ray_norms = np.sqrt(1.0 + normalized[0] ** 2 + normalized[1] ** 2)
+        if self.cache.rays is None:
+            ray_norms = np.sqrt(1.0 + normalized[0] ** 2 + normalized[1] ** 2)
+        else:
+            ray_norms = np.ones(normalized.shape[1])
         pixel_areas = self.cache.from_tile_major(self.cache.areas)[rows, cols]
         areas = np.repeat(pixel_areas / samples, samples)
         values, _ = self._shade(normalized, areas, ray_norms, rotation_wc, position_wc,
@@ -207,7 +290,10 @@ class Renderer:
         if self.settings.pixel_noise_sigma > 0:
             image = image + rng.standard_normal(image.shape, dtype=np.float32) * np.float32(
                 self.settings.pixel_noise_sigma)
-        return np.clip(np.rint(image), 0, 255).astype(np.uint8)
+        image = np.clip(np.rint(image), 0, 255).astype(np.uint8)
+        if self.cache.invalid is not None:
+            image[self.cache.invalid] = 0  # no ray: black, like the dark rim of a fisheye image
+        return image
 
     def render(self, rotation_wc, position_wc, rng):
         """mono8 image and z-depth map (m) of the camera pose R_wc, p_wc."""
@@ -216,6 +302,11 @@ class Renderer:
 
     def depth_at_pixels(self, rotation_wc, position_wc, pixels):
         """Exact z-depth and surface along the rays of arbitrary (sub-)pixels (N, 2)."""
+        if self.cache.rays is not None:
+            rays = np.ascontiguousarray(self.camera.pixel_to_ray(np.asarray(pixels, float)).T)
+            hits = self.scene.cast(np.asarray(position_wc, float),
+                                   world_directions(rays, np.asarray(rotation_wc, float)))
+            return hits.depth * rays[2], hits.surface
         normalized = self.camera.pixel_to_normalized(np.asarray(pixels, dtype=float))
         directions = world_directions(np.ascontiguousarray(normalized.T),
                                       np.asarray(rotation_wc, float))

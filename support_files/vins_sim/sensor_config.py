@@ -1,7 +1,8 @@
 """Camera and IMU parameters of the simulated sensor rig.
 
 The camera comes from either the project's estimator config (config/euroc/euroc_config.yaml,
-OpenCV FileStorage YAML) or an EuRoC `cam0/sensor.yaml`; both hold the real EuRoC cam0 calibration.
+OpenCV FileStorage YAML; model_type PINHOLE, KANNALA_BRANDT or MEI) or an EuRoC `cam0/sensor.yaml`
+(pinhole radial-tangential); the defaults hold the real EuRoC cam0 calibration.
 IMU noise figures default to the ADIS16448 values of the EuRoC `imu0/sensor.yaml`.
 """
 import os
@@ -11,9 +12,21 @@ import cv2
 import numpy as np
 
 from .camera_model import PinholeRadtanCamera
+from .wide_camera_models import KannalaBrandtCamera, MeiCamera
 
 REPO_DIR = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT_CAMERA_CONFIG = os.path.join(REPO_DIR, "config", "euroc", "euroc_config.yaml")
+
+
+# model_type -> (class, [(field, YAML key)]): the keys camera_model/ reads for these models.
+WIDE_MODEL_KEYS = {
+    "KANNALA_BRANDT": (KannalaBrandtCamera, [
+        (name, "projection_parameters/" + name)
+        for name in ("k2", "k3", "k4", "k5", "mu", "mv", "u0", "v0")]),
+    "MEI": (MeiCamera, [("xi", "mirror_parameters/xi")] + [
+        (name, "distortion_parameters/" + name) for name in ("k1", "k2", "p1", "p2")] + [
+        (name, "projection_parameters/" + name) for name in ("gamma1", "gamma2", "u0", "v0")]),
+}
 
 
 class SensorConfigError(ValueError):
@@ -118,21 +131,32 @@ def load_camera_rig(path=DEFAULT_CAMERA_CONFIG):
 
 
 def _camera_rig_from_estimator_config(storage, path):
-    model = _node(storage, path, "model_type").string()
-    if model.upper() != "PINHOLE":
+    model = _node(storage, path, "model_type").string().upper()
+    if model not in WIDE_MODEL_KEYS and model != "PINHOLE":
         raise SensorConfigError(f"key 'model_type' in '{path}' is '{model}', the simulator "
-                                f"supports PINHOLE (radial-tangential) only")
-    camera = PinholeRadtanCamera(
-        width=int(_real(storage, path, "image_width")),
-        height=int(_real(storage, path, "image_height")),
-        fx=_real(storage, path, "projection_parameters/fx"),
-        fy=_real(storage, path, "projection_parameters/fy"),
-        cx=_real(storage, path, "projection_parameters/cx"),
-        cy=_real(storage, path, "projection_parameters/cy"),
-        k1=_real(storage, path, "distortion_parameters/k1"),
-        k2=_real(storage, path, "distortion_parameters/k2"),
-        p1=_real(storage, path, "distortion_parameters/p1"),
-        p2=_real(storage, path, "distortion_parameters/p2"))
+                                f"supports PINHOLE, KANNALA_BRANDT and MEI")
+    if model in WIDE_MODEL_KEYS:
+        model_class, keys = WIDE_MODEL_KEYS[model]
+        try:
+            camera = model_class(width=int(_real(storage, path, "image_width")),
+                                 height=int(_real(storage, path, "image_height")),
+                                 **{name: _real(storage, path, key) for name, key in keys})
+        except ValueError as error:
+            if isinstance(error, SensorConfigError):
+                raise
+            raise SensorConfigError(f"'{path}': {error}") from error
+    else:
+        camera = PinholeRadtanCamera(
+            width=int(_real(storage, path, "image_width")),
+            height=int(_real(storage, path, "image_height")),
+            fx=_real(storage, path, "projection_parameters/fx"),
+            fy=_real(storage, path, "projection_parameters/fy"),
+            cx=_real(storage, path, "projection_parameters/cx"),
+            cy=_real(storage, path, "projection_parameters/cy"),
+            k1=_real(storage, path, "distortion_parameters/k1"),
+            k2=_real(storage, path, "distortion_parameters/k2"),
+            p1=_real(storage, path, "distortion_parameters/p1"),
+            p2=_real(storage, path, "distortion_parameters/p2"))
     rotation = _sequence(storage, path, "extrinsicRotation", 9).reshape(3, 3)
     translation = _sequence(storage, path, "extrinsicTranslation", 3)
     return CameraRig(camera, _orthonormalized(rotation), translation)
@@ -163,9 +187,19 @@ def _orthonormalized(rotation):
 
 
 def load_imu_noise(path):
-    """Noise densities from an EuRoC imu0/sensor.yaml."""
+    """Noise densities from an EuRoC imu0/sensor.yaml, or from an estimator config's acc_n,
+    gyr_n, acc_w, gyr_w. Those are per-sample figures at 200 Hz (the config comments: acc_n =
+    density * sqrt(200 Hz), acc_w = random walk * sqrt(200 Hz)), converted back to densities; the
+    simulated IMU then has the noise the estimator assumes."""
     storage = _open(path)
     try:
+        if not storage.getNode("acc_n").empty():
+            root_rate = np.sqrt(ImuNoise().rate_hz)
+            return ImuNoise(
+                gyroscope_noise_density=_real(storage, path, "gyr_n") / root_rate,
+                gyroscope_random_walk=_real(storage, path, "gyr_w") / root_rate,
+                accelerometer_noise_density=_real(storage, path, "acc_n") / root_rate,
+                accelerometer_random_walk=_real(storage, path, "acc_w") / root_rate)
         return ImuNoise(
             gyroscope_noise_density=_real(storage, path, "gyroscope_noise_density"),
             gyroscope_random_walk=_real(storage, path, "gyroscope_random_walk"),
