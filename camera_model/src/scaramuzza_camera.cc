@@ -156,6 +156,9 @@ void ScaramuzzaParameters::validate(const std::string& source) const {
 ScaramuzzaCamera::ScaramuzzaCamera(const ScaramuzzaParameters& parameters)
     : parameters_(parameters) {
   parameters_.validate("ScaramuzzaParameters");
+  // The original's files pad the inverse polynomial to 20 coefficients with zeros: skip those.
+  inverse_size_ = static_cast<int>(parameters_.inv_poly.size());
+  while (parameters_.inv_poly[inverse_size_ - 1] == 0.0) --inverse_size_;  // not all zero
 }
 
 double ScaramuzzaCamera::forwardPolynomial(double rho) const {
@@ -163,13 +166,12 @@ double ScaramuzzaCamera::forwardPolynomial(double rho) const {
 }
 
 double ScaramuzzaCamera::inversePolynomial(double theta) const {
-  return polynomial(parameters_.inv_poly.data(), static_cast<int>(parameters_.inv_poly.size()),
-                    theta);
+  return polynomial(parameters_.inv_poly.data(), inverse_size_, theta);
 }
 
 double ScaramuzzaCamera::sensorRadius(double theta, double& derivative) const {
   const double* g = parameters_.inv_poly.data();
-  const int g_size = static_cast<int>(parameters_.inv_poly.size());
+  const int g_size = inverse_size_;
   double rho = polynomial(g, g_size, theta);
   derivative = polynomialDerivative(g, g_size, theta);
   const double angle_from_axis = theta + kHalfPi;

@@ -97,6 +97,7 @@ class ScaramuzzaCamera : public Camera {
   double sensorRadius(double theta, double& derivative) const;
 
   ScaramuzzaParameters parameters_;
+  int inverse_size_ = 0;  // inv_poly without its trailing zeros
 };
 
 }  // namespace camera_model
