@@ -34,6 +34,14 @@ catkin_add_env_hooks(50.vins_mono_nested_packages SHELLS sh
 
 catkin_package()
 
+# Install space: what the nodes read at run time lives in share/vins_mono/ with the repository's
+# layout (config/, support_files/brief_k10L4.bin), so `$(find vins_mono)` in the launch files and
+# the nodes' vins_folder name the same files in the source tree and in an install space.
+install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES support_files/brief_k10L4.bin
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/support_files)
+install(FILES LICENSE DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
 # Dependency order: camera_model is used by all, the estimator by the pose graph.
 set(VINS_NESTED_PACKAGES camera_model feature_tracker vins_estimator pose_graph benchmark_publisher)
 # catkin_package() above left this package's manifest variables in scope; each nested package must

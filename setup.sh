@@ -17,7 +17,7 @@ APT_PACKAGES=(
   libnav-msgs-dev ros-nav-msgs libsensor-msgs-dev ros-sensor-msgs python3-sensor-msgs python3-nav-msgs
   libgeometry-msgs-dev python3-geometry-msgs libstd-msgs-dev python3-std-msgs
   libvisualization-msgs-dev ros-visualization-msgs python3-visualization-msgs
-  rviz xvfb xauth
+  rviz xvfb xauth python3-pil
   libceres-dev libopencv-dev python3-opencv libeigen3-dev libsuitesparse-dev libgoogle-glog-dev
   libgtest-dev googletest
   python3-numpy python3-scipy python3-yaml python3-matplotlib python3-venv python3-pip

@@ -27,6 +27,14 @@ target_include_directories(benchmark_publisher PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(benchmark_publisher benchmark_publisher_core ${catkin_LIBRARIES})
 add_dependencies(benchmark_publisher ${catkin_EXPORTED_TARGETS})
 
+install(TARGETS benchmark_publisher_core benchmark_publisher
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/benchmark_publisher/
+  DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
 if(CATKIN_ENABLE_TESTING)
   foreach(test_name ground_truth_loader ground_truth_trajectory frame_alignment
                     aligned_ground_truth_tracker benchmark_parameters)

@@ -25,6 +25,12 @@ add_library(camera_model
 target_include_directories(camera_model PUBLIC include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(camera_model PUBLIC ${OpenCV_LIBS})
 
+install(TARGETS camera_model
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/camera_model/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
 # Timing of the per-feature calls (a benchmark, not a test; figures in docs/benchmarks.md).
 add_executable(camera_model_benchmark_camera_models benchmark/benchmark_camera_models.cc)
 target_link_libraries(camera_model_benchmark_camera_models camera_model)

@@ -41,6 +41,15 @@ endif()
 # pose_graph_offline (vins_estimator's bag runner + the pose graph, deterministic).
 include(${CMAKE_CURRENT_SOURCE_DIR}/offline.cmake)
 
+# Install space: the node, the offline runner and the shared libraries they load, public headers
+# (the vocabulary support_files/brief_k10L4.bin is installed by the root package vins_mono).
+install(TARGETS pose_graph_core pose_graph_ros pose_graph_offline_runner
+    pose_graph_node pose_graph_offline
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/pose_graph/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
 # Tools (vocabulary training etc.): every tools/<name>.cc is one executable pose_graph_<name>.
 file(GLOB POSE_GRAPH_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cc)
 foreach(tool_source ${POSE_GRAPH_TOOLS})

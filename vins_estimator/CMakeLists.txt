@@ -61,6 +61,16 @@ target_compile_definitions(vins_estimator_offline PRIVATE VINS_SOURCE_FOLDER="${
 add_executable(vins_offline src/offline/vins_offline.cc)
 target_link_libraries(vins_offline vins_estimator_offline)
 
+# Install space: the node, the offline runner, the shared libraries they load, public headers
+# and the launch files (config/ and the vocabulary are installed by the root package vins_mono).
+install(TARGETS vins_estimator_core vins_estimator_ros vins_estimator_offline
+    vins_estimator_node vins_offline
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/vins_estimator/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)
+
 # ---------------------------------------------------------------------------------------------
 # Benchmarks (not tests; figures go to docs/benchmarks.md).
 file(GLOB VINS_ESTIMATOR_BENCHMARKS CONFIGURE_DEPENDS

@@ -1,9 +1,11 @@
 <!-- Visual-inertial odometry on EuRoC data (bags or live): feature tracker + estimator.
      roslaunch vins_estimator euroc.launch [config_path:=...] ; then rosbag play <bag> -->
 <launch>
-  <arg name="config_path" default="$(find feature_tracker)/../config/euroc/euroc_config.yaml"/>
-  <!-- Folder holding config/ (fisheye mask and other support files). -->
-  <arg name="vins_path" default="$(find feature_tracker)/../config/../"/>
+  <!-- The package vins_mono is the repository root in a source/devel space and share/vins_mono
+       (config/ and support_files/ installed there) in an install space. -->
+  <arg name="config_path" default="$(find vins_mono)/config/euroc/euroc_config.yaml"/>
+  <!-- Folder holding config/ (fisheye mask) and support_files/ (the pose graph's vocabulary). -->
+  <arg name="vins_path" default="$(find vins_mono)/"/>
   <!-- false: visual-inertial odometry only (no loop closure node). -->
   <arg name="pose_graph" default="true"/>
 

@@ -6,7 +6,7 @@
 <launch>
   <arg name="pose_graph" default="true"/>
   <include file="$(find vins_estimator)/launch/euroc.launch">
-    <arg name="config_path" value="$(find feature_tracker)/../config/euroc/euroc_config_no_extrinsic.yaml"/>
+    <arg name="config_path" value="$(find vins_mono)/config/euroc/euroc_config_no_extrinsic.yaml"/>
     <arg name="pose_graph" value="$(arg pose_graph)"/>
   </include>
 </launch>
