@@ -159,7 +159,13 @@ def _camera_rig_from_estimator_config(storage, path):
             p2=_real(storage, path, "distortion_parameters/p2"))
     rotation = _sequence(storage, path, "extrinsicRotation", 9).reshape(3, 3)
     translation = _sequence(storage, path, "extrinsicTranslation", 3)
-    return CameraRig(camera, _orthonormalized(rotation), translation)
+    # The estimator config names no camera rate; `freq` is the feature publishing rate, at most
+    # the camera's: 20 Hz (EuRoC, TUM VI) unless freq asks for more.
+    freq_node = storage.getNode("freq")
+    freq = freq_node.real() if not freq_node.empty() and (freq_node.isReal() or
+                                                          freq_node.isInt()) else 0.0
+    return CameraRig(camera, _orthonormalized(rotation), translation,
+                     max(CameraRig.rate_hz, float(freq)))
 
 
 def _camera_rig_from_euroc_sensor_yaml(storage, path):

@@ -213,3 +213,12 @@ def test_wide_configs_have_every_euroc_key():
         assert not missing and not extra and found_model == model
         launch = open(os.path.join(REPO_DIR, "vins_estimator", "launch", fisheye_launch)).read()
         assert os.path.relpath(path, REPO_DIR) in launch
+
+
+def test_camera_rate_follows_the_configs_freq(tmp_path):
+    assert load_camera_rig(TUM_VI_CONFIG).rate_hz == 20.0  # freq 10: the 20 Hz camera
+    path = tmp_path / "fast.yaml"
+    path.write_text(open(TUM_VI_CONFIG).read().replace("\nfreq: 10 ", "\nfreq: 40 "))
+    rate = load_camera_rig(str(path)).rate_hz
+    figure("camera rate of a config with freq: 40", f"{rate:g} Hz", "40 Hz")
+    assert rate == 40.0
