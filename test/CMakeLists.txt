@@ -9,3 +9,21 @@ vins_add_pytest(sim_wide_cameras python/test_sim_wide_cameras.py)
 
 # The shipped configs and the launch files that name them.
 vins_add_pytest(configs python/test_configs.py)
+
+# The install space: the copy step of `catkin_make install` into a folder of the build tree, then
+# euroc.launch + vins_rviz.launch from there (clean environment, private roscore, Xvfb) on the
+# short simulated bag of the estimator's rostests (same folder, so it is simulated once).
+set(_install_space_dir ${CMAKE_CURRENT_BINARY_DIR}/install_space)
+get_filename_component(_install_space_bag_dir
+  ${CMAKE_CURRENT_BINARY_DIR}/../vins_estimator/rostest/data ABSOLUTE)
+file(WRITE ${_install_space_dir}/settings.json
+  "{\"work_dir\": \"${_install_space_dir}\", \"bag_dir\": \"${_install_space_bag_dir}\",\n"
+  " \"python\": \"${VINS_PYTHON}\", \"repo_dir\": \"${VINS_REPO_DIR}\",\n"
+  " \"cmake\": \"${CMAKE_COMMAND}\", \"build_dir\": \"${CMAKE_BINARY_DIR}\",\n"
+  " \"install_prefix\": \"${CMAKE_INSTALL_PREFIX}\"}\n")
+set(_install_space_xunit "pytest-install_space.xml")
+catkin_run_tests_target(pytest install_space ${_install_space_xunit}
+  COMMAND "VINS_INSTALL_SPACE_TEST_SETTINGS=\"${_install_space_dir}/settings.json\" \"${VINS_PYTHON}\" -m pytest -s -v -p no:cacheprovider \"${CMAKE_CURRENT_SOURCE_DIR}/install_space/test_install_space.py\" --junitxml=\"${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${_install_space_xunit}\""
+  DEPENDENCIES feature_tracker_node vins_estimator_node vins_offline pose_graph_node
+    pose_graph_offline benchmark_publisher
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
