@@ -54,7 +54,7 @@ F_threshold: 1.0        # fundamental-matrix RANSAC threshold (px at a virtual f
 show_track: 1           # publish /feature_tracker/feature_img with the tracks drawn
 equalize: 1             # CLAHE histogram equalization (helps dark or washed-out images)
 fisheye: 1              # 1 = mask the rim: <vins_folder>/config/fisheye_mask.jpg if present, else a
-                        # mask generated from the camera model (rays within 80 deg of the axis)
+                        # mask generated from the camera model (rays within 70 deg of the axis)
 
 # --- sliding-window optimization ---
 max_solver_time: 0.04   # time budget of one window solve (s)

@@ -92,8 +92,8 @@ TEST(FieldOfViewMask, KannalaBrandtOpensTheDiscOfTheAngleLimit) {
                                  cv::Point(511, 511), cv::Point(40, 40), cv::Point(470, 470)}) {
     EXPECT_EQ(mask.at<uchar>(corner), 0) << corner;
   }
-  EXPECT_GT(openFraction(mask), 0.75);
-  EXPECT_LT(openFraction(mask), 0.85);
+  EXPECT_GT(openFraction(mask), 0.58);
+  EXPECT_LT(openFraction(mask), 0.68);
 }
 
 TEST(FieldOfViewMask, MeiWithoutDistortionOpensTheDiscOfTheAngleLimit) {
@@ -119,18 +119,20 @@ TEST(FieldOfViewMask, MeiWithDistortionMasksCornersAndTheImageBorder) {
   FieldOfViewMaskOptions options;
   const cv::Mat mask = makeFieldOfViewMask(camera, options);
   const double fraction = openFraction(mask);
-  std::printf("  figure: distorted MEI mask open fraction = %.4f (0.75..0.99)\n", fraction);
-  EXPECT_GT(fraction, 0.75);
-  EXPECT_LT(fraction, 0.99);
+  std::printf("  figure: distorted MEI mask open fraction = %.4f (0.6..0.8)\n", fraction);
+  EXPECT_GT(fraction, 0.6);
+  EXPECT_LT(fraction, 0.8);
   EXPECT_EQ(mask.at<uchar>(240, 376), 255);
   for (const cv::Point corner :
        {cv::Point(0, 0), cv::Point(751, 0), cv::Point(0, 479), cv::Point(751, 479)}) {
     EXPECT_EQ(mask.at<uchar>(corner), 0) << corner;
   }
-  // The border: the middle of each edge is inside the angle limit but within border_px.
+  // The border: the middle of the top and bottom edges is inside the angle limit but within
+  // border_px of the image edge.
   EXPECT_EQ(mask.at<uchar>(2, 376), 0);
-  EXPECT_EQ(mask.at<uchar>(240, 749), 0);
+  EXPECT_EQ(mask.at<uchar>(477, 376), 0);
   EXPECT_EQ(mask.at<uchar>(options.border_px + 2, 376), 255);
+  EXPECT_EQ(mask.at<uchar>(479 - options.border_px - 2, 376), 255);
   // Every open pixel sees within the angle limit (checked by lifting it).
   int too_wide = 0;
   Eigen::Vector3d ray;

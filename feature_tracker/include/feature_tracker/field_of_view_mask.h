@@ -9,9 +9,11 @@ namespace feature_tracker {
 
 struct FieldOfViewMaskOptions {
   // Rays further off the optical axis are masked: the tracker and the estimator put every feature
-  // on the z = 1 plane, where a ray at 80 deg already lands 5.7 focal lengths out and its pixel
-  // noise is stretched 1 / cos^2 = 33 times; beyond 90 deg the plane is not reached at all.
-  double max_angle_deg = 80.0;
+  // on the z = 1 plane and weight it there as if its noise were the same everywhere, but a ray at
+  // theta has its pixel noise stretched 1 / cos^2(theta) times (8.5 at 70 deg, 33 at 80 deg) and
+  // beyond 90 deg the plane is not reached at all. Measured on a simulated TUM VI-like MH_01_easy
+  // (docs/benchmarks.md): 4-DOF ATE 0.036 m at 70 deg, 0.076 m at 80, 0.070 at 89, 0.12 at 60.
+  double max_angle_deg = 70.0;
   // A pixel whose lifted ray projects back more than this far away lies outside the model's
   // image circle (the inverse clamped to its rim): masked.
   double max_round_trip_px = 0.5;
