@@ -131,4 +131,17 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES vins_estimator_node vins_offline feature_tracker_node)
   add_rostest(test/bad_input.test ARGS dir:=${VINS_ROSTEST_DIR}
     DEPENDENCIES vins_estimator_node feature_tracker_node)
+  # launch/tum_vi.launch (fisheye, generated mask) on a short simulated fisheye bag.
+  set(_vins_tum_vi_config ${VINS_REPO_DIR}/config/tum_vi/tum_vi_config.yaml)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_vins_tum_vi_config})
+  file(READ ${_vins_tum_vi_config} _vins_tum_vi_config_text)
+  string(REGEX REPLACE "output_path: *\"[^\"]*\""
+    "output_path: \"${VINS_ROSTEST_DIR}/tum_vi_launch_output/\""
+    _vins_tum_vi_config_text "${_vins_tum_vi_config_text}")
+  string(REGEX REPLACE "pose_graph_save_path: *\"[^\"]*\""
+    "pose_graph_save_path: \"${VINS_ROSTEST_DIR}/tum_vi_launch_output/pose_graph/\""
+    _vins_tum_vi_config_text "${_vins_tum_vi_config_text}")
+  file(WRITE ${VINS_ROSTEST_DIR}/tum_vi_launch_config.yaml "${_vins_tum_vi_config_text}")
+  add_rostest(test/tum_vi_launch.test ARGS dir:=${VINS_ROSTEST_DIR}
+    DEPENDENCIES vins_estimator_node feature_tracker_node pose_graph_node)
 endif()

@@ -2,7 +2,9 @@
 - "ci" (default): the simulator's CI variant, builtin trajectory, 20 s, seed 0 (the estimator's
   and the pose graph's rostests, the offline pytest);
 - "loop": the first 42 s of V1_02_medium (real ground truth from ../shared/data, seed 1), which
-  revisits its start: ~13 verified loops, for the loop-closure / relocalization pytest.
+  revisits its start: ~13 verified loops, for the loop-closure / relocalization pytest;
+- "fisheye": the "ci" trajectory (builtin, 20 s, seed 0) through config/tum_vi/tum_vi_config.yaml
+  (512x512 KANNALA_BRANDT) with that config's IMU noise, for the tum_vi.launch rostest.
 
 The folder name carries a hash of the simulator's sources and options, so a changed simulator
 regenerates it; a lock file serializes tests that start at the same time; generation goes to a
@@ -22,20 +24,26 @@ def _variants(repo_dir):
     """name -> (folder prefix, bag file name, simulator options)."""
     v1_02 = os.path.join(os.path.dirname(os.path.realpath(repo_dir)), "shared", "data", "euroc_gt",
                          "V1_02_medium.csv")
+    tum_vi_config = os.path.join(repo_dir, "config", "tum_vi", "tum_vi_config.yaml")
     return {
         "ci": ("ci_20s_", "ci_20s.bag", ["--duration", "20", "--seed", "0", "--no-asl"]),
+        "fisheye": ("fisheye_20s_", "fisheye_20s.bag",
+                    ["--duration", "20", "--seed", "0", "--no-asl", "--camera-config",
+                     tum_vi_config, "--imu-noise-yaml", tum_vi_config]),
         "loop": ("loop_42s_", "loop_42s.bag",
                  ["--trajectory", v1_02, "--duration", "42", "--seed", "1", "--no-asl"]),
     }
 
 
 def _simulator_hash(repo_dir, options):
-    digest = hashlib.sha1(" ".join(options).encode())
+    # Paths inside the checkout hashed relative to it: the same bag whichever way it is reached.
+    digest = hashlib.sha1(" ".join(options).replace(repo_dir, "<repo>").encode())
     sources = sorted(glob.glob(os.path.join(repo_dir, "support_files", "vins_sim", "*.py")))
     sources.append(os.path.join(repo_dir, "support_files", "scripts", "simulate_euroc.py"))
     sources.append(os.path.join(repo_dir, "config", "euroc", "euroc_config.yaml"))
-    if "--trajectory" in options:
-        sources.append(options[options.index("--trajectory") + 1])
+    for option in ("--trajectory", "--camera-config", "--imu-noise-yaml"):
+        if option in options:
+            sources.append(options[options.index(option) + 1])
     for path in sources:
         with open(path, "rb") as stream:
             digest.update(stream.read())
@@ -81,6 +89,7 @@ def ensure_short_bag(data_dir, repo_dir, python, variant="ci"):
 
 if __name__ == "__main__":
     if len(sys.argv) not in (4, 5):
-        print("usage: short_bag.py <data dir> <repo dir> <python> [ci|loop]", file=sys.stderr)
+        print("usage: short_bag.py <data dir> <repo dir> <python> [ci|loop|fisheye]",
+              file=sys.stderr)
         sys.exit(2)
     print(ensure_short_bag(*sys.argv[1:]))
