@@ -127,12 +127,22 @@ FrameResult FeatureTracker::processImage(const cv::Mat& image, double timestamp)
   result.timestamp = timestamp;
   if (!acceptInput(image, timestamp, result)) return result;
   if (has_previous_image_ && std::abs(timestamp - previous_timestamp_) > kMaxTimeGap) {
+    // Optical flow across a long gap finds wrong matches as often as right ones: start new
+    // tracks. Only a stream that went back in time is a new stream for the estimator.
+    const bool backwards = timestamp < previous_timestamp_;
     std::ostringstream why;
     why.precision(17);
-    why << "image time stamp jumped from " << previous_timestamp_ << " s to " << timestamp
-        << " s: tracking restarted";
+    if (backwards) {
+      why << "image time stamp jumped back from " << previous_timestamp_ << " s to " << timestamp
+          << " s: tracking restarted";
+    } else {
+      why.precision(3);
+      why << "no image for " << timestamp - previous_timestamp_
+          << " s: tracks restarted, the stream goes on";
+    }
     result.message = why.str();
-    result.restarted = true;
+    result.restarted = backwards;
+    result.tracks_reset = !backwards;
     restart();
   }
 

@@ -64,6 +64,7 @@ class TrackerNode {
       ROS_ERROR_THROTTLE(1.0, "feature_tracker: image skipped, tracking failed: %s", e.what());
       return;
     }
+    if (result.tracks_reset) ROS_WARN("feature_tracker: %s", result.message.c_str());
     if (result.restarted) {
       ROS_WARN("feature_tracker: %s", result.message.c_str());
       std_msgs::Bool restart;

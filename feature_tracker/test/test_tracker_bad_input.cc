@@ -115,10 +115,13 @@ TEST_F(BadInput, TimeJumpsRestartTracking) {
     const int max_id_before = max_id;
     r = run(images_[5], jump.new_time);
     std::printf("  error: %s: %s\n", jump.what, r.message.c_str());
-    EXPECT_TRUE(r.restarted) << jump.what;
+    // Forward: the same stream goes on with new tracks; backwards: a new stream.
+    const bool backwards = jump.new_time < t;
+    EXPECT_EQ(r.restarted, backwards) << jump.what;
+    EXPECT_EQ(r.tracks_reset, !backwards) << jump.what;
     EXPECT_EQ(r.status, FrameStatus::kFirstFrame) << jump.what;
     EXPECT_TRUE(r.features.empty());
-    restarts += r.restarted ? 1 : 0;
+    restarts += (r.restarted || r.tracks_reset) ? 1 : 0;
     t = jump.new_time;
     // The new track: every feature is new to it, ids keep increasing.
     r = run(images_[6], t += 0.05);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -33,6 +34,15 @@ constexpr double kMaxGyroBiasNorm = 1.0;   // rad/s
 constexpr double kMaxFramePositionJump = 5.0;  // m between consecutive frames
 constexpr double kMaxFrameHeightJump = 1.0;    // m
 constexpr double kMaxFrameRotationJumpDeg = 50.0;
+// The jump limits above hold for frames this far apart (s) or closer; a longer interval (an image
+// gap) widens them in proportion, since the vehicle moves on meanwhile.
+constexpr double kJumpLimitInterval = 0.1;
+// After a reset the last trusted state is dead-reckoned with the IMU for at most this long (s);
+// then it holds its position: a longer IMU-only prediction drifts further than the vehicle moves
+// while it re-initializes.
+constexpr double kMaxDeadReckoning = 5.0;
+// Dead-reckoned poses kept for the frames after a reset (more than a window).
+constexpr size_t kAnchorPoses = 64;
 // Time between two initialization attempts (s): the SfM is costly and the window changes little.
 constexpr double kInitializationRetryInterval = 0.1;
 // A feature whose mean reprojection error in the window exceeds this (px) is an outlier.
@@ -65,6 +75,14 @@ double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle() * 180.0 / M_PI;
 }
 
+// Continuity across a reset: the last trusted state, carried forward through the frames that
+// follow until the estimator is initialized again, with the pose it predicts for each frame.
+struct ContinuityAnchor {
+  FrameState state;        // carried forward to state.timestamp
+  double reset_time = 0.0;  // when the carried state was last trusted
+  std::deque<std::pair<double, FrameState>> at_frames;  // (window timestamp, predicted state)
+};
+
 }  // namespace
 
 class Estimator::Impl {
@@ -91,8 +109,9 @@ class Estimator::Impl {
 
   bool initialized_ = false;
   double last_initialization_attempt_ = -std::numeric_limits<double>::infinity();
-  Eigen::Vector3d last_p_ = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d last_R_ = Eigen::Matrix3d::Identity();
+  // The newest frame's state after the last frame that passed failure detection.
+  std::optional<FrameState> last_trusted_;
+  std::optional<ContinuityAnchor> anchor_;  // set by a reset of an initialized estimator
 
   std::optional<KeyframeOutput> new_keyframe_;
   std::vector<Eigen::Vector3d> marginalized_points_;
@@ -104,6 +123,12 @@ class Estimator::Impl {
   // the window.
   std::optional<RelocalizationTarget> takeRelocalizationTarget();
   std::string detectFailure() const;
+  // Carries the anchor through the IMU of `m` (up to the window timestamp t).
+  void carryAnchor(const SynchronizedMeasurement& m, double t);
+  // Moves the freshly initialized window into the world frame of the anchor (yaw and
+  // translation; gravity fixes the rest). Returns a description for the log, empty if none.
+  std::string applyAnchor();
+  void markTrusted() { last_trusted_ = window_.frame(window_.newest()); }
   void rejectOutliers();
   // Removes the oldest frame (keyframe) or the second newest (non-keyframe) of a full window,
   // marginalizing it first when the window is initialized.
@@ -175,6 +200,11 @@ Estimator::Impl::Impl(const EstimatorParams& params)
 }
 
 void Estimator::Impl::reset() {
+  // Keep an anchor already being carried (a reset during re-initialization): it is older but
+  // still the last trusted state.
+  if (initialized_ && last_trusted_ && !anchor_) {
+    anchor_ = ContinuityAnchor{*last_trusted_, last_trusted_->timestamp, {}};
+  }
   window_.clear();
   features_.clear();
   optimizer_.clearPrior();
@@ -201,6 +231,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   relocalization_result_.reset();
 
   const double t = m.frame.timestamp + td_;
+  if (!initialized_ && anchor_) carryAnchor(m, t);
   if (window_.newest() < 0) {
     window_.startFirstFrame(t);
   } else {
@@ -245,6 +276,8 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
           std::ostringstream msg;
           msg << "initialized: scale " << init.scale << ", gyro bias "
               << init.gyro_bias.transpose() << ", SfM RMS " << init.sfm_rms_px << " px";
+          const std::string anchored = applyAnchor();
+          if (!anchored.empty()) msg << "; " << anchored;
           report.message = msg.str();
         } else {
           report.message = init.reason;
@@ -253,8 +286,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
       slideWindow(keyframe);
       if (initialized_) {
         features_.removeFailures();
-        last_p_ = window_.frame(window_.newest()).p;
-        last_R_ = window_.frame(window_.newest()).R;
+        markTrusted();
       }
     }
   } else {
@@ -281,8 +313,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
       rejectOutliers();
       slideWindow(keyframe);
       features_.removeFailures();
-      last_p_ = window_.frame(window_.newest()).p;
-      last_R_ = window_.frame(window_.newest()).R;
+      markTrusted();
     }
   }
 
@@ -314,8 +345,80 @@ std::optional<RelocalizationTarget> Estimator::Impl::takeRelocalizationTarget() 
   return std::nullopt;
 }
 
+void Estimator::Impl::carryAnchor(const SynchronizedMeasurement& m, double t) {
+  FrameState& s = anchor_->state;
+  if (t < s.timestamp - 1e-6) {
+    anchor_.reset();  // time went back: a new stream, nothing to continue
+    return;
+  }
+  const double dead_reckoning_end = anchor_->reset_time + kMaxDeadReckoning;
+  if (!m.imu.empty() && m.imu.front().t > s.timestamp && s.timestamp < dead_reckoning_end) {
+    // No IMU from the trusted state to this interval (a long IMU gap): constant velocity.
+    s.p += s.v * (std::min(m.imu.front().t, dead_reckoning_end) - s.timestamp);
+    s.timestamp = m.imu.front().t;
+  }
+  for (size_t k = 1; k < m.imu.size(); ++k) {
+    if (m.imu[k].t <= s.timestamp) continue;
+    if (s.timestamp >= dead_reckoning_end) {
+      s.v.setZero();  // hold the position: see kMaxDeadReckoning
+      s.timestamp = m.imu[k].t;
+      continue;
+    }
+    ImuSample from = m.imu[k - 1];
+    from.t = std::max(from.t, s.timestamp);
+    propagateState(s, from, m.imu[k], window_.gravity());
+  }
+  s.timestamp = std::max(s.timestamp, t);
+  anchor_->at_frames.emplace_back(t, s);
+  if (anchor_->at_frames.size() > kAnchorPoses) anchor_->at_frames.pop_front();
+}
+
+std::string Estimator::Impl::applyAnchor() {
+  if (!anchor_) return "";
+  const ContinuityAnchor anchor = std::move(*anchor_);
+  anchor_.reset();
+  // Yaw and translation that best map the new window onto the poses the anchor predicts for its
+  // frames: the mean yaw difference, then the mean position difference.
+  std::vector<std::pair<const FrameState*, const FrameState*>> pairs;  // (estimated, predicted)
+  for (int i = 0; i <= window_.newest(); ++i) {
+    for (const auto& [frame_time, predicted] : anchor.at_frames) {
+      if (std::abs(frame_time - window_.frame(i).timestamp) <= 1e-6) {
+        pairs.emplace_back(&window_.frame(i), &predicted);
+      }
+    }
+  }
+  if (pairs.empty()) return "";
+  double sin_sum = 0.0, cos_sum = 0.0;
+  for (const auto& [estimated, predicted] : pairs) {
+    const Eigen::Matrix3d relative = predicted->R * estimated->R.transpose();
+    const double yaw = std::atan2(relative(1, 0), relative(0, 0));
+    sin_sum += std::sin(yaw);
+    cos_sum += std::cos(yaw);
+  }
+  const Eigen::Matrix3d Rz =
+      Eigen::AngleAxisd(std::atan2(sin_sum, cos_sum), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  for (const auto& [estimated, predicted] : pairs) translation += predicted->p - Rz * estimated->p;
+  translation /= static_cast<double>(pairs.size());
+  for (int k = 0; k <= window_.newest(); ++k) {
+    FrameState& f = window_.frame(k);
+    f.p = Rz * f.p + translation;
+    f.R = Rz * f.R;
+    f.v = Rz * f.v;
+  }
+  std::ostringstream msg;
+  msg.precision(3);
+  msg << "continues the trajectory from before the reset (predicted over "
+      << window_.frame(window_.newest()).timestamp - anchor.reset_time << " s)";
+  return msg.str();
+}
+
 std::string Estimator::Impl::detectFailure() const {
   const FrameState& f = window_.frame(window_.newest());
+  const FrameState& last = *last_trusted_;
+  const double widen = std::max(1.0, (f.timestamp - last.timestamp) / kJumpLimitInterval);
+  const Eigen::Vector3d& last_p_ = last.p;
+  const Eigen::Matrix3d& last_R_ = last.R;
   std::ostringstream why;
   if (!f.p.allFinite() || !f.R.allFinite() || !f.v.allFinite() || !f.ba.allFinite() ||
       !f.bg.allFinite()) {
@@ -324,11 +427,11 @@ std::string Estimator::Impl::detectFailure() const {
     why << "accelerometer bias " << f.ba.norm() << " m/s^2 > " << kMaxAccBiasNorm;
   } else if (f.bg.norm() > kMaxGyroBiasNorm) {
     why << "gyroscope bias " << f.bg.norm() << " rad/s > " << kMaxGyroBiasNorm;
-  } else if ((f.p - last_p_).norm() > kMaxFramePositionJump) {
+  } else if ((f.p - last_p_).norm() > widen * kMaxFramePositionJump) {
     why << "position jump " << (f.p - last_p_).norm() << " m";
-  } else if (std::abs(f.p.z() - last_p_.z()) > kMaxFrameHeightJump) {
+  } else if (std::abs(f.p.z() - last_p_.z()) > widen * kMaxFrameHeightJump) {
     why << "height jump " << std::abs(f.p.z() - last_p_.z()) << " m";
-  } else if (rotationAngleDeg(last_R_, f.R) > kMaxFrameRotationJumpDeg) {
+  } else if (rotationAngleDeg(last_R_, f.R) > widen * kMaxFrameRotationJumpDeg) {
     why << "rotation jump " << rotationAngleDeg(last_R_, f.R) << " deg";
   }
   return why.str();
@@ -415,6 +518,15 @@ Estimator::~Estimator() = default;
 
 FrameReport Estimator::process(const SynchronizedMeasurement& m) { return impl_->process(m); }
 void Estimator::reset() { impl_->reset(); }
+
+void Estimator::restartTracks() {
+  if (!impl_->initialized_) {
+    impl_->reset();
+    return;
+  }
+  impl_->features_.clear();
+  impl_->pending_relocalization_.reset();
+}
 bool Estimator::initialized() const { return impl_->initialized_; }
 
 BodyState Estimator::latestState() const {

@@ -79,6 +79,16 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
   p.acc_w = cfg.getDoubleInRange("acc_w", 1e-12, 100.0);
   p.gyr_w = cfg.getDoubleInRange("gyr_w", 1e-12, 100.0);
   p.g_norm = cfg.getDoubleInRange("g_norm", 9.0, 10.5);
+  // Optional (not in the original): the IMU's measurement range per axis. The defaults (16 g,
+  // 2000 deg/s) are the largest ranges common MEMS IMUs offer, so no real sample is refused.
+  p.imu_limits.acc_range = cfg.getDouble("imu_acc_range", p.imu_limits.acc_range);
+  if (!(p.imu_limits.acc_range >= 2.0 * p.g_norm && p.imu_limits.acc_range <= 1e4)) {
+    cfg.fail("imu_acc_range", "must be between 2 g_norm and 1e4 m/s^2");
+  }
+  p.imu_limits.gyr_range = cfg.getDouble("imu_gyr_range", p.imu_limits.gyr_range);
+  if (!(p.imu_limits.gyr_range >= 1.0 && p.imu_limits.gyr_range <= 1e3)) {
+    cfg.fail("imu_gyr_range", "must be between 1 and 1e3 rad/s");
+  }
 
   p.estimate_td = cfg.getBool("estimate_td");
   p.td = cfg.getDoubleInRange("td", -1.0, 1.0);

@@ -2,6 +2,7 @@
 
 #include "vins_estimator/so3.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,15 @@ void requireFinite(const Eigen::Vector3d& v, const char* what) {
 }
 
 }  // namespace
+
+BridgedGapError bridgedGapError(double gap) {
+  gap = std::min(gap, kBridgedGapModelLimit);
+  BridgedGapError e;
+  e.rotation = 0.2 * gap;
+  e.velocity = 1.15 * (gap + gap * gap);
+  e.position = 0.5 * gap * gap * (1.0 + gap);
+  return e;
+}
 
 ImuPreintegration::ImuPreintegration(const Eigen::Vector3d& acc_0, const Eigen::Vector3d& gyr_0,
                                      const Eigen::Vector3d& linearized_ba,
@@ -54,15 +64,19 @@ void ImuPreintegration::reset() {
   covariance_.setZero();
 }
 
-void ImuPreintegration::push(double dt, const Eigen::Vector3d& acc, const Eigen::Vector3d& gyr) {
+void ImuPreintegration::push(double dt, const Eigen::Vector3d& acc, const Eigen::Vector3d& gyr,
+                             double bridged_gap) {
   if (!std::isfinite(dt) || dt < 0.0) {
     throw std::invalid_argument("ImuPreintegration::push: dt must be finite and >= 0, got " +
                                 std::to_string(dt));
   }
   requireFinite(acc, "accelerometer sample");
   requireFinite(gyr, "gyroscope sample");
-  samples_.push_back(Sample{dt, acc, gyr});
-  integrateStep(dt, acc, gyr);
+  if (!std::isfinite(bridged_gap) || bridged_gap < 0.0) {
+    throw std::invalid_argument("ImuPreintegration::push: bridged_gap must be finite and >= 0");
+  }
+  samples_.push_back(Sample{dt, acc, gyr, bridged_gap});
+  integrateStep(dt, acc, gyr, bridged_gap);
 }
 
 void ImuPreintegration::repropagate(const Eigen::Vector3d& linearized_ba,
@@ -72,11 +86,11 @@ void ImuPreintegration::repropagate(const Eigen::Vector3d& linearized_ba,
   linearized_ba_ = linearized_ba;
   linearized_bg_ = linearized_bg;
   reset();
-  for (const Sample& s : samples_) integrateStep(s.dt, s.acc, s.gyr);
+  for (const Sample& s : samples_) integrateStep(s.dt, s.acc, s.gyr, s.bridged_gap);
 }
 
 void ImuPreintegration::integrateStep(double dt, const Eigen::Vector3d& acc_1,
-                                      const Eigen::Vector3d& gyr_1) {
+                                      const Eigen::Vector3d& gyr_1, double bridged_gap) {
   using Eigen::Matrix3d;
   using Eigen::Vector3d;
   if (dt > 0.0) {
@@ -132,6 +146,23 @@ void ImuPreintegration::integrateStep(double dt, const Eigen::Vector3d& acc_1,
     jacobian_ = F * jacobian_;
     covariance_ = F * covariance_ * F.transpose() +
                   V * noise_variances_.asDiagonal() * V.transpose();
+    if (bridged_gap > 0.0) {
+      // The step's share of the gap's error, isotropic (so in any frame). Position and velocity
+      // errors correlate as those of a white acceleration error (rho = sqrt(3) / 2), which also
+      // keeps a one-step interval's covariance positive definite.
+      const BridgedGapError gap = bridgedGapError(bridged_gap);
+      const double share = std::min(1.0, dt / bridged_gap);
+      const double var_p = share * gap.position * gap.position;
+      const double var_v = share * gap.velocity * gap.velocity;
+      const double cov_pv = 0.5 * std::sqrt(3.0 * var_p * var_v);
+      const Matrix3d I = Matrix3d::Identity();
+      covariance_.block<3, 3>(kOffsetP, kOffsetP) += var_p * I;
+      covariance_.block<3, 3>(kOffsetV, kOffsetV) += var_v * I;
+      covariance_.block<3, 3>(kOffsetP, kOffsetV) += cov_pv * I;
+      covariance_.block<3, 3>(kOffsetV, kOffsetP) += cov_pv * I;
+      covariance_.block<3, 3>(kOffsetR, kOffsetR) +=
+          share * gap.rotation * gap.rotation * I;
+    }
 
     delta_p_ += delta_v_ * dt + half_dt2 * mean_force;
     delta_v_ += dt * mean_force;

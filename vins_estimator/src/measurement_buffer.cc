@@ -1,16 +1,23 @@
 #include "vins_estimator/measurement_buffer.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace vins_estimator {
 
 const char* toString(InputStatus status) {
   switch (status) {
     case InputStatus::kAccepted: return "accepted";
+    case InputStatus::kAcceptedBridged: return "accepted after a gap: bridged";
+    case InputStatus::kAcceptedAfterGap: return "accepted after a gap: the estimator must reset";
+    case InputStatus::kAcceptedNewStream:
+      return "accepted as a new stream (time went back): the estimator must reset";
     case InputStatus::kDroppedNonFinite: return "dropped: non-finite value";
+    case InputStatus::kDroppedOutOfRange: return "dropped: value beyond the sensor's range";
+    case InputStatus::kDroppedSpike: return "dropped: spike (inconsistent with its neighbours)";
     case InputStatus::kDroppedDuplicate: return "dropped: duplicated timestamp";
     case InputStatus::kDroppedOutOfOrder: return "dropped: timestamp older than the previous one";
-    case InputStatus::kAcceptedAfterGap: return "accepted after a gap: the estimator must reset";
     case InputStatus::kDroppedBeforeImu: return "dropped: frame older than the first IMU sample";
   }
   return "unknown";
@@ -23,22 +30,93 @@ ImuSample interpolate(const ImuSample& a, const ImuSample& b, double t) {
   s.t = t;
   s.acc = (1.0 - w) * a.acc + w * b.acc;
   s.gyr = (1.0 - w) * a.gyr + w * b.gyr;
+  s.bridged_gap = b.bridged_gap;
   return s;
+}
+
+bool MeasurementBuffer::withinRange(const ImuSample& sample) const {
+  return sample.acc.cwiseAbs().maxCoeff() <= limits_.acc_range &&
+         sample.gyr.cwiseAbs().maxCoeff() <= limits_.gyr_range;
 }
 
 InputStatus MeasurementBuffer::addImu(const ImuSample& sample) {
   if (!std::isfinite(sample.t) || !sample.acc.allFinite() || !sample.gyr.allFinite()) {
     return InputStatus::kDroppedNonFinite;
   }
+  if (!withinRange(sample)) return InputStatus::kDroppedOutOfRange;
   InputStatus status = InputStatus::kAccepted;
   if (last_imu_time_) {
     if (sample.t == *last_imu_time_) return InputStatus::kDroppedDuplicate;
+    if (sample.t < *last_imu_time_ - kNewStreamJump) return InputStatus::kAcceptedNewStream;
     if (sample.t < *last_imu_time_) return InputStatus::kDroppedOutOfOrder;
-    if (sample.t - *last_imu_time_ > max_imu_gap_) status = InputStatus::kAcceptedAfterGap;
+    const double gap = sample.t - *last_imu_time_;
+    if (gap > limits_.max_bridged_gap) {
+      status = InputStatus::kAcceptedAfterGap;
+    } else if (nominal_period_ > 0.0 && gap > kGapPeriods * nominal_period_) {
+      status = InputStatus::kAcceptedBridged;
+    }
   }
   last_imu_time_ = sample.t;
-  imu_.push_back(sample);
+  ImuSample accepted = sample;
+  accepted.bridged_gap = 0.0;
+  unjudged_.push_back(accepted);
+  judgeUnjudged(false);
   return status;
+}
+
+void MeasurementBuffer::judgeUnjudged(bool flush) {
+  while (unjudged_.size() >= 3 || (flush && !unjudged_.empty())) {
+    const ImuSample candidate = unjudged_.front();
+    // Neighbours close in time only: across a gap the signal may have changed for real.
+    const double reach = 4.0 * std::max(nominal_period_, 1e-3);
+    std::vector<const ImuSample*> group{&candidate};
+    for (const ImuSample& s : judged_) {
+      if (candidate.t - s.t <= reach) group.push_back(&s);
+    }
+    for (size_t i = 1; i < unjudged_.size() && i <= 2; ++i) {
+      if (unjudged_[i].t - candidate.t <= reach) group.push_back(&unjudged_[i]);
+    }
+    bool spike = false;
+    if (group.size() >= 3) {
+      std::vector<double> values(group.size());
+      for (int axis = 0; axis < 6 && !spike; ++axis) {
+        const auto value = [axis](const ImuSample* s) {
+          return axis < 3 ? s->acc[axis] : s->gyr[axis - 3];
+        };
+        for (size_t k = 0; k < group.size(); ++k) values[k] = value(group[k]);
+        std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+        const double median = values[values.size() / 2];
+        spike = std::abs(value(&candidate) - median) > (axis < 3 ? kSpikeAcc : kSpikeGyr);
+      }
+    }
+    unjudged_.pop_front();
+    if (spike) {
+      ++spikes_dropped_;
+      continue;
+    }
+    release(candidate);
+  }
+}
+
+void MeasurementBuffer::updateNominalPeriod(double dt) {
+  recent_periods_[recent_period_count_ % recent_periods_.size()] = dt;
+  ++recent_period_count_;
+  const size_t n = std::min(recent_period_count_, recent_periods_.size());
+  std::array<double, 15> sorted = recent_periods_;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.begin() + n);
+  nominal_period_ = sorted[n / 2];
+}
+
+void MeasurementBuffer::release(ImuSample sample) {
+  if (last_released_time_) {
+    const double dt = sample.t - *last_released_time_;
+    if (nominal_period_ > 0.0 && dt > kGapPeriods * nominal_period_) sample.bridged_gap = dt;
+    updateNominalPeriod(dt);
+  }
+  last_released_time_ = sample.t;
+  judged_.push_back(sample);
+  if (judged_.size() > 2) judged_.pop_front();
+  imu_.push_back(sample);
 }
 
 InputStatus MeasurementBuffer::addFrame(const FeatureFrame& frame) {
@@ -50,6 +128,9 @@ InputStatus MeasurementBuffer::addFrame(const FeatureFrame& frame) {
   }
   if (last_frame_time_) {
     if (frame.timestamp == *last_frame_time_) return InputStatus::kDroppedDuplicate;
+    if (frame.timestamp < *last_frame_time_ - kNewStreamJump) {
+      return InputStatus::kAcceptedNewStream;
+    }
     if (frame.timestamp < *last_frame_time_) return InputStatus::kDroppedOutOfOrder;
   }
   if (!last_imu_time_) return InputStatus::kDroppedBeforeImu;
@@ -92,10 +173,15 @@ std::optional<SynchronizedMeasurement> MeasurementBuffer::pop(double td) {
 
 void MeasurementBuffer::clear() {
   imu_.clear();
+  unjudged_.clear();
+  judged_.clear();
   frames_.clear();
   last_imu_time_.reset();
+  last_released_time_.reset();
   last_frame_time_.reset();
   carry_.reset();
+  recent_period_count_ = 0;
+  nominal_period_ = 0.0;
 }
 
 }  // namespace vins_estimator

@@ -50,7 +50,8 @@ void SlidingWindow::addFrame(double timestamp, const std::vector<ImuSample>& imu
   auto preintegration = std::make_unique<ImuPreintegration>(imu.front().acc, imu.front().gyr,
                                                             state.ba, state.bg, noise_, gravity_);
   for (size_t k = 1; k < imu.size(); ++k) {
-    preintegration->push(imu[k].t - imu[k - 1].t, imu[k].acc, imu[k].gyr);
+    preintegration->push(imu[k].t - imu[k - 1].t, imu[k].acc, imu[k].gyr,
+                         imu[k].bridged_gap);
     propagateState(state, imu[k - 1], imu[k], gravity_);
   }
   state.timestamp = timestamp;
@@ -78,7 +79,9 @@ void SlidingWindow::removeSecondNewest() {
   ImuPreintegration* merged = preintegrations_[dropped].get();
   const ImuPreintegration* newest = preintegrations_[kWindowSize].get();
   if (merged && newest) {
-    for (const ImuPreintegration::Sample& s : newest->samples()) merged->push(s.dt, s.acc, s.gyr);
+    for (const ImuPreintegration::Sample& s : newest->samples()) {
+      merged->push(s.dt, s.acc, s.gyr, s.bridged_gap);
+    }
   }
   frames_[dropped] = frames_[kWindowSize];
   preintegrations_[kWindowSize].reset();

@@ -66,6 +66,9 @@ TEST(EstimationLoop, FrameIsProcessedOnceTheImuCoversIt) {
   loop.addImu(resting(10.095));
   EXPECT_TRUE(recorder.frames.empty());
   loop.addImu(resting(10.1));
+  loop.addImu(resting(10.105));
+  EXPECT_TRUE(recorder.frames.empty()) << "samples are released two samples later (spikes)";
+  loop.addImu(resting(10.11));
   ASSERT_EQ(recorder.frames.size(), 1u);
   EXPECT_EQ(recorder.frames[0].stamp_ns, nsOf(10.1)) << "the stamp given to addFrame, exactly";
   EXPECT_EQ(loop.stampNsOf(10.1 + 1e-4), nsOf(10.1));
@@ -137,29 +140,83 @@ TEST(EstimationLoop, BadImuInput) {
   EXPECT_FALSE(o.estimator_reset);
   EXPECT_EQ(loop.inputResets(), 0u);
 
+  // A NaN sample is dropped and its hole bridged: no reset.
   ImuSample nan_sample = resting(30.01);
   nan_sample.gyr.y() = std::numeric_limits<double>::quiet_NaN();
   o = loop.addImu(nan_sample);
   EXPECT_EQ(o.status, InputStatus::kDroppedNonFinite);
-  EXPECT_TRUE(o.estimator_reset);
-  EXPECT_EQ(loop.inputResets(), 1u);
+  EXPECT_FALSE(o.estimator_reset);
+  EXPECT_EQ(loop.inputResets(), 0u);
 
-  // After the reset the stream starts again; a frame inside a 1 s gap is never processed.
+  // A gap longer than the bridging limit resets; a frame inside it is never processed.
+  const double gap = output.params.imu_limits.max_bridged_gap + 1.0;
   loop.addImu(resting(30.015));
   loop.addFrame(emptyFrame(30.5), nsOf(30.5));
-  o = loop.addImu(resting(31.015));
+  o = loop.addImu(resting(30.015 + gap));
   EXPECT_EQ(o.status, InputStatus::kAcceptedAfterGap);
   EXPECT_TRUE(o.estimator_reset);
-  EXPECT_EQ(loop.inputResets(), 2u);
+  EXPECT_NEAR(o.imu_gap, gap, 1e-9);
+  EXPECT_EQ(loop.inputResets(), 1u);
   EXPECT_TRUE(recorder.frames.empty()) << "the frame in the gap cannot be integrated";
 
-  // The sample after the gap started the new stream: the next frame is processed normally.
-  loop.addFrame(emptyFrame(31.02), nsOf(31.02));
-  for (int k = 1; k <= 3; ++k) loop.addImu(resting(31.015 + 0.005 * k));
+  // The sample after the gap started the new stream: the next frame is processed normally (once
+  // two more samples have been judged for spikes).
+  const double t = 30.015 + gap;
+  loop.addFrame(emptyFrame(t + 0.005), nsOf(t + 0.005));
+  for (int k = 1; k <= 4; ++k) loop.addImu(resting(t + 0.005 * k));
   ASSERT_EQ(recorder.frames.size(), 1u);
-  EXPECT_EQ(recorder.frames[0].stamp_ns, nsOf(31.02));
-  std::printf("  figure: input resets after a NaN and a 1 s gap = %zu (threshold 2)\n",
+  EXPECT_EQ(recorder.frames[0].stamp_ns, nsOf(t + 0.005));
+  std::printf("  figure: input resets after a NaN and a %.0f s gap = %zu (threshold 1)\n", gap,
               loop.inputResets());
+}
+
+// A forward jump of both streams' clocks (the messages keep arriving at the same pace) is taken
+// out of the stamps: the estimator sees one continuous stream, the outputs keep the input stamps.
+TEST(EstimationLoop, TakesOutASharedClockJump) {
+  Recorder recorder;
+  TempOutput output("clock_jump");
+  EstimationLoop loop(output.params, recorder.callback());
+  const double jump = 10.0, jump_at = 60.5;
+  const auto stamp = [&](double arrival) { return arrival >= jump_at ? arrival + jump : arrival; };
+  size_t frames_sent = 0;
+  for (int k = 0; k <= 200; ++k) {
+    const double arrival = 60.0 + 0.005 * k;
+    loop.addImu(resting(stamp(arrival)), arrival);
+    if (k % 20 == 10) {
+      // The frame arrives a little after its image time.
+      const double image_time = arrival - 0.002;
+      loop.addFrame(emptyFrame(stamp(image_time)), nsOf(stamp(image_time)), arrival);
+      ++frames_sent;
+    }
+  }
+  std::printf("  figure: clock jump found = %.6f s (true %.1f)\n",
+              loop.inputStatistics().last_clock_jump, jump);
+  EXPECT_EQ(loop.inputStatistics().clock_jumps, 1u);
+  EXPECT_NEAR(loop.clockShift(), jump, 1e-6);
+  EXPECT_EQ(loop.inputResets(), 0u);
+  EXPECT_EQ(loop.inputStatistics().imuCount(InputStatus::kAcceptedBridged), 0u);
+  ASSERT_GE(recorder.frames.size(), frames_sent - 1);
+  for (const ProcessedFrame& f : recorder.frames) {
+    // Estimator time is continuous; the stamp is the input's.
+    EXPECT_LT(f.stamp, jump_at + 1.1);
+    EXPECT_EQ(f.stamp_ns, nsOf(stamp(f.stamp)));
+  }
+}
+
+// A jump on one stream only is a gap of that stream, not a clock jump.
+TEST(EstimationLoop, OneStreamJumpingIsNotAClockJump) {
+  Recorder recorder;
+  TempOutput output("one_stream_jump");
+  EstimationLoop loop(output.params, recorder.callback());
+  for (int k = 0; k <= 400; ++k) {
+    const double arrival = 70.0 + 0.005 * k;
+    // The IMU stamps jump by 3 s at 70.5 s (a gap replayed fast); the camera's do not.
+    loop.addImu(resting(arrival >= 70.5 ? arrival + 3.0 : arrival), arrival);
+    if (k % 20 == 10) loop.addFrame(emptyFrame(arrival - 0.002), nsOf(arrival - 0.002), arrival);
+  }
+  EXPECT_EQ(loop.inputStatistics().clock_jumps, 0u);
+  EXPECT_EQ(loop.clockShift(), 0.0);
+  EXPECT_EQ(loop.inputStatistics().imuCount(InputStatus::kAcceptedBridged), 1u);
 }
 
 TEST(EstimationLoop, RestartForgetsBufferedInput) {

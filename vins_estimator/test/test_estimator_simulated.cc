@@ -128,6 +128,7 @@ struct RunResult {
   int initialized_frame = -1;
   int failure_resets = 0;
   std::vector<Eigen::Vector3d> estimate, truth;
+  std::vector<size_t> frames;  // the frame index of each estimate
   double median_solve_ms = 0.0;
 };
 
@@ -138,17 +139,22 @@ RunResult run(const Sequence& seq, const EstimatorParams& params, int reset_at_f
   MeasurementBuffer buffer;
   RunResult result;
   std::vector<double> solve_ms;
-  size_t imu_index = 0;
-  for (size_t f = 0; f < seq.frames.size(); ++f) {
+  size_t imu_index = 0, popped = 0;
+  for (size_t input = 0; input < seq.frames.size(); ++input) {
     // Deliver IMU up to a little past the frame, as it would arrive in real time.
-    while (imu_index < seq.imu.size() && seq.imu[imu_index].t <= seq.frames[f].timestamp + 0.01) {
+    while (imu_index < seq.imu.size() &&
+           seq.imu[imu_index].t <= seq.frames[input].timestamp + 0.01) {
       buffer.addImu(seq.imu[imu_index++]);
     }
-    buffer.addFrame(seq.frames[f]);
-    if (static_cast<int>(f) == reset_at_frame) {
+    buffer.addFrame(seq.frames[input]);
+    if (static_cast<int>(input) == reset_at_frame) {
       estimator.reset();
     }
     while (auto m = buffer.pop(estimator.timeOffset())) {
+      // The buffer hands a frame out once the IMU past it has been checked for spikes, so the
+      // popped frame may be an earlier one than f.
+      while (seq.frames[popped].timestamp != m->frame.timestamp) ++popped;
+      const size_t f = popped;
       const FrameReport report = estimator.process(*m);
       if (report.outcome == FrameOutcome::kFailureReset) ++result.failure_resets;
       if (report.outcome == FrameOutcome::kInitialized && result.initialized_frame < 0) {
@@ -159,6 +165,7 @@ RunResult run(const Sequence& seq, const EstimatorParams& params, int reset_at_f
         solve_ms.push_back(report.solve_ms);
         result.estimate.push_back(estimator.latestState().p);
         result.truth.push_back(seq.true_positions[f]);
+        result.frames.push_back(f);
       }
       if (after_process) after_process(f, estimator);
     }
@@ -219,17 +226,44 @@ TEST(EstimatorSimulated, CeresAndSchurDoglegSolversAgree) {
   EXPECT_EQ(ceres.failure_resets, 0);
 }
 
-TEST(EstimatorSimulated, RecoversAfterReset) {
+// A reset (as after a failure) re-initializes, and the new trajectory continues the old one in
+// the same world frame: no jump at the reset, and one rigid alignment fits the whole run.
+TEST(EstimatorSimulated, ResetContinuesTheTrajectory) {
   const Sequence seq = simulateSequence(20.0, 5);
-  const RunResult r = run(seq, simulationParams(), /*reset_at_frame=*/100);
+  const size_t reset_frame = 100;
+  const RunResult r = run(seq, simulationParams(), static_cast<int>(reset_frame));
   ASSERT_GE(r.initialized_frame, 0);
-  // Tracking frames after the reset (frame 100) show that it re-initialized.
-  int frames_after_reset = 0;
-  for (size_t i = 0; i < r.truth.size(); ++i) {
-    if (r.truth[i] == seq.true_positions.back()) frames_after_reset = 1;
+  size_t last_before = r.frames.size(), first_after = r.frames.size();
+  for (size_t i = 0; i < r.frames.size(); ++i) {
+    if (r.frames[i] < reset_frame) last_before = i;
+    if (r.frames[i] >= reset_frame && first_after == r.frames.size()) first_after = i;
   }
-  std::printf("  figure: tracked frames = %zu of %zu\n", r.estimate.size(), seq.frames.size());
-  EXPECT_EQ(frames_after_reset, 1) << "no tracking output at the end after the reset";
+  ASSERT_LT(last_before, r.frames.size());
+  ASSERT_LT(first_after, r.frames.size()) << "never re-initialized after the reset";
+  const size_t untracked = r.frames[first_after] - reset_frame;
+  // The estimator's world differs from the simulation's by a rigid motion: compare the steps
+  // in the simulation's frame, aligned on the poses before the reset.
+  Eigen::Matrix3Xd before_est(3, last_before + 1), before_truth(3, last_before + 1);
+  for (size_t i = 0; i <= last_before; ++i) {
+    before_est.col(i) = r.estimate[i];
+    before_truth.col(i) = r.truth[i];
+  }
+  const Eigen::Matrix3d R_align =
+      Eigen::umeyama(before_est, before_truth, /*with_scaling=*/false).topLeftCorner<3, 3>();
+  const Eigen::Vector3d step = R_align * (r.estimate[first_after] - r.estimate[last_before]);
+  const Eigen::Vector3d true_step = r.truth[first_after] - r.truth[last_before];
+  const double excess = (step - true_step).norm();
+  const double ate = rigidAlignedRmse(r.estimate, r.truth);
+  std::printf("  figure: frames without output after the reset = %zu (threshold >= 5, <= 30)\n",
+              untracked);
+  std::printf("  figure: step across the reset beyond the true motion = %.4f m (threshold 0.1)\n",
+              excess);
+  std::printf("  figure: ATE RMSE, one alignment for the whole run = %.4f m (threshold 0.05)\n",
+              ate);
+  EXPECT_GE(untracked, 5u) << "the reset did not reset (no re-initialization)";
+  EXPECT_LE(untracked, 30u);
+  EXPECT_LT(excess, 0.1);
+  EXPECT_LT(ate, 0.05);
 }
 
 TEST(EstimatorSimulated, CalibratesExtrinsicRotation) {

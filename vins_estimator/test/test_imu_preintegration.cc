@@ -241,5 +241,46 @@ TEST(ImuPreintegration, RejectsBadInput) {
   EXPECT_LT((pre.deltaV() - kGravity * 0.5).norm(), 1e-12);
 }
 
+// An interval bridged across an IMU gap carries the gap's measured interpolation error: its
+// covariance is the model's (bridgedGapError), positive definite even for a single step, and the
+// same
+// whether the gap is one step or split into several (frames inside the gap).
+TEST(ImuPreintegration, BridgedGapWidensCovariance) {
+  const Eigen::Vector3d z = Eigen::Vector3d::Zero();
+  const double gap = 0.3;
+  const BridgedGapError expected = bridgedGapError(gap);
+
+  ImuPreintegration one_step(kGravity, z, z, z, configNoise(), kGravity);
+  one_step.push(gap, kGravity, z, gap);
+  const Eigen::LLT<ImuPreintegration::Matrix15d> llt(one_step.covariance());
+  EXPECT_EQ(llt.info(), Eigen::Success) << "one bridged step: covariance not positive definite";
+  ImuPreintegration split(kGravity, z, z, z, configNoise(), kGravity);
+  for (int k = 0; k < 3; ++k) split.push(gap / 3, kGravity, z, gap);
+  for (const ImuPreintegration* pre : {&one_step, &split}) {
+    const auto& P = pre->covariance();
+    const double sigma_p = std::sqrt(P(kOffsetP, kOffsetP));
+    const double sigma_v = std::sqrt(P(kOffsetV, kOffsetV));
+    const double sigma_r = std::sqrt(P(kOffsetR, kOffsetR));
+    std::printf("  figure: %s: sigma p %.4f m (model %.4f), v %.4f m/s (model %.4f), "
+                "rotation %.4f rad (model %.4f)\n", pre == &split ? "3 steps" : "1 step",
+                sigma_p, expected.position, sigma_v, expected.velocity, sigma_r,
+                expected.rotation);
+    if (pre == &split) {
+      // Split, position also collects the earlier steps' velocity error: more conservative,
+      // never less.
+      EXPECT_GE(sigma_p, 0.98 * expected.position);
+      EXPECT_LE(sigma_p, 2.0 * expected.position);
+    } else {
+      EXPECT_NEAR(sigma_p, expected.position, 0.02 * expected.position);
+    }
+    EXPECT_NEAR(sigma_v, expected.velocity, 0.02 * expected.velocity);
+    EXPECT_NEAR(sigma_r, expected.rotation, 0.02 * expected.rotation);
+  }
+  // The model saturates: longer gaps carry (practically) no information, never a negative one.
+  EXPECT_EQ(bridgedGapError(2 * kBridgedGapModelLimit).rotation,
+            bridgedGapError(kBridgedGapModelLimit).rotation);
+  EXPECT_THROW(one_step.push(0.005, kGravity, z, -1.0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vins_estimator

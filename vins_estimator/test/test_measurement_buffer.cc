@@ -62,6 +62,9 @@ TEST(MeasurementBuffer, WaitsForImuCoverage) {
   buffer.addFrame(frameAt(0.06));
   EXPECT_FALSE(buffer.pop(0.0).has_value()) << "IMU ends at 0.05 < 0.06";
   buffer.addImu(sampleAt(0.065));
+  buffer.addImu(sampleAt(0.07));
+  EXPECT_FALSE(buffer.pop(0.0).has_value()) << "0.065 waits for its spike check";
+  buffer.addImu(sampleAt(0.075));
   EXPECT_TRUE(buffer.pop(0.0).has_value());
 }
 
@@ -84,12 +87,82 @@ TEST(MeasurementBuffer, RejectsBadImu) {
   EXPECT_EQ(buffer.addImu(sampleAt(1.0)), InputStatus::kAccepted);
   EXPECT_EQ(buffer.addImu(sampleAt(1.0)), InputStatus::kDroppedDuplicate);
   EXPECT_EQ(buffer.addImu(sampleAt(0.9)), InputStatus::kDroppedOutOfOrder);
-  ImuSample nan_sample = sampleAt(1.005);
+  EXPECT_EQ(buffer.addImu(sampleAt(1.0 - 1.5)), InputStatus::kAcceptedNewStream);
+  for (int k = 1; k <= 3; ++k) EXPECT_EQ(buffer.addImu(sampleAt(1.0 + 0.005 * k)), InputStatus::kAccepted);
+  EXPECT_NEAR(buffer.nominalImuPeriod(), 0.005, 1e-12);
+  ImuSample nan_sample = sampleAt(1.02);
   nan_sample.acc.x() = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(buffer.addImu(nan_sample), InputStatus::kDroppedNonFinite);
-  EXPECT_EQ(buffer.addImu(sampleAt(1.005)), InputStatus::kAccepted);
-  EXPECT_EQ(buffer.addImu(sampleAt(1.7)), InputStatus::kAcceptedAfterGap);
-  EXPECT_EQ(buffer.pendingImu(), 3u);
+  ImuSample saturated = sampleAt(1.02);
+  saturated.acc.y() = 1.5 * buffer.limits().acc_range;
+  EXPECT_EQ(buffer.addImu(saturated), InputStatus::kDroppedOutOfRange);
+  saturated = sampleAt(1.02);
+  saturated.gyr.z() = -1.5 * buffer.limits().gyr_range;
+  EXPECT_EQ(buffer.addImu(saturated), InputStatus::kDroppedOutOfRange);
+  EXPECT_EQ(buffer.addImu(sampleAt(1.02)), InputStatus::kAccepted);
+  EXPECT_EQ(buffer.addImu(sampleAt(1.7)), InputStatus::kAcceptedBridged);
+  ImuSample late = sampleAt(1.0);  // small values: within the range
+  late.t = 1.7 + buffer.limits().max_bridged_gap + 0.1;
+  EXPECT_EQ(buffer.addImu(late), InputStatus::kAcceptedAfterGap);
+}
+
+// Isolated wrong samples inside the sensor's range are found against their neighbours and
+// dropped; the hole is bridged by interpolation. A real step of the signal is kept.
+TEST(MeasurementBuffer, DropsSpikesAndKeepsSteps) {
+  MeasurementBuffer buffer;
+  const double dt = 0.005;
+  std::vector<double> spike_times;
+  for (int i = 0; i < 200; ++i) {
+    ImuSample s = sampleAt(i * dt);
+    if (i >= 150) s.acc.x() += 40.0;  // an impact: the signal steps and stays
+    if (i == 40 || i == 90 || i == 91) {  // a single spike and a two-sample burst
+      s.acc.z() += (i == 90 ? -1.0 : 1.0) * 2.0 * MeasurementBuffer::kSpikeAcc;
+      spike_times.push_back(s.t);
+    }
+    if (i == 120) {
+      s.gyr.y() += 2.0 * MeasurementBuffer::kSpikeGyr;
+      spike_times.push_back(s.t);
+    }
+    ASSERT_EQ(buffer.addImu(s), InputStatus::kAccepted) << i;
+  }
+  buffer.addFrame(frameAt(0.9));
+  buffer.addFrame(frameAt(0.98));
+  std::vector<ImuSample> released;
+  while (auto m = buffer.pop(0.0)) released.insert(released.end(), m->imu.begin(), m->imu.end());
+  std::printf("  figure: spikes dropped = %zu (threshold %zu)\n", buffer.spikesDropped(),
+              spike_times.size());
+  EXPECT_EQ(buffer.spikesDropped(), spike_times.size());
+  size_t bridged = 0, steps_kept = 0;
+  for (const ImuSample& s : released) {
+    for (double t : spike_times) EXPECT_NE(s.t, t) << "a spike was passed on";
+    if (s.bridged_gap > 0.0) ++bridged;
+    if (s.t >= 150 * dt - 1e-9 && s.acc.x() > s.t + 39.0) ++steps_kept;
+  }
+  // A single dropped sample leaves a 2-period step (interpolated, too short to flag); the
+  // two-sample burst a 3-period one, flagged as bridged.
+  EXPECT_EQ(bridged, 1u);
+  EXPECT_GT(steps_kept, 20u) << "the real step was taken for spikes";
+}
+
+// The interval across a gap is flagged with the gap's length, on both sides of a frame inside it.
+TEST(MeasurementBuffer, FlagsBridgedIntervals) {
+  MeasurementBuffer buffer;
+  for (int i = 0; i <= 20; ++i) buffer.addImu(sampleAt(i * 0.005));
+  EXPECT_EQ(buffer.addImu(sampleAt(0.4)), InputStatus::kAcceptedBridged);
+  for (int i = 1; i <= 4; ++i) buffer.addImu(sampleAt(0.4 + i * 0.005));
+  buffer.addFrame(frameAt(0.05));
+  buffer.addFrame(frameAt(0.25));  // inside the gap 0.1 -> 0.4
+  buffer.addFrame(frameAt(0.41));
+  std::vector<SynchronizedMeasurement> out;
+  while (auto m = buffer.pop(0.0)) out.push_back(*m);
+  ASSERT_EQ(out.size(), 3u);
+  for (const ImuSample& s : out[0].imu) EXPECT_EQ(s.bridged_gap, 0.0);
+  ASSERT_GE(out[1].imu.size(), 2u);
+  EXPECT_NEAR(out[1].imu.back().bridged_gap, 0.3, 1e-9) << "the frame inside the gap";
+  EXPECT_NEAR(out[2].imu[1].bridged_gap, 0.3, 1e-9) << "the rest of the gap";
+  EXPECT_EQ(out[2].imu.back().bridged_gap, 0.0);
+  // Linear signal: the interpolation inside the gap is exact.
+  EXPECT_NEAR(out[1].imu.back().acc.x(), 0.25, 1e-12);
 }
 
 TEST(MeasurementBuffer, RejectsBadFrames) {

@@ -25,7 +25,8 @@ class FeatureTracker {
   // also more accurate (docs/benchmarks.md, "Speed, session 6").
   static constexpr int kFlowWindow = 16;
   static constexpr int kFlowMaxLevel = 3;
-  // A gap (s) between consecutive images above this is a jump in the stream: tracking restarts.
+  // A gap (s) between consecutive images above this: the tracks restart (forward: the stream goes
+  // on; backwards: a new stream, result.restarted).
   static constexpr double kMaxTimeGap = 1.0;
   // Features closer than this (px) to the image edge are dropped.
   static constexpr int kBorder = 1;
@@ -43,8 +44,8 @@ class FeatureTracker {
 
   // Processes one CV_8UC1 image of image_width x image_height taken at `timestamp` (s).
   // Time stamps: equal to the previous one -> rejected; older by <= kMaxTimeGap -> rejected
-  // (out of order); newer by > kMaxTimeGap or older by more -> tracking restarts with this image
-  // (result.restarted). A rejected image leaves the tracker state untouched. An image that the
+  // (out of order); newer by > kMaxTimeGap -> the tracks restart with this image
+  // (result.tracks_reset), older by more -> a new stream (result.restarted). A rejected image leaves the tracker state untouched. An image that the
   // rate limit does not publish is tracked (kTrackedOnly) or, while the motion is slow, skipped
   // (kSkipped, see kMaxSkippingMotion). Never throws on bad input: the status says what happened.
   FrameResult processImage(const cv::Mat& image, double timestamp);

@@ -58,7 +58,9 @@ struct StageTimes {
 
 struct FrameResult {
   FrameStatus status = FrameStatus::kRejectedEmpty;
-  bool restarted = false;   // a jump in the time stamps restarted tracking at this image
+  bool restarted = false;   // stamps jumped back: a new stream, the estimator must restart too
+  bool tracks_reset = false;  // after a forward gap in the stream the tracks restarted here; the
+                              // stream goes on (the estimator bridges the gap with the IMU)
   double timestamp = 0.0;
   std::string message;      // why the image was rejected or tracking restarted
   std::vector<Feature> features;  // filled when status == kPublished

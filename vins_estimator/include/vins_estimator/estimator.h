@@ -32,7 +32,13 @@ class Estimator {
   std::optional<RelocalizationResult> relocalization() const;
 
   // Back to the uninitialized state (keeps the parameters and the calibrated extrinsic/td).
+  // When it was initialized, the last trusted state is kept and carried forward (IMU dead
+  // reckoning, then holding still): the next initialization is placed in the same world frame
+  // there, so the trajectory continues instead of restarting at a new origin.
   void reset();
+  // The feature tracker restarted its tracks: forget the window's features and carry on with the
+  // IMU until new ones are triangulated (a restart before initialization is a reset).
+  void restartTracks();
 
   bool initialized() const;
   // The newest frame's state (valid when initialized()).

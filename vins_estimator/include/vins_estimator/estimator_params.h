@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
+#include "vins_estimator/measurement_buffer.h"
 #include "vins_estimator/window_solver.h"
 
 namespace vins_estimator {
@@ -45,6 +46,9 @@ struct EstimatorParams {
   // IMU noise.
   double acc_n = 0.08, gyr_n = 0.004, acc_w = 4e-5, gyr_w = 2e-6;
   double g_norm = 9.81;
+  // IMU measurement range (optional keys imu_acc_range, imu_gyr_range, not in the original):
+  // samples beyond it are dropped as faulty and bridged.
+  ImuInputLimits imu_limits;
 
   // Time offset and rolling shutter.
   bool estimate_td = false;

@@ -20,6 +20,22 @@
 
 namespace vins_estimator {
 
+// How wrong a bridged IMU gap is: per-axis standard deviations of the error of integrating the
+// linear interpolation of a gap's two end samples instead of the samples it lost, for a gap of
+// `gap` s. Twice the RMS error measured by cutting gaps of 0.1-5 s into the real EuRoC V1_01
+// IMU stream (a flying MAV; docs/benchmarks.md, "Faults"): the rotation error grows about
+// linearly, velocity and position faster, as the attitude error tilts gravity.
+struct BridgedGapError {
+  double rotation;  // rad
+  double velocity;  // m/s
+  double position;  // m
+};
+// Gaps longer than this (s) take its error: at 1 rad of rotation error the IMU factor's
+// small-angle model no longer describes the interval, which then carries practically no
+// information and the window's visual constraints alone carry the motion.
+constexpr double kBridgedGapModelLimit = 5.0;
+BridgedGapError bridgedGapError(double gap);
+
 class ImuPreintegration {
  public:
   using Matrix15d = Eigen::Matrix<double, kImuStateSize, kImuStateSize>;
@@ -29,6 +45,7 @@ class ImuPreintegration {
     double dt;            // time since the previous sample (s)
     Eigen::Vector3d acc;  // accelerometer (m/s^2), specific force: reads +g up at rest
     Eigen::Vector3d gyr;  // gyroscope (rad/s)
+    double bridged_gap = 0.0;  // > 0: the step bridges an IMU gap this long (ImuSample)
   };
 
   // Deltas after the first-order bias correction of eqs. (114)-(116).
@@ -47,7 +64,10 @@ class ImuPreintegration {
 
   // Integrates one more sample, `dt` seconds after the previous one. dt = 0 is accepted (duplicate
   // stamps: nothing is integrated); negative or non-finite input throws std::invalid_argument.
-  void push(double dt, const Eigen::Vector3d& acc, const Eigen::Vector3d& gyr);
+  // `bridged_gap` > 0: the step interpolates across an IMU gap of that length; the gap's error
+  // (bridgedGapError), in proportion dt / bridged_gap, is added to the covariance.
+  void push(double dt, const Eigen::Vector3d& acc, const Eigen::Vector3d& gyr,
+            double bridged_gap = 0.0);
 
   // Integrates the whole buffer again with new linearization biases (when the bias estimate has
   // moved too far for the first-order correction; the caller decides when).
@@ -92,7 +112,8 @@ class ImuPreintegration {
 
  private:
   void reset();
-  void integrateStep(double dt, const Eigen::Vector3d& acc_1, const Eigen::Vector3d& gyr_1);
+  void integrateStep(double dt, const Eigen::Vector3d& acc_1, const Eigen::Vector3d& gyr_1,
+                     double bridged_gap);
 
   ImuNoise noise_;
   Eigen::Vector3d gravity_;

@@ -10,6 +10,9 @@ struct ImuSample {
   double t = 0.0;                                   // s, IMU clock
   Eigen::Vector3d acc = Eigen::Vector3d::Zero();    // specific force (m/s^2): +g up at rest
   Eigen::Vector3d gyr = Eigen::Vector3d::Zero();    // angular rate (rad/s)
+  // > 0: the interval ending at this sample lies in a gap of the IMU stream this long (s), bridged
+  // by interpolating its two ends (MeasurementBuffer); the preintegration inflates its covariance.
+  double bridged_gap = 0.0;
 };
 
 // One tracked feature of an image, as the feature tracker publishes it.

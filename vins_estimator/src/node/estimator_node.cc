@@ -9,6 +9,7 @@
 #include <sensor_msgs/PointCloud.h>
 #include <std_msgs/Bool.h>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -48,12 +49,19 @@ class PerKindThrottle {
   std::map<InputStatus, std::chrono::steady_clock::time_point> last_warning_;
 };
 
+// Inputs carry their arrival time (receipt, ROS time): a clock jump shows as stamps running
+// ahead of it on both streams at once (ClockJumpDetector).
+struct ImuInput {
+  ImuSample sample;
+  double arrival = 0.0;
+};
 struct FrameInput {
   FeatureFrame frame;
   int64_t stamp_ns = 0;
+  double arrival = 0.0;
 };
 struct RestartInput {};
-using Input = std::variant<ImuSample, FrameInput, RestartInput, RelocalizationRequest>;
+using Input = std::variant<ImuInput, FrameInput, RestartInput, RelocalizationRequest>;
 
 class EstimatorNode {
  public:
@@ -88,10 +96,22 @@ class EstimatorNode {
   // ---- callbacks (spinner thread): convert, queue ----
   void onImu(const sensor_msgs::ImuConstPtr& msg) {
     const ImuSample sample = ros_io::imuSampleFromMsg(*msg);
-    enqueue(sample, /*always_wake=*/false);
+    enqueue(ImuInput{sample, ros::Time::now().toSec()}, /*always_wake=*/false);
+    // The propagation runs on the estimator's clock (jumps taken out) and skips samples beyond
+    // the sensor's range; spikes within it last until the next state (one frame).
+    const ImuInputLimits& limits = params_.imu_limits;
+    if (!(sample.acc.cwiseAbs().maxCoeff() <= limits.acc_range &&
+          sample.gyr.cwiseAbs().maxCoeff() <= limits.gyr_range)) {
+      return;
+    }
+    const double shift = clock_shift_.load();
+    ImuSample on_estimator_clock = sample;
+    on_estimator_clock.t -= shift;
     std::lock_guard<std::mutex> lock(propagator_mutex_);
-    if (propagator_.addImu(sample)) {
-      publisher_.publishPropagated(propagator_.state(), propagator_.angularVelocity());
+    if (propagator_.addImu(on_estimator_clock)) {
+      BodyState state = propagator_.state();
+      state.timestamp += shift;  // published with the input's stamps
+      publisher_.publishPropagated(state, propagator_.angularVelocity());
     }
   }
 
@@ -104,6 +124,7 @@ class EstimatorNode {
       return;
     }
     input.stamp_ns = ros_io::toNanoseconds(msg->header.stamp);
+    input.arrival = ros::Time::now().toSec();
     enqueue(std::move(input));
   }
 
@@ -158,19 +179,46 @@ class EstimatorNode {
     }
   }
 
-  void handle(const ImuSample& sample) {
-    const InputOutcome outcome = loop_.addImu(sample);
+  void handle(const ImuInput& input) {
+    const ImuSample& sample = input.sample;
+    const InputOutcome outcome = loop_.addImu(sample, input.arrival);
+    reportClockJump(outcome, sample.t);
+    if (outcome.spikes_dropped > 0 && spike_throttle_.allow(InputStatus::kDroppedSpike)) {
+      ROS_WARN("vins_estimator: IMU spike near t = %.3f dropped (off its neighbours by more than "
+               "%.0f m/s^2 or %.0f rad/s); the hole is bridged", sample.t,
+               MeasurementBuffer::kSpikeAcc, MeasurementBuffer::kSpikeGyr);
+    }
+    const double limit = params_.imu_limits.max_bridged_gap;
     switch (outcome.status) {
       case InputStatus::kAccepted:
         break;
+      case InputStatus::kAcceptedBridged:
+        if (warning_throttle_.allow(outcome.status)) {
+          ROS_WARN("vins_estimator: IMU gap of %.3f s at t = %.3f bridged (interpolated, its "
+                   "uncertainty widened)", outcome.imu_gap, sample.t);
+        }
+        break;
       case InputStatus::kAcceptedAfterGap:
-        ROS_WARN("vins_estimator: IMU gap of %.3f s (limit %.1f s) at t = %.3f; estimator reset",
-                 sample.t - last_imu_time_.value_or(sample.t),
-                 MeasurementBuffer::kDefaultMaxImuGap, sample.t);
+        ROS_WARN("vins_estimator: IMU gap of %.1f s at t = %.3f is longer than %.0f s: estimator "
+                 "reset; the trajectory will continue from the last trusted pose",
+                 outcome.imu_gap, sample.t, limit);
+        break;
+      case InputStatus::kAcceptedNewStream:
+        ROS_WARN("vins_estimator: IMU stamps went back in time (t = %.3f): a new stream, "
+                 "estimator reset", sample.t);
         break;
       case InputStatus::kDroppedNonFinite:
-        ROS_WARN_THROTTLE(1.0, "vins_estimator: IMU sample at t = %.3f has a non-finite value; "
-                               "estimator reset", sample.t);
+        if (warning_throttle_.allow(outcome.status)) {
+          ROS_WARN("vins_estimator: IMU sample at t = %.3f has a non-finite value: dropped, the "
+                   "hole is bridged", sample.t);
+        }
+        break;
+      case InputStatus::kDroppedOutOfRange:
+        if (warning_throttle_.allow(outcome.status)) {
+          ROS_WARN("vins_estimator: IMU sample at t = %.3f is beyond the sensor's range "
+                   "(imu_acc_range %.0f m/s^2, imu_gyr_range %.0f rad/s): dropped, bridged",
+                   sample.t, params_.imu_limits.acc_range, params_.imu_limits.gyr_range);
+        }
         break;
       default:
         if (warning_throttle_.allow(outcome.status)) {
@@ -178,29 +226,42 @@ class EstimatorNode {
         }
         break;
     }
-    if (outcome.status == InputStatus::kAccepted ||
-        outcome.status == InputStatus::kAcceptedAfterGap) {
-      last_imu_time_ = sample.t;
-    }
     if (outcome.estimator_reset) resetPropagator();
   }
 
   void handle(const FrameInput& input) {
-    const InputOutcome outcome = loop_.addFrame(input.frame, input.stamp_ns);
+    const InputOutcome outcome = loop_.addFrame(input.frame, input.stamp_ns, input.arrival);
+    reportClockJump(outcome, input.frame.timestamp);
     if (outcome.status == InputStatus::kDroppedBeforeImu) {
       ROS_WARN_THROTTLE(1.0, "vins_estimator: feature frame at t = %.3f arrived before any IMU "
                              "sample: ignored", input.frame.timestamp);
+    } else if (outcome.status == InputStatus::kAcceptedNewStream) {
+      ROS_WARN("vins_estimator: feature stamps went back in time (t = %.3f): a new stream, "
+               "estimator reset", input.frame.timestamp);
     } else if (outcome.status != InputStatus::kAccepted &&
                warning_throttle_.allow(outcome.status)) {
       ROS_WARN("vins_estimator: feature frame at t = %.6f %s", input.frame.timestamp,
                toString(outcome.status));
     }
+    if (outcome.estimator_reset) resetPropagator();
+  }
+
+  void reportClockJump(const InputOutcome& outcome, double stamp) {
+    if (outcome.clock_jump <= 0.0) return;
+    clock_shift_.store(loop_.clockShift());
+    ROS_WARN("vins_estimator: the sensor clock jumped %.3f s forward on both streams at t = %.3f: "
+             "stamps taken back, the estimator carries on", outcome.clock_jump, stamp);
+    // The IMU-rate output restarts from the next state on the corrected clock.
+    resetPropagator();
   }
 
   void handle(const RelocalizationRequest& request) { loop_.setRelocalization(request); }
 
   void handle(const RestartInput&) {
-    ROS_WARN("vins_estimator: the feature tracker restarted; estimator reset");
+    ROS_WARN("vins_estimator: the feature tracker restarted its tracks: %s",
+             loop_.estimator().initialized()
+                 ? "the window's features are dropped, the estimator carries on with the IMU"
+                 : "estimator reset");
     loop_.restart();
     resetPropagator();
   }
@@ -249,6 +310,7 @@ class EstimatorNode {
 
   std::mutex propagator_mutex_;
   ImuPropagator propagator_;
+  std::atomic<double> clock_shift_{0.0};  // the loop's clockShift(), for the IMU callback
 
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
@@ -257,9 +319,9 @@ class EstimatorNode {
   bool worker_waits_for_imu_ = false;  // set by the worker, under queue_mutex_
   static constexpr size_t kMaxUnhandledImu = 100;  // 0.5 s at 200 Hz
 
-  std::optional<double> last_imu_time_;  // worker thread
   size_t reported_write_failures_ = 0;   // worker thread
   PerKindThrottle warning_throttle_;     // worker thread
+  PerKindThrottle spike_throttle_;       // worker thread
 
   ros::Subscriber imu_sub_, feature_sub_, restart_sub_, match_sub_;
   std::thread worker_;  // last: started once everything above exists

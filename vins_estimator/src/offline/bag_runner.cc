@@ -6,6 +6,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/image_encodings.h>
+#include <std_msgs/Bool.h>
 #include <sys/resource.h>
 
 #include <chrono>
@@ -23,6 +24,9 @@ namespace vins_estimator {
 namespace offline {
 
 namespace {
+
+// The feature tracker node's restart requests (recorded in a bag, or injected by a test).
+const char* const kRestartTopic = "/feature_tracker/restart";
 
 constexpr size_t kWarningsShownPerKind = 5;
 // Images kept for keyframes: the keyframe is 2 frames before the newest processed one, and a few
@@ -174,7 +178,9 @@ RunSummary BagRunner::run() {
   }
   const std::string& image_topic = tracker_params_.image_topic;
   const std::string& imu_topic = estimator_params_.imu_topic;
-  rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{image_topic, imu_topic}));
+  // The restart topic too: a recorded tracker restart request resets the estimator, as the node's.
+  rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{image_topic, imu_topic,
+                                                                      kRestartTopic}));
   if (view.size() == 0) {
     throw std::runtime_error("the bag '" + options_.bag_path + "' has no messages on " +
                              image_topic + " or " + imu_topic);
@@ -238,6 +244,17 @@ void BagRunner::readAndTrack(rosbag::View& view,
   const std::string& image_topic = tracker_params_.image_topic;
   for (const rosbag::MessageInstance& message : view) {
     const double bag_time = message.getTime().toSec() - bag_start_;
+    if (message.getTopic() == kRestartTopic) {
+      const std_msgs::Bool::ConstPtr restart = message.instantiate<std_msgs::Bool>();
+      if (!restart || !restart->data) continue;
+      std::fprintf(options_.log, "[vins_offline] restart request in the bag at t = %.2f s\n",
+                   bag_time);
+      EstimatorInput input;
+      input.kind = EstimatorInput::Kind::kRestart;
+      input.bag_time = bag_time;
+      if (!emit(std::move(input))) return;
+      continue;
+    }
     if (message.getTopic() == imu_topic) {
       const sensor_msgs::Imu::ConstPtr imu = message.instantiate<sensor_msgs::Imu>();
       if (!imu) {
@@ -278,6 +295,10 @@ void BagRunner::readAndTrack(rosbag::View& view,
     const feature_tracker::FrameResult result =
         tracker_->processImage(grey->image, image->header.stamp.toSec());
     tracker_ms->push_back(millisecondsSince(tracker_start));
+    if (result.tracks_reset) {
+      std::fprintf(options_.log, "[vins_offline] t = %.2f s: %s\n", bag_time,
+                   result.message.c_str());
+    }
     if (result.restarted) {
       std::fprintf(options_.log, "[vins_offline] tracker restarted at t = %.2f s: %s\n", bag_time,
                    result.message.c_str());
@@ -319,7 +340,16 @@ void BagRunner::feedEstimator(const EstimatorInput& input) {
   }
   switch (input.kind) {
     case EstimatorInput::Kind::kImu: {
-      const InputOutcome outcome = loop_->addImu(input.imu);
+      // The record time is the arrival time the node would see (clock-jump detection).
+      const InputOutcome outcome = loop_->addImu(input.imu, bag_start_ + input.bag_time);
+      if (outcome.clock_jump > 0.0) {
+        std::fprintf(options_.log, "[vins_offline] clock jump of %.3f s at t = %.2f s: stamps "
+                     "taken back\n", outcome.clock_jump, input.bag_time);
+      }
+      if (outcome.spikes_dropped > 0) {
+        ++summary_.input_problems;
+        warn("imu spike", "IMU spike dropped near " + std::to_string(input.bag_time) + " s");
+      }
       if (outcome.status != InputStatus::kAccepted) {
         ++summary_.input_problems;
         warn(std::string("imu ") + toString(outcome.status),
@@ -335,7 +365,12 @@ void BagRunner::feedEstimator(const EstimatorInput& input) {
         recent_images_.emplace_back(input.stamp_ns, input.image);
         if (recent_images_.size() > kRecentImages) recent_images_.pop_front();
       }
-      const InputOutcome outcome = loop_->addFrame(input.frame, input.stamp_ns);
+      const InputOutcome outcome =
+          loop_->addFrame(input.frame, input.stamp_ns, bag_start_ + input.bag_time);
+      if (outcome.clock_jump > 0.0) {
+        std::fprintf(options_.log, "[vins_offline] clock jump of %.3f s at t = %.2f s: stamps "
+                     "taken back\n", outcome.clock_jump, input.bag_time);
+      }
       if (outcome.status != InputStatus::kAccepted) {
         ++summary_.input_problems;
         warn(std::string("frame ") + toString(outcome.status),

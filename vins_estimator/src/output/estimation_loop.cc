@@ -17,44 +17,132 @@ EstimationLoop::EstimationLoop(const EstimatorParams& params, FrameCallback on_f
     : params_(params),
       on_frame_(std::move(on_frame)),
       estimator_(std::make_unique<Estimator>(params)),
+      buffer_(params.imu_limits),
       result_writer_(params.result_csv) {}
 
 EstimationLoop::~EstimationLoop() = default;
 
-InputOutcome EstimationLoop::addImu(const ImuSample& sample) {
+InputOutcome EstimationLoop::addImu(const ImuSample& sample, double arrival) {
+  return admit(sample, clock_.observe(ClockJumpDetector::Stream::kImu, sample.t, arrival));
+}
+
+InputOutcome EstimationLoop::addFrame(const FeatureFrame& frame, int64_t stamp_ns,
+                                      double arrival) {
+  return admit(HeldFrame{frame, stamp_ns},
+               clock_.observe(ClockJumpDetector::Stream::kCamera, frame.timestamp, arrival));
+}
+
+InputOutcome EstimationLoop::admit(HeldInput input, ClockJumpDetector::Verdict verdict) {
+  using Verdict = ClockJumpDetector::Verdict;
+  if (verdict == Verdict::kHold) {
+    held_.push_back(std::move(input));
+    InputOutcome outcome;
+    outcome.held = true;
+    return outcome;
+  }
+  if (verdict == Verdict::kConfirmed) {
+    ++statistics_.clock_jumps;
+    statistics_.last_clock_jump = clock_.lastJump();
+    // The first input on the new clock, as stamped (inputs are held unshifted).
+    const HeldInput& first = held_.empty() ? input : held_.front();
+    const double first_stamp = std::holds_alternative<ImuSample>(first)
+                                   ? std::get<ImuSample>(first).t
+                                   : std::get<HeldFrame>(first).frame.timestamp;
+    clock_jumps_.emplace_back(first_stamp, clock_.lastJump());
+  }
+  // Held inputs come first (they arrived first), with the shift as decided now.
+  InputOutcome released;
+  while (!held_.empty()) {
+    HeldInput held = std::move(held_.front());
+    held_.pop_front();
+    const InputOutcome o = std::holds_alternative<ImuSample>(held)
+                               ? takeImu(std::get<ImuSample>(held))
+                               : takeFrame(std::move(std::get<HeldFrame>(held).frame),
+                                           std::get<HeldFrame>(held).stamp_ns);
+    released.estimator_reset = released.estimator_reset || o.estimator_reset;
+    released.spikes_dropped += o.spikes_dropped;
+  }
+  InputOutcome outcome = std::holds_alternative<ImuSample>(input)
+                             ? takeImu(std::get<ImuSample>(input))
+                             : takeFrame(std::move(std::get<HeldFrame>(input).frame),
+                                         std::get<HeldFrame>(input).stamp_ns);
+  outcome.estimator_reset = outcome.estimator_reset || released.estimator_reset;
+  outcome.spikes_dropped += released.spikes_dropped;
+  if (verdict == Verdict::kConfirmed) outcome.clock_jump = clock_.lastJump();
+  return outcome;
+}
+
+InputOutcome EstimationLoop::takeImu(ImuSample sample) {
+  sample.t -= clock_.shift();
   InputOutcome outcome;
+  const size_t spikes_before = buffer_.spikesDropped();
+  const double previous = buffer_.lastImuTime().value_or(sample.t);
   outcome.status = buffer_.addImu(sample);
   switch (outcome.status) {
     case InputStatus::kAccepted:
       processReadyFrames();
       break;
+    case InputStatus::kAcceptedBridged:
+      outcome.imu_gap = sample.t - previous;
+      processReadyFrames();
+      break;
     case InputStatus::kAcceptedAfterGap:
       // Frames inside the gap cannot be integrated: drop them; this sample starts a new stream.
+      outcome.imu_gap = sample.t - previous;
+      [[fallthrough]];
+    case InputStatus::kAcceptedNewStream:
       resetAll();
       buffer_.addImu(sample);
       outcome.estimator_reset = true;
       break;
-    case InputStatus::kDroppedNonFinite:
-      resetAll();
-      outcome.estimator_reset = true;
-      break;
     default:
-      break;  // duplicated or out of order: dropped, the stream goes on
+      break;  // dropped: the hole is bridged, the stream goes on
   }
+  if (outcome.imu_gap > 0.0) {
+    statistics_.last_imu_gap = outcome.imu_gap;
+    statistics_.last_imu_gap_at = sample.t;
+  }
+  outcome.spikes_dropped = buffer_.spikesDropped() - spikes_before;
+  statistics_.imu_spikes += outcome.spikes_dropped;
+  ++statistics_.imu[static_cast<size_t>(outcome.status)];
   return outcome;
 }
 
-InputOutcome EstimationLoop::addFrame(const FeatureFrame& frame, int64_t stamp_ns) {
+InputOutcome EstimationLoop::takeFrame(FeatureFrame frame, int64_t stamp_ns) {
+  frame.timestamp -= clock_.shift();
   InputOutcome outcome;
   outcome.status = buffer_.addFrame(frame);
+  if (outcome.status == InputStatus::kAcceptedNewStream) {
+    ++statistics_.frames[static_cast<size_t>(outcome.status)];
+    resetAll();
+    outcome.estimator_reset = true;
+    outcome.status = buffer_.addFrame(frame);
+  }
   if (outcome.status == InputStatus::kAccepted) {
     pending_stamps_.emplace_back(frame.timestamp, stamp_ns);
     processReadyFrames();
   }
+  ++statistics_.frames[static_cast<size_t>(outcome.status)];
   return outcome;
 }
 
-void EstimationLoop::restart() { resetAll(); }
+void EstimationLoop::setRelocalization(RelocalizationRequest request) {
+  // The request names its keyframe by the stamp of the keyframe's message (the input's clock):
+  // take out the clock jumps that stamp lies after.
+  for (const auto& [first_stamp, shift] : clock_jumps_) {
+    if (request.timestamp >= first_stamp - 1e-9) request.timestamp -= shift;
+  }
+  estimator_->setRelocalization(request);
+}
+
+void EstimationLoop::restart() {
+  if (!estimator_->initialized()) {
+    resetAll();
+    return;
+  }
+  estimator_->restartTracks();
+  ++input_resets_;
+}
 
 void EstimationLoop::resetAll() {
   estimator_->reset();

@@ -2,18 +2,25 @@
 // the same inputs in the same order: IMU samples and feature frames go into a MeasurementBuffer,
 // every frame whose IMU coverage is complete is processed right away (oldest first), the
 // trajectory is written to vins_result_no_loop.csv and a callback sees each processed frame.
-// Bad input (IMU gaps, non-finite IMU values) resets the estimator here, in one place.
-// Not thread-safe: one thread feeds it.
+// The bad-input policy lives here, in one place: the buffer drops bad IMU samples and bridges
+// short gaps; a gap too long to bridge resets the estimator (which re-anchors its next
+// initialization to the last trusted pose); a clock jump both streams share is taken out of the
+// stamps (ClockJumpDetector: needs the messages' arrival times). Not thread-safe: one thread
+// feeds it.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <utility>
+#include <variant>
 
+#include "vins_estimator/clock_jump_detector.h"
 #include "vins_estimator/estimator.h"
 #include "vins_estimator/measurement_buffer.h"
 #include "vins_estimator/output/result_writer.h"
@@ -33,6 +40,24 @@ struct ProcessedFrame {
 struct InputOutcome {
   InputStatus status = InputStatus::kAccepted;
   bool estimator_reset = false;  // the input forced a reset of the estimator and the buffer
+  bool held = false;             // held back until a suspected clock jump is decided
+  double clock_jump = 0.0;       // > 0: a clock jump of this many s, shared by both streams
+  size_t spikes_dropped = 0;     // IMU spikes dropped while taking this input
+  double imu_gap = 0.0;          // s: the gap before an IMU sample accepted after one
+};
+
+// Counts of what the input streams did, for diagnostics (indexed by InputStatus).
+struct InputStatistics {
+  static constexpr size_t kStatusCount = static_cast<size_t>(InputStatus::kDroppedBeforeImu) + 1;
+  std::array<size_t, kStatusCount> imu{};
+  std::array<size_t, kStatusCount> frames{};
+  size_t imu_spikes = 0;
+  size_t clock_jumps = 0;
+  double last_clock_jump = 0.0;  // s
+  double last_imu_gap = 0.0;     // s, the last bridged or resetting gap
+  double last_imu_gap_at = -std::numeric_limits<double>::infinity();  // its stamp (IMU clock)
+  size_t imuCount(InputStatus s) const { return imu[static_cast<size_t>(s)]; }
+  size_t frameCount(InputStatus s) const { return frames[static_cast<size_t>(s)]; }
 };
 
 class EstimationLoop {
@@ -43,17 +68,21 @@ class EstimationLoop {
   explicit EstimationLoop(const EstimatorParams& params, FrameCallback on_frame = {});
   ~EstimationLoop();
 
-  // Duplicated / older samples are dropped; a gap over the buffer's limit or a non-finite value
-  // resets the estimator (the sample after a gap starts the new IMU stream).
-  InputOutcome addImu(const ImuSample& sample);
-  // `stamp_ns` is the frame's stamp in integer nanoseconds (written to the CSV as is).
-  InputOutcome addFrame(const FeatureFrame& frame, int64_t stamp_ns);
-  // Resets the estimator and forgets all buffered input (the tracker restarted its tracks).
+  // Bad samples are dropped and short gaps bridged (MeasurementBuffer); a gap over the bridging
+  // limit resets the estimator (the sample after it starts the new IMU stream). `arrival` (s):
+  // when the message arrived (receipt or bag record time); NaN: unknown (no clock-jump check).
+  InputOutcome addImu(const ImuSample& sample,
+                      double arrival = std::numeric_limits<double>::quiet_NaN());
+  // `stamp_ns` is the frame's stamp in integer nanoseconds (written to the CSV as is, also after
+  // a clock jump, so outputs keep the stamps of the inputs they belong to).
+  InputOutcome addFrame(const FeatureFrame& frame, int64_t stamp_ns,
+                        double arrival = std::numeric_limits<double>::quiet_NaN());
+  // The tracker restarted its tracks: the estimator drops its features and carries on
+  // (Estimator::restartTracks); before initialization everything buffered is forgotten. A stream
+  // that really starts over goes back in time, which resets everything (kAcceptedNewStream).
   void restart();
   // A loop match from the pose graph, for the next solve (Estimator::setRelocalization).
-  void setRelocalization(const RelocalizationRequest& request) {
-    estimator_->setRelocalization(request);
-  }
+  void setRelocalization(RelocalizationRequest request);
 
   const Estimator& estimator() const { return *estimator_; }
   const EstimatorParams& params() const { return params_; }
@@ -66,12 +95,26 @@ class EstimationLoop {
   bool waitingForImu() const { return buffer_.pendingFrames() > 0; }
 
   size_t framesProcessed() const { return frames_processed_; }
-  size_t inputResets() const { return input_resets_; }      // gaps, non-finite IMU, restarts
+  size_t inputResets() const { return input_resets_; }  // long gaps, new streams, restarts
   size_t failureResets() const { return failure_resets_; }  // the estimator's own failure resets
   size_t writeFailures() const { return write_failures_; }  // CSV lines that could not be written
+  const InputStatistics& inputStatistics() const { return statistics_; }
+  const MeasurementBuffer& buffer() const { return buffer_; }
+  // Seconds subtracted from the input stamps since the clock jumps recognized so far.
+  double clockShift() const { return clock_.shift(); }
   size_t posesWritten() const { return result_writer_.linesWritten(); }
 
  private:
+  struct HeldFrame {
+    FeatureFrame frame;
+    int64_t stamp_ns;
+  };
+  using HeldInput = std::variant<ImuSample, HeldFrame>;
+
+  // Applies the clock verdict for one input: holds it, or processes it (after the held ones).
+  InputOutcome admit(HeldInput input, ClockJumpDetector::Verdict verdict);
+  InputOutcome takeImu(ImuSample sample);
+  InputOutcome takeFrame(FeatureFrame frame, int64_t stamp_ns);
   void processReadyFrames();
   void resetAll();
   int64_t takePendingStamp(double image_time);
@@ -80,6 +123,11 @@ class EstimationLoop {
   FrameCallback on_frame_;
   std::unique_ptr<Estimator> estimator_;
   MeasurementBuffer buffer_;
+  ClockJumpDetector clock_;
+  std::deque<HeldInput> held_;  // inputs held while a clock jump is being decided
+  // (first stamp on the new clock as stamped, jump): to map relocalization requests' stamps.
+  std::deque<std::pair<double, double>> clock_jumps_;
+  InputStatistics statistics_;
   ResultWriter result_writer_;
   std::deque<std::pair<double, int64_t>> pending_stamps_;  // accepted frames not yet processed
   std::deque<std::pair<double, int64_t>> recent_stamps_;   // the last processed frames
