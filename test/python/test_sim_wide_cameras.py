@@ -222,3 +222,26 @@ def test_camera_rate_follows_the_configs_freq(tmp_path):
     rate = load_camera_rig(str(path)).rate_hz
     figure("camera rate of a config with freq: 40", f"{rate:g} Hz", "40 Hz")
     assert rate == 40.0
+
+
+def test_asl_camera_yaml_names_the_wide_model(tmp_path, wide_rig):
+    from vins_sim.outputs import AslWriter
+    from vins_sim.sensor_config import ImuNoise
+    writer = AslWriter(str(tmp_path))
+    writer.write_sensor_yamls(wide_rig, ImuNoise(), "test")
+    writer.close()
+    storage = cv2.FileStorage(str(tmp_path / "mav0" / "cam0" / "sensor.yaml"),
+                              cv2.FILE_STORAGE_READ)
+    model = storage.getNode("camera_model").string()
+    distortion = storage.getNode("distortion_model").string()
+    intrinsics = [storage.getNode("intrinsics").at(i).real()
+                  for i in range(storage.getNode("intrinsics").size())]
+    storage.release()
+    camera = wide_rig.camera
+    figure(f"{camera.model_type} cam0/sensor.yaml", f"{model} / {distortion} {intrinsics}", "-")
+    if camera.model_type == "KANNALA_BRANDT":
+        assert (model, distortion) == ("pinhole", "equidistant")
+        assert intrinsics == [camera.mu, camera.mv, camera.u0, camera.v0]
+    else:
+        assert (model, distortion) == ("omni", "radial-tangential")
+        assert intrinsics == [camera.xi, camera.gamma1, camera.gamma2, camera.u0, camera.v0]
