@@ -18,6 +18,7 @@ APT_PACKAGES=(
   libgeometry-msgs-dev python3-geometry-msgs libstd-msgs-dev python3-std-msgs
   libvisualization-msgs-dev ros-visualization-msgs python3-visualization-msgs
   rviz xvfb xauth python3-pil
+  libdiagnostic-updater-dev python3-diagnostic-msgs
   libceres-dev libopencv-dev python3-opencv libeigen3-dev libsuitesparse-dev libgoogle-glog-dev
   libgtest-dev googletest
   python3-numpy python3-scipy python3-yaml python3-matplotlib python3-venv python3-pip

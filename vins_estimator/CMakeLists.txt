@@ -3,7 +3,7 @@ project(vins_estimator)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs sensor_msgs nav_msgs geometry_msgs visualization_msgs
-  tf2 tf2_ros cv_bridge camera_model rosbag feature_tracker)
+  tf2 tf2_ros cv_bridge camera_model rosbag feature_tracker diagnostic_msgs diagnostic_updater)
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
@@ -13,7 +13,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES vins_estimator_core
   CATKIN_DEPENDS roscpp std_msgs sensor_msgs nav_msgs geometry_msgs visualization_msgs
-    tf2 tf2_ros cv_bridge camera_model rosbag
+    tf2 tf2_ros cv_bridge camera_model rosbag diagnostic_msgs diagnostic_updater
 )
 
 # ---------------------------------------------------------------------------------------------

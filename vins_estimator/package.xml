@@ -21,6 +21,8 @@
   <depend>camera_model</depend>
   <depend>rosbag</depend>
   <depend>feature_tracker</depend>
+  <depend>diagnostic_msgs</depend>
+  <depend>diagnostic_updater</depend>
   <exec_depend>rviz</exec_depend>
   <test_depend>rosunit</test_depend>
   <test_depend>rostest</test_depend>

@@ -2,8 +2,9 @@
 """rostest: bad input to the vins_estimator node (with the feature tracker, as in euroc.launch).
 Plays the short simulated bag itself at 2x and injects: a feature frame before any IMU and a
 malformed feature message, a duplicated and a backwards IMU stamp, an IMU sample with NaNs, and
-a 1 s IMU gap. The node must stay up, say what happened in its log, re-initialize after the
-resets and publish odometry afterwards."""
+a 1 s IMU gap. The node must stay up, say what happened in its log, and ride through all of it
+without a reset: odometry goes on, frames inside the IMU gap included (bridged). The fault
+classes in full, with the pose jumps scored, are in fault_suite_check.py."""
 import copy
 import math
 import os
@@ -31,8 +32,8 @@ DUPLICATE_AT = 2.5
 BACKWARDS_AT = 5.0  # the node throttles warnings to 1 Hz per kind, so this one must show too
 NAN_AT = 6.0
 GAP_FROM, GAP_TO = 8.0, 9.0
-MAX_REINITIALIZATION_S = 6.0  # from the end of the gap to the first odometry
-MIN_ODOMETRY_AFTER_GAP = 30   # messages (10 Hz frames)
+MAX_ODOMETRY_PAUSE_S = 0.5   # stamps, after initialization (10 Hz frames)
+MIN_ODOMETRY_AFTER_GAP = 30   # messages
 
 # What the node must have logged (substrings of its messages on /rosout).
 EXPECTED_LOG = {
@@ -40,7 +41,7 @@ EXPECTED_LOG = {
     "malformed features": "malformed feature message",
     "duplicated IMU": "duplicated timestamp",
     "backwards IMU": "older than the previous one",
-    "NaN IMU": "non-finite value; estimator reset",
+    "NaN IMU": "non-finite value: dropped",
     "IMU gap": "IMU gap of",
 }
 
@@ -144,19 +145,20 @@ class BadInput(unittest.TestCase):
         figure("vins_estimator alive after bad input", int(alive), 1)
         self.assertTrue(alive)
 
-    def test_publishes_after_bad_input(self):
+    def test_rides_through_bad_input(self):
         with self.lock:
-            stamps = [t - self.bag_start for t in self.odometry_stamps]
+            stamps = sorted(t - self.bag_start for t in self.odometry_stamps)
+        self.assertTrue(stamps, "no odometry at all")
         after_gap = [t for t in stamps if t > GAP_TO]
-        self.assertTrue(after_gap, "no odometry after the IMU gap")
-        reinitialization = after_gap[0] - GAP_TO
-        figure("re-initialization after the 1 s IMU gap, s", "%.2f" % reinitialization,
-               MAX_REINITIALIZATION_S)
+        in_gap = [t for t in stamps if GAP_FROM < t <= GAP_TO]
+        pause = max(b - a for a, b in zip(stamps, stamps[1:])) if len(stamps) > 1 else 0.0
+        figure("longest odometry pause after initialization, s", "%.2f" % pause,
+               MAX_ODOMETRY_PAUSE_S)
+        figure("odometry messages inside the 1 s IMU gap (bridged)", len(in_gap), ">= 5")
         figure("odometry messages after the gap", len(after_gap), MIN_ODOMETRY_AFTER_GAP)
-        self.assertLessEqual(reinitialization, MAX_REINITIALIZATION_S)
+        self.assertLessEqual(pause, MAX_ODOMETRY_PAUSE_S)
+        self.assertGreaterEqual(len(in_gap), 5)
         self.assertGreaterEqual(len(after_gap), MIN_ODOMETRY_AFTER_GAP)
-        # Nothing is published from frames inside the gap.
-        self.assertFalse([t for t in stamps if GAP_FROM + 0.05 < t <= GAP_TO])
 
     def test_bad_input_is_logged(self):
         with self.lock:

@@ -4,6 +4,7 @@
 // frame. The IMU callback also advances the IMU-rate propagation (imu_propagate), so that output
 // does not wait for the optimization.
 #include <camera_model/config_file.h>
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/PointCloud.h>
@@ -26,6 +27,7 @@
 #include "vins_estimator/estimator_params.h"
 #include "vins_estimator/heap_retention.h"
 #include "vins_estimator/output/estimation_loop.h"
+#include "vins_estimator/output/health_monitor.h"
 #include "vins_estimator/output/imu_propagator.h"
 
 namespace vins_estimator {
@@ -69,7 +71,9 @@ class EstimatorNode {
       : params_(params),
         publisher_(private_nh, params),
         loop_(params, [this](const ProcessedFrame& frame, const Estimator&) { onFrame(frame); }),
-        propagator_(Eigen::Vector3d(0.0, 0.0, params.g_norm)) {
+        propagator_(Eigen::Vector3d(0.0, 0.0, params.g_norm)),
+        health_(params) {
+    setUpDiagnostics(nh);
     const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
     imu_sub_ = nh.subscribe(params.imu_topic, 2000, &EstimatorNode::onImu, this, hints);
     feature_sub_ =
@@ -93,6 +97,29 @@ class EstimatorNode {
   }
 
  private:
+  // ---- /diagnostics: one status per concern (HealthMonitor), published once a second ----
+  void setUpDiagnostics(ros::NodeHandle& nh) {
+    updater_.setHardwareID("vins_estimator");
+    report_ = health_.report(ros::Time::now().toSec());
+    for (size_t i = 0; i < report_.size(); ++i) {
+      updater_.add(report_[i].name, [this, i](diagnostic_updater::DiagnosticStatusWrapper& stat) {
+        const HealthStatus& status = report_[i];  // updated just before update(), same thread
+        const unsigned char level = status.level == HealthLevel::kOk ? stat.OK
+                                    : status.level == HealthLevel::kWarn ? stat.WARN
+                                                                          : stat.ERROR;
+        stat.summary(level, status.message);
+        for (const auto& [key, value] : status.values) stat.add(key, value);
+      });
+    }
+    diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
+      {
+        std::lock_guard<std::mutex> lock(health_mutex_);
+        report_ = health_.report(ros::Time::now().toSec());
+      }
+      updater_.force_update();
+    });
+  }
+
   // ---- callbacks (spinner thread): convert, queue ----
   void onImu(const sensor_msgs::ImuConstPtr& msg) {
     const ImuSample sample = ros_io::imuSampleFromMsg(*msg);
@@ -182,6 +209,10 @@ class EstimatorNode {
   void handle(const ImuInput& input) {
     const ImuSample& sample = input.sample;
     const InputOutcome outcome = loop_.addImu(sample, input.arrival);
+    {
+      std::lock_guard<std::mutex> lock(health_mutex_);
+      health_.onImu(input.arrival, outcome);
+    }
     reportClockJump(outcome, sample.t);
     if (outcome.spikes_dropped > 0 && spike_throttle_.allow(InputStatus::kDroppedSpike)) {
       ROS_WARN("vins_estimator: IMU spike near t = %.3f dropped (off its neighbours by more than "
@@ -231,6 +262,10 @@ class EstimatorNode {
 
   void handle(const FrameInput& input) {
     const InputOutcome outcome = loop_.addFrame(input.frame, input.stamp_ns, input.arrival);
+    {
+      std::lock_guard<std::mutex> lock(health_mutex_);
+      health_.onFrame(input.arrival, outcome, input.frame.points.size());
+    }
     reportClockJump(outcome, input.frame.timestamp);
     if (outcome.status == InputStatus::kDroppedBeforeImu) {
       ROS_WARN_THROTTLE(1.0, "vins_estimator: feature frame at t = %.3f arrived before any IMU "
@@ -258,6 +293,10 @@ class EstimatorNode {
   void handle(const RelocalizationRequest& request) { loop_.setRelocalization(request); }
 
   void handle(const RestartInput&) {
+    {
+      std::lock_guard<std::mutex> lock(health_mutex_);
+      health_.onRestart(ros::Time::now().toSec());
+    }
     ROS_WARN("vins_estimator: the feature tracker restarted its tracks: %s",
              loop_.estimator().initialized()
                  ? "the window's features are dropped, the estimator carries on with the IMU"
@@ -269,6 +308,10 @@ class EstimatorNode {
   // Called by the loop right after each processed frame.
   void onFrame(const ProcessedFrame& frame) {
     const Estimator& estimator = loop_.estimator();
+    {
+      std::lock_guard<std::mutex> lock(health_mutex_);
+      health_.onProcessedFrame(ros::Time::now().toSec(), frame, estimator);
+    }
     switch (frame.report.outcome) {
       case FrameOutcome::kInitialized:
         ROS_INFO("vins_estimator: initialized at t = %.3f", frame.stamp);
@@ -311,6 +354,12 @@ class EstimatorNode {
   std::mutex propagator_mutex_;
   ImuPropagator propagator_;
   std::atomic<double> clock_shift_{0.0};  // the loop's clockShift(), for the IMU callback
+
+  std::mutex health_mutex_;
+  HealthMonitor health_;                  // fed by the worker, read by the diagnostics timer
+  diagnostic_updater::Updater updater_;   // diagnostics timer (spinner thread) only
+  std::vector<HealthStatus> report_;      // diagnostics timer only
+  ros::Timer diagnostics_timer_;
 
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;

@@ -1,0 +1,109 @@
+// The health statuses the node publishes on /diagnostics: each fault kind shows on its concern
+// while it lasts (and HealthMonitor::kRecentWindow after), then the status returns to OK.
+#include "vins_estimator/output/health_monitor.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+namespace vins_estimator {
+namespace {
+
+HealthStatus find(const std::vector<HealthStatus>& report, const std::string& concern) {
+  for (const HealthStatus& s : report) {
+    if (s.name.find(concern) != std::string::npos) return s;
+  }
+  throw std::runtime_error("no status " + concern);
+}
+
+// A healthy stream: IMU at 200 Hz, features at 10 Hz, arriving in real time from `t0`.
+void feedHealthy(HealthMonitor& monitor, double t0, double duration) {
+  for (int k = 0; k < duration * 200; ++k) {
+    monitor.onImu(t0 + k * 0.005, InputOutcome{});
+    if (k % 20 == 0) monitor.onFrame(t0 + k * 0.005, InputOutcome{}, 150);
+  }
+}
+
+TEST(HealthMonitor, ReportsEachInputFaultWhileItLasts) {
+  HealthMonitor monitor{EstimatorParams()};
+  feedHealthy(monitor, 0.0, 3.0);
+  std::vector<HealthStatus> report = monitor.report(3.0);
+  ASSERT_EQ(report.size(), 5u);
+  for (const HealthStatus& s : report) std::printf("  %s %s: %s\n", toString(s.level), s.name.c_str(), s.message.c_str());
+  EXPECT_EQ(find(report, "input").level, HealthLevel::kOk) << find(report, "input").message;
+  EXPECT_EQ(find(report, "initialization").level, HealthLevel::kWarn);  // never initialized
+
+  struct Case {
+    InputStatus status;
+    HealthLevel level;
+    const char* reported;
+  };
+  const Case cases[] = {
+      {InputStatus::kAcceptedBridged, HealthLevel::kWarn, "IMU gaps bridged"},
+      {InputStatus::kDroppedNonFinite, HealthLevel::kWarn, "non-finite"},
+      {InputStatus::kDroppedOutOfRange, HealthLevel::kWarn, "out-of-range"},
+      {InputStatus::kDroppedOutOfOrder, HealthLevel::kWarn, "out-of-order"},
+      {InputStatus::kDroppedDuplicate, HealthLevel::kWarn, "duplicated"},
+      {InputStatus::kAcceptedAfterGap, HealthLevel::kError, "too long"},
+      {InputStatus::kAcceptedNewStream, HealthLevel::kError, "restarted"},
+  };
+  double t = 3.0;
+  int reported = 0;
+  for (const Case& c : cases) {
+    InputOutcome fault;
+    fault.status = c.status;
+    monitor.onImu(t, fault);
+    feedHealthy(monitor, t + 0.005, 1.0);
+    const HealthStatus during = find(monitor.report(t + 1.0), "input");
+    std::printf("  %s: %s\n", toString(during.level), during.message.c_str());
+    EXPECT_EQ(during.level, c.level) << c.reported;
+    EXPECT_NE(during.message.find(c.reported), std::string::npos) << during.message;
+    reported += during.level == c.level ? 1 : 0;
+    // Past the window the stream is healthy again.
+    feedHealthy(monitor, t + 1.0, HealthMonitor::kRecentWindow + 0.5);
+    t += 1.0 + HealthMonitor::kRecentWindow + 0.5;
+    EXPECT_EQ(find(monitor.report(t), "input").level, HealthLevel::kOk) << c.reported;
+  }
+  std::printf("  figure: input fault kinds reported = %d/%zu (threshold %zu)\n", reported,
+              std::size(cases), std::size(cases));
+
+  // Spikes and clock jumps ride on accepted samples.
+  InputOutcome spike;
+  spike.spikes_dropped = 2;
+  monitor.onImu(t, spike);
+  InputOutcome jump;
+  jump.clock_jump = 10.0;
+  monitor.onFrame(t, jump, 150);
+  monitor.onFrame(t + 0.45, InputOutcome{}, 0);  // a gap, then a black image
+  const HealthStatus input = find(monitor.report(t + 0.5), "input");
+  EXPECT_NE(input.message.find("2 IMU spikes"), std::string::npos) << input.message;
+  EXPECT_NE(input.message.find("clock jumps"), std::string::npos) << input.message;
+  EXPECT_NE(input.message.find("gaps in the feature frames"), std::string::npos) << input.message;
+  EXPECT_NE(input.message.find("few features"), std::string::npos) << input.message;
+
+  // A silent stream is an error.
+  const HealthStatus silent = find(monitor.report(t + 2.0), "input");
+  EXPECT_EQ(silent.level, HealthLevel::kError);
+  EXPECT_NE(silent.message.find("no IMU for"), std::string::npos) << silent.message;
+}
+
+TEST(HealthMonitor, ReportsTrackingAndSolver) {
+  EstimatorParams params;
+  params.max_solver_time = 0.04;
+  HealthMonitor monitor(params);
+  Estimator estimator(params);  // uninitialized
+  ProcessedFrame frame;
+  frame.report.features_in_window = 5;
+  frame.report.solve_ms = 200.0;
+  frame.report.solver_iterations = 8;
+  monitor.onProcessedFrame(1.0, frame, estimator);
+  const std::vector<HealthStatus> report = monitor.report(1.0);
+  EXPECT_EQ(find(report, "tracking").level, HealthLevel::kWarn);  // not initialized
+  EXPECT_EQ(find(report, "solver").level, HealthLevel::kWarn);
+  EXPECT_NE(find(report, "solver").message.find("200"), std::string::npos);
+  EXPECT_EQ(find(report, "extrinsic").level, HealthLevel::kOk);
+}
+
+}  // namespace
+}  // namespace vins_estimator
