@@ -110,7 +110,7 @@ if(CATKIN_ENABLE_TESTING)
   set(_vins_euroc_config ${VINS_REPO_DIR}/config/euroc/euroc_config.yaml)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_vins_euroc_config})
   file(READ ${_vins_euroc_config} _vins_euroc_config_text)
-  foreach(rostest_name euroc_launch bad_input)
+  foreach(rostest_name euroc_launch bad_input fault_suite)
     string(REGEX REPLACE "output_path: *\"[^\"]*\""
       "output_path: \"${VINS_ROSTEST_DIR}/${rostest_name}_output/\""
       _vins_rostest_config_text "${_vins_euroc_config_text}")
@@ -131,6 +131,9 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES vins_estimator_node vins_offline feature_tracker_node)
   add_rostest(test/bad_input.test ARGS dir:=${VINS_ROSTEST_DIR}
     DEPENDENCIES vins_estimator_node feature_tracker_node)
+  # The fault-injection suite through euroc.launch at 1x (~10 min: 20 bags of 20 s).
+  add_rostest(test/fault_suite.test ARGS dir:=${VINS_ROSTEST_DIR}
+    DEPENDENCIES vins_estimator_node feature_tracker_node pose_graph_node)
   # launch/tum_vi.launch (fisheye, generated mask) on a short simulated fisheye bag.
   set(_vins_tum_vi_config ${VINS_REPO_DIR}/config/tum_vi/tum_vi_config.yaml)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_vins_tum_vi_config})

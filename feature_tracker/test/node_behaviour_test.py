@@ -130,25 +130,23 @@ class NodeBehaviour(unittest.TestCase):
         self.assertEqual(len(images), len(clouds))
         self.assertEqual(images[0].encoding, "bgr8")
 
-    def test_restart_after_time_jump(self):
+    def test_tracks_restart_after_time_gap(self):
+        # A forward jump of the stamps is a gap in the same stream: the tracks restart, but no
+        # restart request goes to the estimator (it bridges the gap with the IMU); only stamps
+        # going back in time are a new stream.
         with self.lock:
             restarts = list(self.restarts)
             clouds = list(self.clouds)
-        figure("restart messages", len(restarts), "1")
-        self.assertEqual(len(restarts), 1)
-        restart_arrival, restart_value = restarts[0][0], restarts[0][1]
-        self.assertTrue(restart_value)
+        figure("restart messages after a forward gap", len(restarts), "0")
+        self.assertEqual(len(restarts), 0)
         jump_time = self.info["stamps"][self.info["jump_index"]]
         before = [(t, m) for t, m in clouds if m.header.stamp.to_sec() < jump_time]
         after = [(t, m) for t, m in clouds if m.header.stamp.to_sec() >= jump_time]
         self.assertTrue(before and after)
-        # Published >= 50 ms apart on each side of the restart, so arrival order is reliable.
-        self.assertLess(before[-1][0], restart_arrival)
-        self.assertLess(restart_arrival, after[0][0])
-        # A new track: no id from before the restart comes back.
+        # New tracks: no id from before the gap comes back.
         old_ids = set(v for _, m in before for v in m.channels[0].values)
         new_ids = set(v for _, m in after for v in m.channels[0].values)
-        figure("ids shared across the restart", len(old_ids & new_ids), "0")
+        figure("ids shared across the gap", len(old_ids & new_ids), "0")
         self.assertFalse(old_ids & new_ids)
 
     def test_tracks_8uc1_images(self):

@@ -43,6 +43,8 @@ constexpr double kJumpLimitInterval = 0.1;
 constexpr double kMaxDeadReckoning = 5.0;
 // Dead-reckoned poses kept for the frames after a reset (more than a window).
 constexpr size_t kAnchorPoses = 64;
+// A frame with fewer features than this is not a keyframe (see process()).
+constexpr size_t kMinKeyframeFeatures = 5;
 // Time between two initialization attempts (s): the SfM is costly and the window changes little.
 constexpr double kInitializationRetryInterval = 0.1;
 // A feature whose mean reprojection error in the window exceeds this (px) is an outlier.
@@ -242,8 +244,12 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   if (slot >= 2 && window_.preintegration(slot - 1)) {
     gyro_rotation = window_.preintegration(slot - 1)->deltaQ();
   }
+  // A frame with (almost) nothing to see (a black or washed-out image) is never a keyframe: it
+  // replaces the second newest frame, so the keyframes before it keep their features and the
+  // IMU interval simply grows, as across an image gap.
   const bool keyframe =
-      features_.addFeaturesCheckParallax(slot, toFrameFeatures(m.frame), td_, gyro_rotation);
+      features_.addFeaturesCheckParallax(slot, toFrameFeatures(m.frame), td_, gyro_rotation) &&
+      m.frame.points.size() >= kMinKeyframeFeatures;
   report.keyframe = keyframe;
 
   if (!extrinsic_rotation_known_ && slot > 0 && window_.preintegration(slot)) {

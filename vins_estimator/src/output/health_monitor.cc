@@ -153,7 +153,7 @@ std::vector<HealthStatus> HealthMonitor::report(double now) const {
 
   // Input streams: rates, silence, and what was dropped, bridged or taken back recently.
   HealthStatus input;
-  input.name = "vins_estimator: input streams";
+  input.name = "input streams";
   const double imu_silence = imu_arrivals_.empty() ? INFINITY : now - imu_arrivals_.back();
   const double frame_silence = frame_arrivals_.empty() ? INFINITY : now - frame_arrivals_.back();
   std::vector<std::string> problems;
@@ -188,7 +188,7 @@ std::vector<HealthStatus> HealthMonitor::report(double now) const {
 
   // Initialization.
   HealthStatus init;
-  init.name = "vins_estimator: initialization";
+  init.name = "initialization";
   const size_t recent_resets = recentCount(now, "failure resets");
   if (initialized_) {
     init.level = recent_resets > 0 ? HealthLevel::kWarn : HealthLevel::kOk;
@@ -207,7 +207,7 @@ std::vector<HealthStatus> HealthMonitor::report(double now) const {
 
   // Tracking quality.
   HealthStatus tracking;
-  tracking.name = "vins_estimator: tracking";
+  tracking.name = "tracking";
   const size_t restarts = recentCount(now, "tracker restarts");
   if (!initialized_) {
     tracking.level = HealthLevel::kWarn;
@@ -229,7 +229,7 @@ std::vector<HealthStatus> HealthMonitor::report(double now) const {
 
   // Solver.
   HealthStatus solver;
-  solver.name = "vins_estimator: solver";
+  solver.name = "solver";
   const double budget_ms = 1000.0 * params_.max_solver_time;
   solver.level = solve_ms_max_ > 2.0 * budget_ms ? HealthLevel::kWarn : HealthLevel::kOk;
   solver.message = solver.level == HealthLevel::kOk
@@ -243,7 +243,7 @@ std::vector<HealthStatus> HealthMonitor::report(double now) const {
 
   // Calibration: how far the estimated extrinsic and td moved from the config.
   HealthStatus calibration;
-  calibration.name = "vins_estimator: extrinsic and td";
+  calibration.name = "extrinsic and td";
   const double td_drift = std::abs(td_ - params_.td);
   const bool drifted = rotation_drift_deg_ > kExtrinsicRotationDriftDeg ||
                        translation_drift_ > kExtrinsicTranslationDrift || td_drift > kTdDrift;

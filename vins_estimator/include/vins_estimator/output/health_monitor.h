@@ -19,7 +19,7 @@ namespace vins_estimator {
 enum class HealthLevel { kOk = 0, kWarn = 1, kError = 2 };
 
 struct HealthStatus {
-  std::string name;     // e.g. "vins_estimator: input streams"
+  std::string name;     // e.g. "input streams" (diagnostic_updater prefixes the node name)
   HealthLevel level = HealthLevel::kOk;
   std::string message;  // one line: what is wrong, or "ok"
   std::vector<std::pair<std::string, std::string>> values;
