@@ -5,7 +5,7 @@ largest output step beyond the true motion, the longest output pause, and the po
 against the clean run's (support_files/fault_injection/report.py).
 
     fault_suite.py --bag data/ci/ci_20s.bag --gt data/ci/groundtruth.tum --work /tmp/faults \
-        [--fault-at 8] [--only NAME ...] [--json out.json]
+        [--fault-at 8] [--only NAME ...] [--extended] [--json out.json]
 The launch-file version of the same suite is the rostest vins_estimator/test/fault_suite.test.
 """
 import argparse
@@ -21,7 +21,7 @@ sys.path.insert(0, os.path.join(REPO, "support_files"))
 
 from fault_injection import report  # noqa: E402
 
-RESETS = re.compile(r"failure resets: (\d+); input resets \(gaps, bad IMU, tracker restarts\): (\d+)")
+RESETS = re.compile(r"failure resets: (\d+); input resets \([^)]*\): (\d+)")
 
 
 def run_offline(exe, config, bag, out_dir):
@@ -45,13 +45,15 @@ def main(argv=None):
     parser.add_argument("--config", default=os.path.join(REPO, "config/euroc/euroc_config.yaml"))
     parser.add_argument("--exe", default=os.path.join(REPO, ".ws/devel/lib/vins_estimator/vins_offline"))
     parser.add_argument("--only", nargs="*")
+    parser.add_argument("--extended", action="store_true", help="also the harder variants")
     parser.add_argument("--json")
     args = parser.parse_args(argv)
 
     bag_dir = os.path.join(args.work, "bags")
     if not os.path.isfile(os.path.join(bag_dir, "faults.json")):
         subprocess.run([sys.executable, os.path.join(HERE, "make_fault_bags.py"), "--bag", args.bag,
-                        "--out", bag_dir, "--fault-at", str(args.fault_at)], check=True)
+                        "--out", bag_dir, "--fault-at", str(args.fault_at)]
+                       + (["--extended"] if args.extended else []), check=True)
     with open(os.path.join(bag_dir, "faults.json")) as stream:
         described = json.load(stream)["faults"]
     _, clean_resets, clean_csv = run_offline(args.exe, args.config, args.bag,

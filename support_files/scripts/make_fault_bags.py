@@ -23,6 +23,8 @@ def main(argv=None):
     parser.add_argument("--fault-at", type=float, default=15.0,
                         help="fault start, s after the first image (default 15)")
     parser.add_argument("--only", nargs="*", help="fault names to write (default all)")
+    parser.add_argument("--extended", action="store_true",
+                        help="also the harder variants (faults.extended_faults)")
     args = parser.parse_args(argv)
 
     with rosbag.Bag(args.bag) as bag:
@@ -31,7 +33,10 @@ def main(argv=None):
     t0 = first_image + args.fault_at
     os.makedirs(args.out, exist_ok=True)
     described = []
-    for faulty, fault in faults.all_faults(messages, t0):
+    classes = faults.all_faults(messages, t0)
+    if args.extended:
+        classes += faults.extended_faults(messages, t0)
+    for faulty, fault in classes:
         if args.only and fault.name not in args.only:
             continue
         path = os.path.join(args.out, fault.name + ".bag")

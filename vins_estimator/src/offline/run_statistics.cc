@@ -40,7 +40,7 @@ void printSummary(const RunSummary& s, std::FILE* out) {
   } else {
     std::fprintf(out, "  initialized at: never\n");
   }
-  std::fprintf(out, "  failure resets: %zu; input resets (gaps, bad IMU, tracker restarts): %zu\n",
+  std::fprintf(out, "  failure resets: %zu; input resets (IMU lost > 30 s, new streams): %zu\n",
                s.failure_resets, s.input_resets);
   std::fprintf(out, "  bag: %.2f s; wall: %.2f s; real-time factor: %.2fx; CPU: %.2f s\n",
                s.bag_duration_s, s.wall_s, s.realTimeFactor(), s.cpu_s);

@@ -141,7 +141,7 @@ void EstimationLoop::restart() {
     return;
   }
   estimator_->restartTracks();
-  ++input_resets_;
+  ++statistics_.tracker_restarts;
 }
 
 void EstimationLoop::resetAll() {

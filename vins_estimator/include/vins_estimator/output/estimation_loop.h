@@ -53,6 +53,7 @@ struct InputStatistics {
   std::array<size_t, kStatusCount> frames{};
   size_t imu_spikes = 0;
   size_t clock_jumps = 0;
+  size_t tracker_restarts = 0;  // soft: the window's features dropped, no reset
   double last_clock_jump = 0.0;  // s
   double last_imu_gap = 0.0;     // s, the last bridged or resetting gap
   double last_imu_gap_at = -std::numeric_limits<double>::infinity();  // its stamp (IMU clock)
@@ -95,7 +96,8 @@ class EstimationLoop {
   bool waitingForImu() const { return buffer_.pendingFrames() > 0; }
 
   size_t framesProcessed() const { return frames_processed_; }
-  size_t inputResets() const { return input_resets_; }  // long gaps, new streams, restarts
+  // Long IMU gaps, new streams, restarts before initialization.
+  size_t inputResets() const { return input_resets_; }
   size_t failureResets() const { return failure_resets_; }  // the estimator's own failure resets
   size_t writeFailures() const { return write_failures_; }  // CSV lines that could not be written
   const InputStatistics& inputStatistics() const { return statistics_; }
