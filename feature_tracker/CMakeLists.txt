@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.16)
 project(feature_tracker)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs sensor_msgs cv_bridge image_transport camera_model)
+  roscpp std_msgs sensor_msgs cv_bridge image_transport camera_model diagnostic_updater)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
 
@@ -24,6 +24,7 @@ add_library(feature_tracker_core
   src/frame_result.cc
   src/feature_tracker.cc
   src/track_drawing.cc
+  src/image_stream_health.cc
 )
 target_include_directories(feature_tracker_core PUBLIC
   include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
@@ -56,6 +57,8 @@ install(DIRECTORY include/feature_tracker/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 
 
 if(CATKIN_ENABLE_TESTING)
+  vins_add_gtest(feature_tracker_test_image_stream_health test/test_image_stream_health.cc
+    LIBRARIES feature_tracker_core)
   vins_add_gtest(feature_tracker_test_params test/test_tracker_params.cc
     LIBRARIES feature_tracker_core)
   vins_add_gtest(feature_tracker_test_field_of_view_mask test/test_field_of_view_mask.cc

@@ -17,6 +17,7 @@
   <depend>cv_bridge</depend>
   <depend>image_transport</depend>
   <depend>camera_model</depend>
+  <depend>diagnostic_updater</depend>
   <build_depend>eigen</build_depend>
 
   <test_depend>rostest</test_depend>

@@ -3,6 +3,7 @@
 // the tracking is feature_tracker::FeatureTracker.
 #include <camera_model/config_file.h>
 #include <cv_bridge/cv_bridge.h>
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <image_transport/image_transport.h>
 #include <opencv2/core.hpp>
 #include <ros/ros.h>
@@ -15,6 +16,7 @@
 #include <string>
 
 #include "feature_tracker/feature_tracker.h"
+#include "feature_tracker/image_stream_health.h"
 #include "feature_tracker/track_drawing.h"
 
 namespace feature_tracker {
@@ -51,12 +53,32 @@ class TrackerNode {
     ROS_INFO("feature_tracker: listening on %s (max_cnt %d, min_dist %d, freq %.1f Hz)",
              params.image_topic.c_str(), params.max_cnt, params.min_dist, params.freq);
     if (params.fisheye) ROS_INFO("feature_tracker: %s", params.fisheye_mask_origin.c_str());
+    // /diagnostics "feature_tracker: image stream", once a second (same thread as onImage).
+    diagnostics_.setHardwareID("feature_tracker");
+    diagnostics_.add("image stream", [this](diagnostic_updater::DiagnosticStatusWrapper& stat) {
+      const ImageStreamHealth::Report r = health_.report(ros::Time::now().toSec());
+      stat.summary(r.level == ImageStreamHealth::Level::kOk     ? stat.OK
+                   : r.level == ImageStreamHealth::Level::kWarn ? stat.WARN
+                                                                : stat.ERROR,
+                   r.message);
+      for (const auto& [key, value] : r.values) stat.add(key, value);
+    });
+    diagnostics_timer_ = nh.createTimer(
+        ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_.force_update(); });
   }
 
  private:
   void onImage(const sensor_msgs::ImageConstPtr& msg) {
+    const double arrival = ros::Time::now().toSec();
     cv_bridge::CvImageConstPtr grey;
-    if (!toGrey(msg, grey)) return;
+    std::string refused;
+    if (!toGrey(msg, grey, &refused)) {
+      health_.onInputEvent(arrival, "images refused (" + refused + ")");
+      return;
+    }
+    if (msg->encoding != enc::MONO8 && msg->encoding != enc::TYPE_8UC1) {
+      health_.onInputEvent(arrival, "images converted from " + msg->encoding + " to grey");
+    }
     FrameResult result;
     try {
       result = tracker_.processImage(grey->image, msg->header.stamp.toSec());
@@ -64,6 +86,7 @@ class TrackerNode {
       ROS_ERROR_THROTTLE(1.0, "feature_tracker: image skipped, tracking failed: %s", e.what());
       return;
     }
+    health_.onImage(arrival, result);
     if (result.tracks_reset) ROS_WARN("feature_tracker: %s", result.message.c_str());
     if (result.restarted) {
       ROS_WARN("feature_tracker: %s", result.message.c_str());
@@ -84,8 +107,11 @@ class TrackerNode {
     }
   }
 
-  bool toGrey(const sensor_msgs::ImageConstPtr& msg, cv_bridge::CvImageConstPtr& grey) {
+  // False (with `refused` set to why) for an image that cannot be made grey.
+  bool toGrey(const sensor_msgs::ImageConstPtr& msg, cv_bridge::CvImageConstPtr& grey,
+              std::string* refused) {
     if (!isSupportedEncoding(msg->encoding)) {
+      *refused = "encoding " + msg->encoding;
       // Once per encoding: a misconfigured camera would otherwise flood the log.
       if (reported_encodings_.insert(msg->encoding).second) {
         ROS_ERROR("feature_tracker: images on %s have encoding '%s'; expected mono8, 8UC1, bgr8, "
@@ -97,6 +123,7 @@ class TrackerNode {
     const std::string problem = layoutProblem(*msg);
     if (!problem.empty()) {
       ROS_ERROR_THROTTLE(1.0, "feature_tracker: malformed image skipped (%s)", problem.c_str());
+      *refused = problem;
       return false;
     }
     try {
@@ -110,6 +137,7 @@ class TrackerNode {
       }
     } catch (const cv_bridge::Exception& e) {
       ROS_ERROR_THROTTLE(1.0, "feature_tracker: image conversion failed: %s", e.what());
+      *refused = "conversion failed";
       return false;
     }
     return true;
@@ -150,6 +178,9 @@ class TrackerNode {
   ros::Publisher feature_pub_;
   ros::Publisher restart_pub_;
   std::set<std::string> reported_encodings_;
+  ImageStreamHealth health_;  // spinner thread only (image callback and diagnostics timer)
+  diagnostic_updater::Updater diagnostics_;
+  ros::Timer diagnostics_timer_;
 };
 
 }  // namespace

@@ -2,8 +2,8 @@
 rviz shows it.
 
 The workspace's install rules are run (the copy step of `catkin_make install`, with DESTDIR so the
-install goes into this test's folder in the build tree) and the install space's setup.bash is
-sourced in an environment without the devel space, so every package, launch file, config,
+install goes into this test's folder in the build tree) and the install space's local_setup.bash
+is sourced in an environment without the devel space, so every package, launch file, config,
 vocabulary, node and shared library must come from the install space. Then, on a private roscore
 and an Xvfb display: `roslaunch vins_estimator euroc.launch` with its default config_path and
 vins_path (the installed config, its output_path redirected into this test's folder),
@@ -161,8 +161,11 @@ class Session:
 
     # -- processes in the install space ------------------------------------------------------
     def in_install_space(self, command):
-        """`command` (a list) run by bash after sourcing the install space's setup.bash."""
-        return ["bash", "-c", 'source "$0/setup.bash" && exec "$@"', self.prefix] + command
+        """`command` (a list) run by bash after sourcing the install space's local_setup.bash:
+        the install space alone. setup.bash would also chain the workspaces that were on
+        CMAKE_PREFIX_PATH when CMake last ran, the devel space included once run_tests.sh has
+        sourced it."""
+        return ["bash", "-c", 'source "$0/local_setup.bash" && exec "$@"', self.prefix] + command
 
     def run(self, command, timeout=60):
         result = subprocess.run(self.in_install_space(command), env=self.env, timeout=timeout,

@@ -7,8 +7,9 @@ with `rosbag play` at 1x. Checked per fault:
 - every pose of vins_result_no_loop.csv is finite;
 - the largest output step beyond the ground truth's own motion stays under MAX_STEP_EXCESS_M;
 - the post-fault ATE stays within MAX_ATE_RATIO of the clean run's (floor report.ATE_FLOOR);
-- /diagnostics shows the fault: the input or tracking status leaves OK while it lasts (the clean
-  run must stay OK there after initialization, so the check can fail).
+- /diagnostics shows the fault: the estimator's input or tracking status or the tracker's image
+  stream status leaves OK while it lasts (the clean run must stay OK there after initialization,
+  so the check can fail; the streams' end after the bag is not counted).
 A table of all figures is printed (figures of the offline runner: support_files/scripts/
 fault_suite.py; both in docs/benchmarks.md)."""
 import json
@@ -38,7 +39,8 @@ MAX_STEP_EXCESS_M = 0.3
 MAX_ATE_RATIO = 2.0
 DIAGNOSTICS_AFTER_S = 5.0  # a fault shows this long after it ended (HealthMonitor::kRecentWindow)
 NODES = ["/feature_tracker", "/vins_estimator", "/pose_graph"]
-WATCHED = ("vins_estimator: input streams", "vins_estimator: tracking")
+WATCHED = ("vins_estimator: input streams", "vins_estimator: tracking",
+           "feature_tracker: image stream")
 
 
 class FaultSuite(unittest.TestCase):
@@ -72,7 +74,8 @@ class FaultSuite(unittest.TestCase):
         bag_start = cls.faults[0]["bag_start"]
         cls.clean = cls.run_launch("clean", cls.bag)
         cls.clean_unhealthy = [d for d in cls.clean["diagnostics"]
-                               if d[0] >= cls.clean["play_start"] + FAULT_AT - 2.0]
+                               if cls.clean["play_start"] + FAULT_AT - 2.0 <= d[0]
+                               <= cls.clean["play_end"]]
         cls.rows = []
         for fault in cls.faults:
             run = cls.run_launch(fault["name"], os.path.join(cls.bag_dir, fault["bag"]))
@@ -80,7 +83,8 @@ class FaultSuite(unittest.TestCase):
             row["dead"] = run["dead"]
             row["resets"] = run["resets"]
             window_start = run["play_start"] + fault["start"] - bag_start - 0.5
-            window_end = run["play_start"] + fault["end"] - bag_start + DIAGNOSTICS_AFTER_S + 1.0
+            window_end = min(run["play_end"], run["play_start"] + fault["end"] - bag_start
+                             + DIAGNOSTICS_AFTER_S + 1.0)
             shown = sorted({"%s %s" % (name.split(": ")[1], level) for t, name, level
                             in run["diagnostics"] if window_start <= t <= window_end})
             row["diagnostics"] = ", ".join(shown) if shown else "none"
@@ -132,6 +136,8 @@ class FaultSuite(unittest.TestCase):
                 play_start = time.time()
                 subprocess.run(["rosbag", "play", "--quiet", "--delay", "0", bag], check=True,
                                env=cls.environment(), stdout=subprocess.DEVNULL)
+                # The streams end with the bag; statuses after that report the silence.
+                play_end = time.time() - 0.5
                 time.sleep(1.5)
                 dead = [node for node in NODES
                         if not rosnode.rosnode_ping(node, max_count=1, verbose=False)]
@@ -155,7 +161,7 @@ class FaultSuite(unittest.TestCase):
         else:
             open(kept, "w").close()
         return {"csv": kept, "dead": dead, "diagnostics": diagnostics,
-                "play_start": play_start, "resets": resets}
+                "play_start": play_start, "play_end": play_end, "resets": resets}
 
     def test_no_node_dies(self):
         dead = {r["fault"]: r["dead"] for r in self.rows if r["dead"]}
