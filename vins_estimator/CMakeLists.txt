@@ -131,7 +131,7 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES vins_estimator_node vins_offline feature_tracker_node)
   add_rostest(test/bad_input.test ARGS dir:=${VINS_ROSTEST_DIR}
     DEPENDENCIES vins_estimator_node feature_tracker_node)
-  # The fault-injection suite through euroc.launch at 1x (~10 min: 20 bags of 20 s).
+  # The fault-injection suite through euroc.launch at 1x (~8 min: 19 bags of 20 s).
   add_rostest(test/fault_suite.test ARGS dir:=${VINS_ROSTEST_DIR}
     DEPENDENCIES vins_estimator_node feature_tracker_node pose_graph_node)
   # launch/tum_vi.launch (fisheye, generated mask) on a short simulated fisheye bag.
