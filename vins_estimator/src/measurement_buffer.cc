@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 
 namespace vins_estimator {
 
@@ -69,23 +68,24 @@ void MeasurementBuffer::judgeUnjudged(bool flush) {
     const ImuSample candidate = unjudged_.front();
     // Neighbours close in time only: across a gap the signal may have changed for real.
     const double reach = 4.0 * std::max(nominal_period_, 1e-3);
-    std::vector<const ImuSample*> group{&candidate};
+    std::array<const ImuSample*, 5> group{&candidate};  // no allocation: 200 calls a second
+    size_t n = 1;
     for (const ImuSample& s : judged_) {
-      if (candidate.t - s.t <= reach) group.push_back(&s);
+      if (candidate.t - s.t <= reach) group[n++] = &s;
     }
     for (size_t i = 1; i < unjudged_.size() && i <= 2; ++i) {
-      if (unjudged_[i].t - candidate.t <= reach) group.push_back(&unjudged_[i]);
+      if (unjudged_[i].t - candidate.t <= reach) group[n++] = &unjudged_[i];
     }
     bool spike = false;
-    if (group.size() >= 3) {
-      std::vector<double> values(group.size());
+    if (n >= 3) {
+      std::array<double, 5> values{};
       for (int axis = 0; axis < 6 && !spike; ++axis) {
         const auto value = [axis](const ImuSample* s) {
           return axis < 3 ? s->acc[axis] : s->gyr[axis - 3];
         };
-        for (size_t k = 0; k < group.size(); ++k) values[k] = value(group[k]);
-        std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-        const double median = values[values.size() / 2];
+        for (size_t k = 0; k < n; ++k) values[k] = value(group[k]);
+        std::nth_element(values.begin(), values.begin() + n / 2, values.begin() + n);
+        const double median = values[n / 2];
         spike = std::abs(value(&candidate) - median) > (axis < 3 ? kSpikeAcc : kSpikeGyr);
       }
     }
