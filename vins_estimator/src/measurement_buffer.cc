@@ -33,16 +33,16 @@ ImuSample interpolate(const ImuSample& a, const ImuSample& b, double t) {
   return s;
 }
 
-bool MeasurementBuffer::withinRange(const ImuSample& sample) const {
-  return sample.acc.cwiseAbs().maxCoeff() <= limits_.acc_range &&
-         sample.gyr.cwiseAbs().maxCoeff() <= limits_.gyr_range;
+bool withinRange(const ImuSample& sample, const ImuInputLimits& limits) {
+  return sample.acc.cwiseAbs().maxCoeff() <= limits.acc_range &&
+         sample.gyr.cwiseAbs().maxCoeff() <= limits.gyr_range;
 }
 
 InputStatus MeasurementBuffer::addImu(const ImuSample& sample) {
   if (!std::isfinite(sample.t) || !sample.acc.allFinite() || !sample.gyr.allFinite()) {
     return InputStatus::kDroppedNonFinite;
   }
-  if (!withinRange(sample)) return InputStatus::kDroppedOutOfRange;
+  if (!withinRange(sample, limits_)) return InputStatus::kDroppedOutOfRange;
   InputStatus status = InputStatus::kAccepted;
   if (last_imu_time_) {
     if (sample.t == *last_imu_time_) return InputStatus::kDroppedDuplicate;

@@ -47,6 +47,9 @@ struct ImuInputLimits {
   double max_bridged_gap = 30.0;  // s
 };
 
+// True when every axis of `sample` lies within the sensor's range.
+bool withinRange(const ImuSample& sample, const ImuInputLimits& limits);
+
 class MeasurementBuffer {
  public:
   // A sample deviating from the median of itself and its (up to) four neighbours by more than
@@ -83,7 +86,6 @@ class MeasurementBuffer {
   double nominalImuPeriod() const { return nominal_period_; }
 
  private:
-  bool withinRange(const ImuSample& sample) const;
   // Judges the oldest unjudged sample once two newer ones are there (or `flush`), releasing it
   // to imu_ unless it is a spike.
   void judgeUnjudged(bool flush);

@@ -126,11 +126,7 @@ class EstimatorNode {
     enqueue(ImuInput{sample, ros::Time::now().toSec()}, /*always_wake=*/false);
     // The propagation runs on the estimator's clock (jumps taken out) and skips samples beyond
     // the sensor's range; spikes within it last until the next state (one frame).
-    const ImuInputLimits& limits = params_.imu_limits;
-    if (!(sample.acc.cwiseAbs().maxCoeff() <= limits.acc_range &&
-          sample.gyr.cwiseAbs().maxCoeff() <= limits.gyr_range)) {
-      return;
-    }
+    if (!withinRange(sample, params_.imu_limits)) return;
     const double shift = clock_shift_.load();
     ImuSample on_estimator_clock = sample;
     on_estimator_clock.t -= shift;
