@@ -50,18 +50,6 @@ constexpr double kInitializationRetryInterval = 0.1;
 // A feature whose mean reprojection error in the window exceeds this (px) is an outlier.
 constexpr double kOutlierReprojectionPx = 3.0;
 
-FrameFeatures toFrameFeatures(const FeatureFrame& frame) {
-  FrameFeatures features;
-  for (const FeaturePoint& p : frame.points) {
-    FeatureMeasurement m;
-    m.point = p.normalized;
-    m.pixel = p.pixel;
-    m.velocity = p.velocity;
-    features[p.id] = m;
-  }
-  return features;
-}
-
 BodyState toBodyState(const FrameState& f) {
   BodyState s;
   s.timestamp = f.timestamp;
@@ -248,7 +236,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   // replaces the second newest frame, so the keyframes before it keep their features and the
   // IMU interval simply grows, as across an image gap.
   const bool keyframe =
-      features_.addFeaturesCheckParallax(slot, toFrameFeatures(m.frame), td_, gyro_rotation) &&
+      features_.addFeaturesCheckParallax(slot, m.frame.points, td_, gyro_rotation) &&
       m.frame.points.size() >= kMinKeyframeFeatures;
   report.keyframe = keyframe;
 

@@ -2,6 +2,7 @@
 
 #include "vins_estimator/triangulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -20,8 +21,9 @@ void requireFrameIndex(int frame, int min_frame, const char* what) {
   }
 }
 
-bool isUsableMeasurement(const FeatureMeasurement& m) {
-  return m.point.allFinite() && m.pixel.allFinite() && m.velocity.allFinite() && m.point.z() > 0.0;
+bool isUsableMeasurement(const FeaturePoint& m) {
+  return m.normalized.allFinite() && m.pixel.allFinite() && m.velocity.allFinite() &&
+         m.normalized.z() > 0.0;
 }
 
 }  // namespace
@@ -61,19 +63,27 @@ FeatureManager::FeatureManager(const FeatureManagerOptions& options) : options_(
 }
 
 bool FeatureManager::addFeaturesCheckParallax(
-    int frame_index, const FrameFeatures& features, double td,
+    int frame_index, const std::vector<FeaturePoint>& points, double td,
     const std::optional<Eigen::Quaterniond>& gyro_rotation) {
   requireFrameIndex(frame_index, 0, "addFeaturesCheckParallax");
   last_tracked_count_ = 0;
   skipped_measurement_count_ = 0;
   last_mean_parallax_.reset();
 
-  for (const auto& [id, m] : features) {
+  points_by_id_.clear();
+  for (const FeaturePoint& p : points) points_by_id_.push_back(&p);
+  std::stable_sort(points_by_id_.begin(), points_by_id_.end(),
+                   [](const FeaturePoint* a, const FeaturePoint* b) { return a->id < b->id; });
+  for (size_t k = 0; k < points_by_id_.size(); ++k) {
+    const FeaturePoint& m = *points_by_id_[k];
+    const int id = m.id;
+    // Of a repeated id only the last point counts (stable sort: the last one comes last).
+    if (k + 1 < points_by_id_.size() && points_by_id_[k + 1]->id == id) continue;
     if (!isUsableMeasurement(m)) {
       ++skipped_measurement_count_;
       continue;
     }
-    const FeatureObservation observation{m.point / m.point.z(), m.pixel, m.velocity, td};
+    const FeatureObservation observation{m.normalized / m.normalized.z(), m.pixel, m.velocity, td};
     const auto found = index_.find(id);
     if (found == index_.end()) {
       FeatureTrack track;

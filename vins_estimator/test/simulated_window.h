@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -63,7 +64,14 @@ struct SimulatedFrame {
   Eigen::Matrix3d R_wb = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_wb = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_wb = Eigen::Vector3d::Zero();
-  FrameFeatures features;
+  std::vector<FeaturePoint> features;  // sorted by id
+
+  const FeaturePoint* find(int feature_id) const {
+    const auto it = std::lower_bound(
+        features.begin(), features.end(), feature_id,
+        [](const FeaturePoint& p, int id) { return p.id < id; });
+    return it != features.end() && it->id == feature_id ? &*it : nullptr;
+  }
 };
 
 struct SimulatedWindow {
@@ -176,9 +184,9 @@ inline double SimulatedWindow::trueDepth(int feature_id, int k) const {
 inline std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> SimulatedWindow::correspondences(
     int a, int b) const {
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> pairs;
-  for (const auto& [id, m] : frames[a].features) {
-    const auto other = frames[b].features.find(id);
-    if (other != frames[b].features.end()) pairs.emplace_back(m.point, other->second.point);
+  for (const FeaturePoint& m : frames[a].features) {
+    const FeaturePoint* other = frames[b].find(m.id);
+    if (other) pairs.emplace_back(m.normalized, other->normalized);
   }
   return pairs;
 }
@@ -233,17 +241,21 @@ inline SimulatedWindow simulateWindow(const SimulationOptions& o) {
         current_id[j] = next_id++;
         window.landmarks[current_id[j]] = points[j];
       }
-      FeatureMeasurement m;
-      m.point = Eigen::Vector3d(X_c.x() / X_c.z() + sigma * normal(rng),
+      FeaturePoint m;
+      m.id = current_id[j];
+      m.normalized = Eigen::Vector3d(X_c.x() / X_c.z() + sigma * normal(rng),
                                 X_c.y() / X_c.z() + sigma * normal(rng), 1.0);
-      m.pixel = Eigen::Vector2d(detail::kFocal * m.point.x() + 376.0,
-                                detail::kFocal * m.point.y() + 240.0);
+      m.pixel = Eigen::Vector2d(detail::kFocal * m.normalized.x() + 376.0,
+                                detail::kFocal * m.normalized.y() + 240.0);
       if (!is_new) {
-        const FeatureMeasurement& previous = window.frames[k - 1].features.at(current_id[j]);
-        m.velocity = (m.point - previous.point).head<2>() / o.frame_interval;
+        const FeaturePoint& previous = *window.frames[k - 1].find(m.id);
+        m.velocity = (m.normalized - previous.normalized).head<2>() / o.frame_interval;
       }
-      window.frames[k].features[current_id[j]] = m;
+      window.frames[k].features.push_back(m);
     }
+    std::vector<FeaturePoint>& features = window.frames[k].features;
+    std::sort(features.begin(), features.end(),
+              [](const FeaturePoint& a, const FeaturePoint& b) { return a.id < b.id; });
   }
 
   // IMU: exact specific force and rate at each sample, plus bias and white noise.

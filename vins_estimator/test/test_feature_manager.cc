@@ -5,10 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 #include <random>
+#include <vector>
 
 namespace vins_estimator {
 namespace {
@@ -20,12 +23,14 @@ using testing::simulateWindow;
 constexpr double kFocal = 460.0;
 
 // `count` features on a grid, all displaced by `shift_px` pixels along x.
-FrameFeatures gridFeatures(int count, double shift_px) {
-  FrameFeatures features;
+std::vector<FeaturePoint> gridFeatures(int count, double shift_px) {
+  std::vector<FeaturePoint> features;
   for (int i = 0; i < count; ++i) {
-    FeatureMeasurement m;
-    m.point = Eigen::Vector3d(-0.5 + 0.1 * (i % 10) + shift_px / kFocal, -0.3 + 0.1 * (i / 10), 1.0);
-    features[i] = m;
+    FeaturePoint m;
+    m.id = i;
+    m.normalized =
+        Eigen::Vector3d(-0.5 + 0.1 * (i % 10) + shift_px / kFocal, -0.3 + 0.1 * (i / 10), 1.0);
+    features.push_back(m);
   }
   return features;
 }
@@ -44,12 +49,35 @@ TEST(FeatureManager, FirstFramesAndWeakTrackingAreKeyframes) {
   EXPECT_TRUE(manager.addFeaturesCheckParallax(1, gridFeatures(50, 0.0), 0.0));
   EXPECT_FALSE(manager.addFeaturesCheckParallax(2, gridFeatures(50, 0.0), 0.0));  // static
   // Only 10 of the new frame's features continue a track: tracking degenerates -> keyframe.
-  FrameFeatures mostly_new = gridFeatures(10, 0.0);
-  for (int i = 100; i < 150; ++i) mostly_new[i] = gridFeatures(1, 0.0).at(0);
+  std::vector<FeaturePoint> mostly_new = gridFeatures(10, 0.0);
+  for (int i = 100; i < 150; ++i) {
+    mostly_new.push_back(gridFeatures(1, 0.0).at(0));
+    mostly_new.back().id = i;
+  }
   EXPECT_TRUE(manager.addFeaturesCheckParallax(3, mostly_new, 0.0));
   std::printf("  figure: tracked features in the weak frame = %d (threshold %d)\n",
               manager.lastTrackedCount(), manager.options().min_tracked_features);
   EXPECT_EQ(manager.lastTrackedCount(), 10);
+}
+
+TEST(FeatureManager, PointsEnterInIdOrderAndARepeatedIdCountsOnce) {
+  std::vector<FeaturePoint> points = gridFeatures(6, 0.0);
+  std::reverse(points.begin(), points.end());  // ids 5, 4, ..., 0
+  FeaturePoint repeated = points[2];           // id 3 again, 1 px further right: this one counts
+  repeated.normalized.x() += 1.0 / kFocal;
+  points.push_back(repeated);
+  FeatureManager manager;
+  manager.addFeaturesCheckParallax(0, points, 0.0);
+  std::vector<int> ids;
+  for (const FeatureTrack& track : manager.tracks()) ids.push_back(track.id);
+  const FeatureTrack& track3 = *std::next(manager.tracks().begin(), 3);
+  const double kept_shift_px = (track3.observations[0].point.x() - (-0.2)) * kFocal;
+  std::printf("  figure: track count = %d (expected 6), id 3 kept at +%.3f px (expected +1)\n",
+              manager.trackCount(), kept_shift_px);
+  EXPECT_EQ(ids, (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(track3.id, 3);
+  EXPECT_NEAR(kept_shift_px, 1.0, 1e-9);
+  EXPECT_EQ(manager.skippedMeasurementCount(), 0);
 }
 
 TEST(FeatureManager, KeyframeDecisionFollowsSyntheticParallax) {
@@ -180,7 +208,7 @@ TEST(FeatureManager, MarginalizingTheOldestFrameKeepsDepthsConsistent) {
   for (const FeatureTrack& track : manager.tracks()) {
     EXPECT_GE(track.observations.size(), 1u);
     for (int k = track.start_frame; k <= track.endFrame(); ++k) {
-      ASSERT_EQ(track.observationIn(k).point, window.frames[k + 1].features.at(track.id).point);
+      ASSERT_EQ(track.observationIn(k).point, window.frames[k + 1].find(track.id)->normalized);
     }
     if (track.depth_status != DepthStatus::kOk) continue;
     const double truth = window.trueDepth(track.id, track.start_frame + 1);
@@ -204,10 +232,10 @@ TEST(FeatureManager, DroppingTheSecondNewestFrameShiftsTheNewest) {
   const int before = manager.trackCount();
   manager.removeSecondNewestFrame(kWindowSize);
   int only_in_dropped = 0;
-  for (const auto& [id, m] : window.frames[kWindowSize - 1].features) {
+  for (const FeaturePoint& m : window.frames[kWindowSize - 1].features) {
     bool elsewhere = false;
     for (int k = 0; k <= kWindowSize; ++k) {
-      if (k != kWindowSize - 1 && window.frames[k].features.count(id)) elsewhere = true;
+      if (k != kWindowSize - 1 && window.frames[k].find(m.id)) elsewhere = true;
     }
     only_in_dropped += elsewhere ? 0 : 1;
   }
@@ -216,7 +244,7 @@ TEST(FeatureManager, DroppingTheSecondNewestFrameShiftsTheNewest) {
   for (const FeatureTrack& track : manager.tracks()) {
     for (int k = track.start_frame; k <= track.endFrame(); ++k) {
       const int sim = k < kWindowSize - 1 ? k : kWindowSize;
-      ASSERT_EQ(track.observationIn(k).point, window.frames[sim].features.at(track.id).point)
+      ASSERT_EQ(track.observationIn(k).point, window.frames[sim].find(track.id)->normalized)
           << "feature " << track.id << " window frame " << k;
     }
     EXPECT_LE(track.endFrame(), kWindowSize - 1);
@@ -230,9 +258,9 @@ TEST(FeatureManager, BadInputIsRejectedClearly) {
   FeatureManager manager;
   EXPECT_THROW(manager.addFeaturesCheckParallax(-1, {}, 0.0), std::invalid_argument);
   EXPECT_THROW(manager.addFeaturesCheckParallax(kWindowSize + 1, {}, 0.0), std::invalid_argument);
-  FrameFeatures features = gridFeatures(30, 0.0);
-  features[1].point.x() = std::numeric_limits<double>::quiet_NaN();
-  features[2].point.z() = -1.0;
+  std::vector<FeaturePoint> features = gridFeatures(30, 0.0);
+  features[1].normalized.x() = std::numeric_limits<double>::quiet_NaN();
+  features[2].normalized.z() = -1.0;
   manager.addFeaturesCheckParallax(0, features, 0.0);
   EXPECT_EQ(manager.skippedMeasurementCount(), 2);
   EXPECT_EQ(manager.trackCount(), 28);

@@ -6,6 +6,7 @@
 // the z coordinate of the feature in its FIRST observing camera (frame start_frame).
 #pragma once
 
+#include "vins_estimator/measurements.h"
 #include "vins_estimator/window_size.h"
 
 #include <Eigen/Core>
@@ -19,17 +20,7 @@
 
 namespace vins_estimator {
 
-// What the feature tracker reports for one feature in one image.
-struct FeatureMeasurement {
-  Eigen::Vector3d point = Eigen::Vector3d::UnitZ();   // undistorted normalized point (x, y, 1)
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();    // (u, v) in the image
-  Eigen::Vector2d velocity = Eigen::Vector2d::Zero(); // d(x, y)/dt on the normalized plane (1/s)
-};
-
-// One frame of the tracker: feature id -> measurement.
-using FrameFeatures = std::map<int, FeatureMeasurement>;
-
-// A measurement as stored in the window, with the camera-IMU time offset the frame was added with
+// A tracker measurement (FeaturePoint, measurements.h) as stored in the window, with the camera-IMU time offset the frame was added with
 // (the td-aware projection factor needs it).
 struct FeatureObservation {
   Eigen::Vector3d point = Eigen::Vector3d::UnitZ();
@@ -104,7 +95,7 @@ class FeatureManager {
   // should marginalize its oldest frame (true) or drop the 2nd newest frame (false).
   //
   // Keyframe when: frame_index < 2 (the first frames are always kept); fewer than
-  // min_tracked_features of `features` continue a known track (tracking degenerates); no feature is
+  // min_tracked_features of `points` continue a known track (tracking degenerates); no feature is
   // seen in both frames frame_index - 2 and frame_index - 1; or the mean parallax of those
   // features between the two frames is >= min_parallax.
   //
@@ -115,10 +106,12 @@ class FeatureManager {
   // 3rd-newest camera with R_{c_{k-2} c_{k-1}} = R_bc^T R_{b_{k-2} b_{k-1}} R_bc, so only the
   // translation-induced part remains. Without it the raw image displacement is used.
   //
+  // The points are taken in id order, whatever order the tracker published them in (new tracks
+  // enter the window in that order); an id repeated in `points` counts once, with its last point.
   // Measurements with a non-finite value or z <= 0 are skipped, and so are ids whose track does
   // not end in frame_index - 1 (a track cannot have gaps); skippedMeasurementCount() reports
   // them. Throws std::invalid_argument when frame_index is outside 0..kWindowSize.
-  bool addFeaturesCheckParallax(int frame_index, const FrameFeatures& features, double td,
+  bool addFeaturesCheckParallax(int frame_index, const std::vector<FeaturePoint>& points, double td,
                                 const std::optional<Eigen::Quaterniond>& gyro_rotation =
                                     std::nullopt);
 
@@ -188,6 +181,8 @@ class FeatureManager {
   Eigen::Matrix3d R_bc_ = Eigen::Matrix3d::Identity();
   std::list<FeatureTrack> tracks_;
   std::map<int, std::list<FeatureTrack>::iterator> index_;  // id -> track
+  std::vector<const FeaturePoint*> points_by_id_;  // addFeaturesCheckParallax's order (kept: no
+                                                   // allocation per frame)
   int last_tracked_count_ = 0;
   int skipped_measurement_count_ = 0;
   std::optional<double> last_mean_parallax_;
