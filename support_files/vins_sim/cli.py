@@ -54,6 +54,12 @@ def build_parser():
                        help="texture size budget (million texels)")
     image.add_argument("--clearance", type=float, default=1.0,
                        help="free distance between boxes and the path (m)")
+    image.add_argument("--scene-from", nargs="+", metavar="TRAJECTORY", default=[],
+                       help="build the scene (room, boxes, textures) around these trajectories "
+                            "instead of the rendered one: bags rendered with the same list (same "
+                            "order) and scene seed share one scene")
+    image.add_argument("--scene-seed", type=int,
+                       help="seed of the scene and textures (default: --seed)")
     image.add_argument("--knot-spacing", type=float, default=0.1,
                        help="trajectory smoothing resolution (s)")
     return parser
@@ -80,6 +86,8 @@ def options_from_args(args):
         edge_supersampling=args.edge_supersampling,
         texel_budget=args.texel_budget * 1e6,
         clearance=args.clearance,
+        scene_trajectory_paths=tuple(args.scene_from),
+        scene_seed=args.scene_seed,
         ground_truth_topic=args.gt_topic,
         write_bag=not args.no_bag,
         write_asl=not args.no_asl,

@@ -61,6 +61,11 @@ class SimulationOptions:
     edge_supersampling: int = 3
     texel_budget: float = 40e6
     clearance: float = 1.0  # m kept free between boxes and the path
+    # Shared scene: the room, boxes and textures are built around these trajectories (all of
+    # them, whole length) instead of the rendered one, so several bags see one scene when they
+    # name the same files in the same order with the same scene seed. Empty = the rendered path.
+    scene_trajectory_paths: Sequence[str] = ()
+    scene_seed: Optional[int] = None  # seeds the scene and textures; None = seed
     ground_truth_topic: str = "auto"  # auto | vicon | leica | none
     write_bag: bool = True
     write_asl: bool = True
@@ -77,6 +82,9 @@ class SimulationOptions:
         if self.ground_truth_topic not in ("auto", "vicon", "leica", "none"):
             raise SimulationError(f"ground-truth topic style '{self.ground_truth_topic}' is not "
                                   f"one of auto, vicon, leica, none")
+        for path in self.scene_trajectory_paths:
+            if not os.path.isfile(path):
+                raise SimulationError(f"scene trajectory '{path}' does not exist")
         if self.workers < 1:
             raise SimulationError(f"workers must be >= 1, got {self.workers}")
         if not self.texel_budget > 1e5:
@@ -227,6 +235,39 @@ def camera_poses(trajectory, rig, stamps_ns):
     return rotations, positions
 
 
+def _shared_scene_paths(options, rig):
+    """Body + camera positions (IMU rate) and camera positions (camera rate) along the whole of
+    every scene trajectory, sampled the same way whatever is rendered (no interpolation option,
+    no start offset or duration), so every bag of a shared scene builds the same room."""
+    paths, cameras = [], []
+    imu_rate = ImuNoise().rate_hz
+    for trajectory_path in options.scene_trajectory_paths:
+        try:
+            trajectory = SmoothTrajectory(read_trajectory(trajectory_path), options.knot_spacing)
+        except ValueError as error:
+            raise SimulationError(f"{trajectory_path}: {error}") from error
+        valid_begin, valid_end = trajectory.valid_interval
+        begin_ns = trajectory.origin_ns + int(np.ceil(valid_begin * 1e9))
+        end_ns = trajectory.origin_ns + int(np.floor(valid_end * 1e9))
+        imu_stamps, camera_stamps = _synthetic_timelines(begin_ns, end_ns, imu_rate, rig.rate_hz)
+        paths.append(trajectory.evaluate_ns(imu_stamps).positions)
+        paths.append(camera_poses(trajectory, rig, imu_stamps)[1])
+        cameras.append(camera_poses(trajectory, rig, camera_stamps)[1])
+    return np.concatenate(paths), np.concatenate(cameras)
+
+
+def _check_path_fits_scene(scene, path, options):
+    """The rendered path must lie in the shared room, clear of its boxes."""
+    outside = ~scene.contains(path)
+    blocked = [box for box in scene.boxes if np.min(box.distance(path)) < 0.5 * options.clearance]
+    if np.any(outside) or blocked:
+        raise SimulationError(
+            f"the rendered trajectory leaves the shared scene built from "
+            f"{', '.join(options.scene_trajectory_paths)} ({int(np.sum(outside))} path points "
+            f"outside the room, {len(blocked)} boxes closer than {0.5 * options.clearance:g} m): "
+            f"name it in --scene-from too")
+
+
 def prepare(options, log=print):
     options.validate()
     started = time.perf_counter()
@@ -250,18 +291,26 @@ def prepare(options, log=print):
     ground_truth = _ground_truth(trajectory, imu, poses)
     rotations_wc, positions_wc = camera_poses(trajectory, rig, camera_stamps)
 
-    # Scene around the path actually travelled, textures sharp at its closest approaches.
+    # Scene around the path actually travelled (or the shared scene's paths), textures sharp at
+    # the closest approaches of the camera.
     path = np.concatenate([ground_truth.positions, camera_poses(trajectory, rig,
                                                                 imu.stamps_ns)[1]])
-    scene = build_scene(path, np.random.default_rng([options.seed, STREAM_SCENE]),
+    texel_points = positions_wc
+    if options.scene_trajectory_paths:
+        rendered_path = path
+        path, texel_points = _shared_scene_paths(options, rig)
+    scene_seed = options.seed if options.scene_seed is None else options.scene_seed
+    scene = build_scene(path, np.random.default_rng([scene_seed, STREAM_SCENE]),
                         clearance=options.clearance)
+    if options.scene_trajectory_paths:
+        _check_path_fits_scene(scene, rendered_path, options)
     sources = TextureSources()
     if not sources.photo_paths:
         log("[vins_sim] warning: no photo textures found (install python3-skimage or "
             "matplotlib); using procedural textures only")
-    texel_sizes = choose_texel_sizes(scene, positions_wc, rig.camera.fx, options.texel_budget)
+    texel_sizes = choose_texel_sizes(scene, texel_points, rig.camera.fx, options.texel_budget)
     images = make_scene_textures(scene, texel_sizes,
-                                 np.random.default_rng([options.seed, STREAM_TEXTURES]), sources)
+                                 np.random.default_rng([scene_seed, STREAM_TEXTURES]), sources)
     atlas = MipAtlas(images, [(s.width, s.height) for s in scene.surfaces])
     settings = RenderSettings(options.pixel_noise_sigma, options.vignetting,
                               options.edge_supersampling)
