@@ -91,6 +91,16 @@ BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
     std::fprintf(options_.log, "[vins_offline] %s\n", tracker_params_.fisheye_mask_origin.c_str());
   }
   tracker_ = std::make_unique<feature_tracker::FeatureTracker>(tracker_params_);
+  if (!options.initialization_log.empty()) {
+    initialization_log_.reset(std::fopen(options.initialization_log.c_str(), "w"));
+    if (!initialization_log_) {
+      throw std::runtime_error("cannot write the initialization log '" +
+                               options.initialization_log + "'");
+    }
+    std::fprintf(initialization_log_.get(),
+                 "# attempt,<bag s>,refused|accepted,<message>\n"
+                 "# window,<bag s>,<frame image stamp s>,px,py,pz,qw,qx,qy,qz,vx,vy,vz\n");
+  }
   loop_ = std::make_unique<EstimationLoop>(
       estimator_params_,
       [this](const ProcessedFrame& frame, const Estimator& estimator) { onFrame(frame, estimator); });
@@ -123,6 +133,10 @@ void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator)
       handOutKeyframe(*keyframe, estimator);
     }
   }
+  if (frame.report.outcome == FrameOutcome::kInitializing && !frame.report.message.empty()) {
+    ++summary_.initialization_refusals;
+  }
+  if (initialization_log_) logInitialization(frame, estimator);
   switch (frame.report.outcome) {
     case FrameOutcome::kInitialized:
       ++summary_.initializations;
@@ -136,6 +150,23 @@ void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator)
       break;
     default:
       break;
+  }
+}
+
+void BagRunner::logInitialization(const ProcessedFrame& frame, const Estimator& estimator) {
+  const FrameReport& report = frame.report;
+  const bool accepted = report.outcome == FrameOutcome::kInitialized;
+  if (!accepted && (report.outcome != FrameOutcome::kInitializing || report.message.empty())) {
+    return;
+  }
+  std::FILE* out = initialization_log_.get();
+  std::fprintf(out, "attempt,%.3f,%s,%s\n", frame.stamp - bag_start_,
+               accepted ? "accepted" : "refused", report.message.c_str());
+  if (!accepted) return;
+  for (const BodyState& s : estimator.windowStates()) {
+    std::fprintf(out, "window,%.3f,%.9f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f,%.6f,%.6f,%.6f\n",
+                 frame.stamp - bag_start_, s.timestamp - estimator.timeOffset(), s.p.x(), s.p.y(),
+                 s.p.z(), s.q.w(), s.q.x(), s.q.y(), s.q.z(), s.v.x(), s.v.y(), s.v.z());
   }
 }
 

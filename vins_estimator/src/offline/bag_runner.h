@@ -58,6 +58,10 @@ struct BagRunOptions {
   // Tracker and estimator on two threads (same results, ~1.5x less wall time on two cores).
   bool pipelined = true;
   double progress_interval = 10.0;  // bag seconds between progress lines; <= 0: none
+  // When set: a CSV of every initialization attempt (bag time, refused / accepted, the reason)
+  // and, for each accepted one, the window's states (for scoring scale and gravity against
+  // ground truth: support_files/scripts/score_initialization.py).
+  std::string initialization_log;
   std::FILE* log = stderr;          // progress and warnings
   // Called on the estimator thread, in bag order, for every new keyframe (empty: images are not
   // kept and the run is exactly the plain VIO run). Exceptions end the run.
@@ -99,6 +103,7 @@ class BagRunner {
   // Estimator side: feeds one input to the EstimationLoop (and prints progress).
   void feedEstimator(const EstimatorInput& input);
   void onFrame(const ProcessedFrame& frame, const Estimator& estimator);
+  void logInitialization(const ProcessedFrame& frame, const Estimator& estimator);
   // Finds the keyframe's image among the recent ones and calls options_.on_keyframe.
   void handOutKeyframe(const KeyframeOutput& keyframe, const Estimator& estimator);
   // Thread-safe: both threads warn.
@@ -123,6 +128,7 @@ class BagRunner {
   // Estimator thread, with on_keyframe: the images of the last frames fed (the keyframe is the
   // frame two before the newest processed one; frames may wait for IMU data before processing).
   std::deque<std::pair<int64_t, cv_bridge::CvImageConstPtr>> recent_images_;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> initialization_log_{nullptr, &std::fclose};
 };
 
 }  // namespace offline

@@ -14,7 +14,7 @@ void printUsage(const std::string& program, const std::string& outputs, std::FIL
   const std::string indent(program.size() + 8, ' ');
   std::fprintf(out,
                "usage: %s <config.yaml> <bag> [--output-dir D] [--vins-folder F]\n"
-               "%s[--wall-clock-budget] [--single-thread] [--progress S]\n"
+               "%s[--wall-clock-budget] [--single-thread] [--progress S] [--initialization-log F]\n"
                "  --output-dir D        write %s there instead of the config's output_path\n"
                "  --vins-folder F       folder holding config/fisheye_mask.jpg and support_files/ "
                "(default: two folders above the config's if it has config/ or support_files/, "
@@ -23,7 +23,9 @@ void printUsage(const std::string& program, const std::string& outputs, std::FIL
                "then depend on the machine's load)\n"
                "  --single-thread       track and estimate on one thread (same results, slower)\n"
                "  --progress S          a progress line every S seconds of bag (0: none; "
-               "default 10)\n",
+               "default 10)\n"
+               "  --initialization-log F  CSV of the initialization attempts (reasons) and the "
+               "accepted windows' states\n",
                program.c_str(), indent.c_str(), outputs.c_str());
 }
 
@@ -36,7 +38,8 @@ CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::stri
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
-    if (arg == "--output-dir" || arg == "--vins-folder" || arg == "--progress") {
+    if (arg == "--output-dir" || arg == "--vins-folder" || arg == "--progress" ||
+        arg == "--initialization-log") {
       if (!has_value) {
         std::fprintf(err, "%s: %s needs a value\n", program.c_str(), arg.c_str());
         return CommandLineOutcome::kError;
@@ -46,6 +49,8 @@ CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::stri
         options->output_dir = value;
       } else if (arg == "--vins-folder") {
         options->vins_folder = value;
+      } else if (arg == "--initialization-log") {
+        options->initialization_log = value;
       } else {
         char* end = nullptr;
         options->progress_interval = std::strtod(value.c_str(), &end);

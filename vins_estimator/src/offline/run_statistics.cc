@@ -35,10 +35,14 @@ void printSummary(const RunSummary& s, std::FILE* out) {
   std::fprintf(out, "  frames processed: %zu; poses written: %zu; inputs dropped: %zu\n",
                s.frames_processed, s.poses_written, s.input_problems);
   if (s.initialized_at) {
-    std::fprintf(out, "  initialized at: %.2f s after the bag start (%zu initialization%s)\n",
-                 *s.initialized_at, s.initializations, s.initializations == 1 ? "" : "s");
+    std::fprintf(out,
+                 "  initialized at: %.2f s after the bag start (%zu initialization%s, %zu "
+                 "attempts refused)\n",
+                 *s.initialized_at, s.initializations, s.initializations == 1 ? "" : "s",
+                 s.initialization_refusals);
   } else {
-    std::fprintf(out, "  initialized at: never\n");
+    std::fprintf(out, "  initialized at: never (%zu attempts refused)\n",
+                 s.initialization_refusals);
   }
   std::fprintf(out, "  failure resets: %zu; input resets (IMU lost > 30 s, new streams): %zu\n",
                s.failure_resets, s.input_resets);

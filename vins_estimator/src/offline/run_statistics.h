@@ -28,6 +28,7 @@ struct RunSummary {
   size_t input_problems = 0;       // IMU / frames dropped by the measurement buffer
   std::optional<double> initialized_at;  // s after the first message of the bag
   size_t initializations = 0;      // successful initializations (1 + re-initializations)
+  size_t initialization_refusals = 0;  // attempts the initializer refused (too little motion...)
   size_t failure_resets = 0;       // the estimator's failure detection
   size_t input_resets = 0;         // IMU gaps, non-finite IMU, tracker restarts
   double bag_duration_s = 0.0;

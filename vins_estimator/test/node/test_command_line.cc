@@ -27,7 +27,8 @@ CommandLineOutcome parse(std::vector<std::string> args, BagRunOptions* options) 
 TEST(CommandLine, ReadsEveryOption) {
   BagRunOptions options;
   ASSERT_EQ(parse({"cfg.yaml", "run.bag", "--output-dir", "/tmp/o", "--vins-folder", "/v",
-                   "--wall-clock-budget", "--single-thread", "--progress", "2.5"},
+                   "--wall-clock-budget", "--single-thread", "--progress", "2.5",
+                   "--initialization-log", "/tmp/init.csv"},
                   &options),
             CommandLineOutcome::kRun);
   EXPECT_EQ(options.config_file, "cfg.yaml");
@@ -37,6 +38,7 @@ TEST(CommandLine, ReadsEveryOption) {
   EXPECT_TRUE(options.wall_clock_solver_budget);
   EXPECT_FALSE(options.pipelined);
   EXPECT_DOUBLE_EQ(options.progress_interval, 2.5);
+  EXPECT_EQ(options.initialization_log, "/tmp/init.csv");
 }
 
 TEST(CommandLine, DefaultsArePipelinedWithoutWallClockBudget) {
@@ -52,6 +54,7 @@ TEST(CommandLine, RefusesBadCommandLines) {
   EXPECT_EQ(parse({"a", "b", "c"}, &options), CommandLineOutcome::kError) << "three positionals";
   EXPECT_EQ(parse({"a", "b", "--progress", "soon"}, &options), CommandLineOutcome::kError);
   EXPECT_EQ(parse({"a", "b", "--output-dir"}, &options), CommandLineOutcome::kError);
+  EXPECT_EQ(parse({"a", "b", "--initialization-log"}, &options), CommandLineOutcome::kError);
   EXPECT_EQ(parse({"a", "b", "--fast"}, &options), CommandLineOutcome::kError);
   EXPECT_EQ(parse({"--help"}, &options), CommandLineOutcome::kHelpShown);
 }

@@ -1,0 +1,180 @@
+#!/usr/bin/env python3
+"""Scores the initialization of a vins_offline run against ground truth.
+
+Reads the run's `--initialization-log` CSV (attempts and the accepted windows' states), the
+ground truth (TUM: t x y z qx qy qz qw, body = IMU frame, world z up) and optionally the run's
+vins_result_no_loop.csv, and prints one line per accepted initialization:
+
+- time to first pose (bag start -> the accepted frame) and the motion onset from the ground
+  truth (first time the body is 5 cm or 5 deg away from its start pose): the lag between them
+  is what the initializer could still gain;
+- refused attempts before it, grouped by reason;
+- scale error: similarity (Umeyama) fit of the window's positions onto the ground truth
+  (|s - 1|), with the window's true travel;
+- gravity error: angle between the estimated and the true "up" direction in the body frame
+  (roll/pitch error), the largest over the window's frames;
+- with --est: the same two figures over the first --after seconds of output poses (after the
+  first window optimizations).
+
+Usage: score_initialization.py --gt GT.tum --log init.csv [--est vins_result_no_loop.csv]
+       [--name NAME] [--after 3] [--json OUT]
+"""
+import argparse
+import collections
+import csv
+import json
+import re
+import sys
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+ONSET_DISTANCE_M = 0.05
+ONSET_ANGLE_DEG = 5.0
+
+
+def load_tum(path):
+    rows = [r for r in np.loadtxt(path, comments="#") if np.all(np.isfinite(r))]
+    data = np.array(rows)
+    return data[:, 0], data[:, 1:4], Rotation.from_quat(data[:, 4:8])
+
+
+class GroundTruth:
+    def __init__(self, path):
+        self.t, self.p, self.R = load_tum(path)
+        self.slerp = Slerp(self.t, self.R)
+
+    def at(self, stamps):
+        stamps = np.asarray(stamps)
+        inside = (stamps >= self.t[0]) & (stamps <= self.t[-1])
+        stamps = stamps[inside]
+        p = np.column_stack([np.interp(stamps, self.t, self.p[:, i]) for i in range(3)])
+        return inside, p, self.slerp(stamps)
+
+    def motion_onset(self):
+        """First time the body is ONSET_DISTANCE_M or ONSET_ANGLE_DEG from its start pose."""
+        distance = np.linalg.norm(self.p - self.p[0], axis=1)
+        angle = np.degrees((self.R[0].inv() * self.R).magnitude())
+        moved = np.nonzero((distance > ONSET_DISTANCE_M) | (angle > ONSET_ANGLE_DEG))[0]
+        return self.t[moved[0]] if len(moved) else float("nan")
+
+
+def umeyama_scale(est, gt):
+    """Scale s of the similarity gt ~ s R est + t (least squares)."""
+    mu_e, mu_g = est.mean(axis=0), gt.mean(axis=0)
+    e, g = est - mu_e, gt - mu_g
+    cov = g.T @ e / len(est)
+    U, D, Vt = np.linalg.svd(cov)
+    S = np.eye(3)
+    if np.linalg.det(U) * np.linalg.det(Vt) < 0:
+        S[2, 2] = -1
+    var_e = (e ** 2).sum() / len(est)
+    return float(np.trace(np.diag(D) @ S) / var_e)
+
+
+def up_error_deg(R_est, R_gt):
+    """Angle between the world up direction seen in the estimated and in the true body frame."""
+    up = np.array([0.0, 0.0, 1.0])
+    a = R_est.inv().apply(up)
+    b = R_gt.inv().apply(up)
+    cos = np.clip(np.sum(a * b, axis=1), -1.0, 1.0)
+    return np.degrees(np.arccos(cos))
+
+
+def score_poses(gt, stamps, positions, quats_wxyz):
+    inside, p_gt, R_gt = gt.at(stamps)
+    p = np.asarray(positions)[inside]
+    q = np.asarray(quats_wxyz)[inside]
+    R = Rotation.from_quat(q[:, [1, 2, 3, 0]])
+    travel = float(np.max(np.linalg.norm(p_gt - p_gt[0], axis=1))) if len(p_gt) else 0.0
+    scale = umeyama_scale(p, p_gt) if len(p) >= 3 and travel > 1e-3 else float("nan")
+    gravity = up_error_deg(R, R_gt)
+    return {
+        "scale_error_pct": 100.0 * abs(scale - 1.0),
+        "gravity_error_deg_max": float(np.max(gravity)),
+        "gravity_error_deg_mean": float(np.mean(gravity)),
+        "true_travel_m": travel,
+        "poses": int(len(p)),
+    }
+
+
+def reason_kind(message):
+    """The reason without its numbers, so that refusals group by kind."""
+    kind = re.sub(r"[-+]?\d[\d.e+-]*", "#", message)
+    return kind.split(":")[0] + (":" + kind.split(":")[1] if kind.count(":") >= 1 else "")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--gt", required=True)
+    parser.add_argument("--log", required=True)
+    parser.add_argument("--est")
+    parser.add_argument("--name", default="")
+    parser.add_argument("--after", type=float, default=3.0)
+    parser.add_argument("--json")
+    args = parser.parse_args()
+
+    gt = GroundTruth(args.gt)
+    attempts, windows = [], collections.defaultdict(list)
+    with open(args.log) as f:
+        for line in f:
+            if line.startswith("#"):
+                continue
+            kind, rest = line.rstrip("\n").split(",", 1)
+            if kind == "attempt":
+                bag_t, outcome, message = rest.split(",", 2)
+                attempts.append((float(bag_t), outcome, message))
+            elif kind == "window":
+                values = [float(v) for v in rest.split(",")]
+                windows[values[0]].append(values[1:])
+
+    results = []
+    refusals = collections.Counter()
+    for bag_t, outcome, message in attempts:
+        if outcome == "refused":
+            refusals[reason_kind(message)] += 1
+            continue
+        window = np.array(windows[bag_t])
+        bag_start = window[-1, 0] - bag_t
+        result = {"name": args.name, "first_pose_s": bag_t,
+                  "motion_onset_s": gt.motion_onset() - bag_start,
+                  "refused_before": sum(refusals.values()),
+                  "refusal_reasons": dict(refusals.most_common())}
+        result["at_acceptance"] = score_poses(gt, window[:, 0], window[:, 1:4], window[:, 4:8])
+        if args.est:
+            with open(args.est) as f:
+                rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+            est = np.array([[float(v) for v in r[:8]] for r in rows])
+            est[:, 0] *= 1e-9
+            t0 = window[-1, 0]
+            mask = (est[:, 0] >= t0 - 1e-6) & (est[:, 0] <= t0 + args.after)
+            if mask.sum() >= 3:
+                result["first_seconds"] = score_poses(gt, est[mask, 0], est[mask, 1:4],
+                                                      est[mask, 4:8])
+        results.append(result)
+        refusals = collections.Counter()
+
+    for r in results:
+        a = r["at_acceptance"]
+        line = ("%s first pose %.2f s (motion onset %.2f s, lag %.2f s), %d refused before; "
+                "at acceptance: scale error %.2f %%, gravity error max %.2f deg (travel %.2f m)"
+                % (r["name"], r["first_pose_s"], r["motion_onset_s"],
+                   r["first_pose_s"] - r["motion_onset_s"], r["refused_before"],
+                   a["scale_error_pct"], a["gravity_error_deg_max"], a["true_travel_m"]))
+        if "first_seconds" in r:
+            b = r["first_seconds"]
+            line += ("; first %.0f s of output: scale error %.2f %%, gravity error max %.2f deg"
+                     % (args.after, b["scale_error_pct"], b["gravity_error_deg_max"]))
+        print(line)
+        for reason, count in r["refusal_reasons"].items():
+            print("    %4d x %s" % (count, reason))
+    if not results:
+        print("%s never initialized (%d refused attempts)" % (args.name, len(attempts)))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=1)
+    return 0 if results else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
