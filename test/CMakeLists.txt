@@ -7,6 +7,7 @@ vins_add_pytest(sim_rendering python/test_sim_rendering.py)
 vins_add_pytest(sim_outputs python/test_sim_outputs.py)
 vins_add_pytest(sim_wide_cameras python/test_sim_wide_cameras.py)
 vins_add_pytest(sim_shared_scene python/test_sim_shared_scene.py)
+vins_add_pytest(sim_hard_images python/test_sim_hard_images.py)
 
 # The shipped configs and the launch files that name them.
 vins_add_pytest(configs python/test_configs.py)

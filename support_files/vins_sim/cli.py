@@ -1,8 +1,10 @@
 """Command line of support_files/scripts/simulate_euroc.py."""
 import argparse
+import dataclasses
 import os
 import sys
 
+from . import hard_imaging
 from .sensor_config import DEFAULT_CAMERA_CONFIG, SensorConfigError
 from .simulation import DEFAULT_BUILTIN_DURATION, SimulationError, SimulationOptions, run
 from .trajectory_io import TrajectoryFormatError
@@ -62,7 +64,71 @@ def build_parser():
                        help="seed of the scene and textures (default: --seed)")
     image.add_argument("--knot-spacing", type=float, default=0.1,
                        help="trajectory smoothing resolution (s)")
+    hard = parser.add_argument_group(
+        "harder images (all off by default; --hard sets a preset, the options below override it)")
+    hard.add_argument("--hard", action="store_true",
+                      help="5-8 ms motion blur, auto-exposure with dim zones and bright pools, "
+                           "shot and read noise, weak texture on a quarter of the surfaces")
+    hard.add_argument("--exposure", type=float, metavar="MS",
+                      help="motion blur: exposure time (ms) integrated along the trajectory")
+    hard.add_argument("--max-exposure", type=float, metavar="MS",
+                      help="the auto-exposure may lengthen the exposure up to this (ms)")
+    hard.add_argument("--blur-step", type=float, metavar="PX",
+                      help="sub-frame blur samples at most this image motion apart (1.5 px)")
+    hard.add_argument("--max-blur-samples", type=int, metavar="N",
+                      help="at most N renders per frame for the blur (6)")
+    hard.add_argument("--rolling-shutter", action="store_true",
+                      help="rolling shutter with the camera config's rolling_shutter_tr "
+                           "(the config must have rolling_shutter: 1)")
+    hard.add_argument("--rolling-shutter-tr", type=float, metavar="MS",
+                      help="rolling shutter with this frame read-out time (ms)")
+    hard.add_argument("--auto-exposure", action="store_true",
+                      help="auto-exposure with a gain lagging the metered brightness")
+    hard.add_argument("--exposure-target", type=float, metavar="GREY",
+                      help="mean grey level the auto-exposure aims at (110)")
+    hard.add_argument("--dim-zones", type=float, metavar="PER_10M2",
+                      help="dim zones per 10 m^2 of floor")
+    hard.add_argument("--bright-pools", type=float, metavar="PER_10M2",
+                      help="bright pools of light per 10 m^2 of floor")
+    hard.add_argument("--shot-noise", type=float, metavar="E_PER_GREY",
+                      help="photon noise: photo-electrons per grey level at unit gain")
+    hard.add_argument("--read-noise", type=float, metavar="GREY",
+                      help="read noise sigma (grey levels before the gain)")
+    hard.add_argument("--weak-texture", type=float, metavar="FRACTION",
+                      help="share of the surfaces given a weak, low-contrast texture")
+    hard.add_argument("--weak-texture-contrast", type=float, metavar="C",
+                      help="their contrast relative to the original texture (0.15)")
     return parser
+
+
+def hard_imaging_from_args(args):
+    """The --hard preset (or nothing) with the explicitly given hard-image options on top."""
+    settings = hard_imaging.HARD_PRESET if args.hard else hard_imaging.HardImaging()
+    changes = {}
+    if args.exposure is not None:
+        changes["exposure_s"] = args.exposure * 1e-3
+    if args.max_exposure is not None:
+        changes["max_exposure_s"] = args.max_exposure * 1e-3
+    elif args.exposure is not None and not args.hard:
+        changes["max_exposure_s"] = args.exposure * 1e-3
+    for option, field in (("blur_step", "blur_step_px"), ("max_blur_samples", "max_blur_samples"),
+                          ("exposure_target", "exposure_target"), ("dim_zones", "dim_zones"),
+                          ("bright_pools", "bright_pools"), ("shot_noise", "electrons_per_level"),
+                          ("read_noise", "read_noise"), ("weak_texture", "weak_texture_fraction"),
+                          ("weak_texture_contrast", "weak_texture_contrast")):
+        if getattr(args, option) is not None:
+            changes[field] = getattr(args, option)
+    if args.auto_exposure:
+        changes["auto_exposure"] = True
+    if args.rolling_shutter_tr is not None:
+        changes["rolling_shutter_tr"] = args.rolling_shutter_tr * 1e-3
+    elif args.rolling_shutter:
+        readout = hard_imaging.rolling_shutter_readout(args.camera_config)
+        if not readout > 0:
+            raise SimulationError(f"--rolling-shutter: '{args.camera_config}' has no "
+                                  f"rolling_shutter: 1 with a rolling_shutter_tr > 0")
+        changes["rolling_shutter_tr"] = readout
+    return dataclasses.replace(settings, **changes)
 
 
 def options_from_args(args):
@@ -92,7 +158,8 @@ def options_from_args(args):
         write_bag=not args.no_bag,
         write_asl=not args.no_asl,
         bag_name=args.bag_name,
-        workers=args.workers)
+        workers=args.workers,
+        hard_imaging=hard_imaging_from_args(args))
 
 
 def main(argv=None):

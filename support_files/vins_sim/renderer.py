@@ -167,11 +167,14 @@ def box_normalized_bounds(box, rotation_wc, position_wc):
 
 
 class Renderer:
-    def __init__(self, camera, scene, atlas, settings=RenderSettings()):
+    def __init__(self, camera, scene, atlas, settings=RenderSettings(), lighting=None):
+        """lighting: optional function RayHits -> illumination factor (N,) that scales the
+        texture's grey value (scene lighting that varies in space; None = even)."""
         self.camera = camera
         self.scene = scene
         self.atlas = atlas
         self.settings = settings
+        self.lighting = lighting
         self.cache = PixelRayCache(camera)
         self.vignette = self._vignette_map(camera, settings.vignetting)
         n = int(settings.edge_supersampling)
@@ -190,18 +193,23 @@ class Renderer:
     def _box_bounds(self, rotation_wc, position_wc):
         return [box_normalized_bounds(box, rotation_wc, position_wc) for box in self.scene.boxes]
 
-    def _tile_candidates(self, bounds):
-        """Candidate function for Scene.cast over the cached rays: rays of overlapping tiles."""
+    def _tile_candidates(self, bounds, tiles=slice(None)):
+        """Candidate function for Scene.cast over the cached rays of `tiles` (a slice of tile
+        indices; the rays are numbered from its first tile): rays of overlapping tiles."""
         cache = self.cache
+        first = tiles.start or 0
+        tile_low, tile_high = cache.tile_low[:, tiles], cache.tile_high[:, tiles]
+        wide_tiles = cache.wide_tiles[(cache.wide_tiles >= first) &
+                                      (cache.wide_tiles < first + tile_low.shape[1])] - first
 
         def candidates(index):
             if bounds[index] is None:  # wholly behind the image plane: only wide rays reach it
-                overlap = cache.wide_tiles
+                overlap = wide_tiles
             else:
                 low, high = bounds[index]
-                overlap = np.nonzero((cache.tile_high[0] >= low[0]) & (cache.tile_low[0] <= high[0])
-                                     & (cache.tile_high[1] >= low[1])
-                                     & (cache.tile_low[1] <= high[1]))[0]
+                overlap = np.nonzero((tile_high[0] >= low[0]) & (tile_low[0] <= high[0])
+                                     & (tile_high[1] >= low[1])
+                                     & (tile_low[1] <= high[1]))[0]
             return (overlap[:, None] * (TILE * TILE) + self._tile_rays[None, :]).ravel()
         return candidates
 
@@ -233,7 +241,10 @@ class Renderer:
         cos_incidence = np.maximum(hits.cos_incidence, self.settings.min_cos_incidence)
         # Footprint area on the surface: pixel area on z=1 times depth^2 / (|ray| cos(incidence)).
         footprint = np.sqrt(areas * hits.depth ** 2 / (ray_norms * cos_incidence))
-        return self.atlas.sample(hits.surface, hits.u, hits.v, footprint), hits
+        values = self.atlas.sample(hits.surface, hits.u, hits.v, footprint)
+        if self.lighting is not None:
+            values *= self.lighting(hits)
+        return values, hits
 
     def render_clean(self, rotation_wc, position_wc):
         """Noise-free float32 image (before vignetting), z-depth (m) and surface index maps."""
@@ -257,7 +268,64 @@ class Renderer:
             self._supersample_edges(image, surface, rotation_wc, position_wc, bounds)
         return image, depth, surface
 
+    def render_clean_rolling(self, rotations_wc, positions_wc):
+        """Rolling shutter: like render_clean, but each band of TILE image rows is seen from its
+        own camera pose (rotations_wc (H / TILE, 3, 3), positions_wc (H / TILE, 3), top band
+        first). Returns the image and the surface index map."""
+        cache = self.cache
+        if len(rotations_wc) != cache.tiles_y or len(positions_wc) != cache.tiles_y:
+            raise ValueError(f"rolling shutter needs {cache.tiles_y} band poses")
+        rays = cache.normalized if cache.rays is None else cache.rays
+        band_rays = cache.tiles_x * TILE * TILE
+        values = np.empty(rays.shape[1], np.float32)
+        surfaces = np.empty(rays.shape[1], np.int32)
+        band_bounds = []
+        for band, (rotation_wc, position_wc) in enumerate(zip(rotations_wc, positions_wc)):
+            bounds = self._box_bounds(rotation_wc, position_wc)
+            band_bounds.append(bounds)
+            rows = slice(band * band_rays, (band + 1) * band_rays)
+            tiles = slice(band * cache.tiles_x, (band + 1) * cache.tiles_x)
+            values[rows], hits = self._shade(rays[:, rows], cache.areas[rows],
+                                             cache.ray_norms[rows], rotation_wc, position_wc,
+                                             self._tile_candidates(bounds, tiles))
+            surfaces[rows] = hits.surface
+        image = cache.from_tile_major(values)
+        surface = cache.from_tile_major(surfaces)
+        if cache.invalid is not None:
+            image[cache.invalid] = 0.0
+            surface[cache.invalid] = -1
+        if len(self.subpixel_offsets) > 1:
+            rows, cols = self._edge_pixels(surface)
+            for band, bounds in enumerate(band_bounds):
+                in_band = (rows >= band * TILE) & (rows < (band + 1) * TILE)
+                self._supersample_pixels(image, rows[in_band], cols[in_band],
+                                         rotations_wc[band], positions_wc[band], bounds)
+        return image, surface
+
+    def render_pixels(self, rotation_wc, position_wc, rows, cols):
+        """Noise-free grey values (after vignetting) at the centres of the pixels (rows, cols),
+        without edge supersampling: a cheap sparse view of the image (exposure metering)."""
+        cache = self.cache
+        rays = cache.interpolate(np.asarray(cols, float), np.asarray(rows, float))
+        if cache.rays is None:
+            ray_norms = np.sqrt(1.0 + rays[0] ** 2 + rays[1] ** 2)
+        else:
+            ray_norms = np.ones(rays.shape[1])
+        areas = cache.from_tile_major(cache.areas)[rows, cols]
+        bounds = self._box_bounds(rotation_wc, position_wc)
+        values, _ = self._shade(rays, areas, ray_norms, rotation_wc, position_wc,
+                                self._ray_candidates(bounds, rays))
+        values = values * self.vignette[rows, cols]
+        if cache.invalid is not None:
+            values[cache.invalid[rows, cols]] = 0.0
+        return values
+
     def _supersample_edges(self, image, surface, rotation_wc, position_wc, bounds):
+        rows, cols = self._edge_pixels(surface)
+        self._supersample_pixels(image, rows, cols, rotation_wc, position_wc, bounds)
+
+    def _edge_pixels(self, surface):
+        """Pixels (rows, cols) whose neighbours see a different surface."""
         edge = np.zeros(surface.shape, bool)
         horizontal = surface[:, 1:] != surface[:, :-1]
         vertical = surface[1:, :] != surface[:-1, :]
@@ -267,7 +335,9 @@ class Renderer:
         edge[:-1, :] |= vertical
         if self.cache.invalid is not None:
             edge &= ~self.cache.unclean  # sub-pixel rays there would mix in stand-in rays
-        rows, cols = np.nonzero(edge)
+        return np.nonzero(edge)
+
+    def _supersample_pixels(self, image, rows, cols, rotation_wc, position_wc, bounds):
         if len(rows) == 0:
             return
         samples = len(self.subpixel_offsets)

@@ -19,6 +19,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import builtin_trajectory
+from . import hard_imaging
+from .hard_imaging import HardFrames, HardImaging, SceneLighting, weaken_textures
 from .imu_synthesis import DEFAULT_GRAVITY, ImuMeasurements, read_imu_csv, synthesize_imu
 from .outputs import GROUND_TRUTH_RATES_HZ, AslWriter, BagWriter, write_tum_ground_truth
 from .renderer import Renderer, RenderSettings
@@ -71,6 +73,7 @@ class SimulationOptions:
     write_asl: bool = True
     bag_name: Optional[str] = None  # default: <basename of output_dir>.bag
     workers: int = 2
+    hard_imaging: HardImaging = HardImaging()  # blur, rolling shutter, exposure, noise, textures
 
     def validate(self):
         if self.trajectory_path is None and self.real_imu_path is not None:
@@ -93,6 +96,10 @@ class SimulationOptions:
             value = getattr(self, name)
             if value is not None and len(value) != 3:
                 raise SimulationError(f"{name} needs 3 values, got {len(value)}")
+        try:
+            self.hard_imaging.validate()
+        except ValueError as error:
+            raise SimulationError(str(error)) from error
 
     def ground_truth_style(self):
         if self.ground_truth_topic != "auto":
@@ -126,8 +133,12 @@ class Simulation:
     renderer: Renderer
     texture_sources: TextureSources
     timings: dict = field(default_factory=dict)
+    hard_frames: Optional[HardFrames] = None  # set when hard-image effects change the frames
+    weak_texture_surfaces: Sequence[int] = ()
 
     def render_frame(self, index):
+        if self.hard_frames is not None:
+            return self.hard_frames.render_frame(index)
         rng = np.random.default_rng([self.options.seed, STREAM_PIXEL_NOISE, int(index)])
         image, _ = self.renderer.render(self.camera_rotations[index],
                                         self.camera_positions[index], rng)
@@ -311,12 +322,24 @@ def prepare(options, log=print):
     texel_sizes = choose_texel_sizes(scene, texel_points, rig.camera.fx, options.texel_budget)
     images = make_scene_textures(scene, texel_sizes,
                                  np.random.default_rng([scene_seed, STREAM_TEXTURES]), sources)
+    hard = options.hard_imaging
+    weak_surfaces = ()
+    if hard.weak_texture_fraction > 0:
+        images, weak_surfaces = weaken_textures(
+            images, hard.weak_texture_fraction, hard.weak_texture_contrast,
+            np.random.default_rng([scene_seed, hard_imaging.STREAM_WEAK_TEXTURES]))
     atlas = MipAtlas(images, [(s.width, s.height) for s in scene.surfaces])
+    lighting = (SceneLighting(scene, hard, np.random.default_rng(
+        [scene_seed, hard_imaging.STREAM_LIGHTING])) if hard.varies_lighting else None)
     settings = RenderSettings(options.pixel_noise_sigma, options.vignetting,
                               options.edge_supersampling)
-    renderer = Renderer(rig.camera, scene, atlas, settings)
+    renderer = Renderer(rig.camera, scene, atlas, settings, lighting)
     simulation = Simulation(options, rig, trajectory, imu, noise, camera_stamps, rotations_wc,
                             positions_wc, ground_truth, scene, renderer, sources)
+    simulation.weak_texture_surfaces = [int(s) for s in weak_surfaces]
+    if hard.changes_frames:
+        simulation.hard_frames = HardFrames(
+            simulation, hard, lambda stamps: camera_poses(trajectory, rig, stamps), log)
     simulation.timings["prepare_s"] = time.perf_counter() - started
     simulation.timings["texels"] = atlas.texel_count
     return simulation
@@ -470,9 +493,15 @@ def _write_info(simulation, summary, style):
         "boxes": [{"center": b.center.tolist(), "half_extents": b.half_extents.tolist(),
                    "yaw": b.yaw} for b in scene.boxes],
         "texture_sources": simulation.texture_sources.describe(),
+        "weak_texture_surfaces": list(simulation.weak_texture_surfaces),
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(),
                     "numpy": np.__version__, "opencv": cv2.__version__},
         "summary": summary,
     }
+    frames = simulation.hard_frames
+    if frames is not None:
+        info["hard_frames"] = {"exposure_factor": frames.factors.tolist(),
+                               "exposure_s": frames.exposures.tolist(),
+                               "blur_samples": frames.sample_counts.tolist()}
     with open(os.path.join(simulation.options.output_dir, "sim_info.json"), "w") as handle:
         json.dump(info, handle, indent=2, default=float)
