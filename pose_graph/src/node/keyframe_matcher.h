@@ -23,7 +23,10 @@ class KeyframeMatcher {
     Image image;
   };
 
-  explicit KeyframeMatcher(size_t max_images = 400) : max_images_(max_images) {}
+  // `poses_only`: keyframes are complete with their pose alone (loop_closure 0: the graph needs
+  // no points or images, so the node does not even subscribe to them).
+  explicit KeyframeMatcher(size_t max_images = 400, bool poses_only = false)
+      : max_images_(max_images), poses_only_(poses_only) {}
 
   void addPose(int64_t stamp_ns, Pose pose) { poses_.emplace_back(stamp_ns, std::move(pose)); }
   void addPoints(int64_t stamp_ns, Points points) {
@@ -38,6 +41,12 @@ class KeyframeMatcher {
   // The oldest complete keyframe, if any. Poses whose image or points are gone (a newer one is
   // already there) are dropped with a message in `problems`.
   bool next(Match* match, std::vector<std::string>* problems) {
+    if (poses_only_ && !poses_.empty()) {
+      match->stamp_ns = poses_.front().first;
+      match->pose = std::move(poses_.front().second);
+      poses_.pop_front();
+      return true;
+    }
     while (!poses_.empty()) {
       const int64_t stamp = poses_.front().first;
       dropOlder(&images_, stamp);
@@ -73,6 +82,7 @@ class KeyframeMatcher {
   }
 
   size_t max_images_;
+  bool poses_only_;
   std::deque<std::pair<int64_t, Pose>> poses_;
   std::deque<std::pair<int64_t, Points>> points_;
   std::deque<std::pair<int64_t, Image>> images_;

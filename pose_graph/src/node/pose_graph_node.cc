@@ -29,6 +29,7 @@ using Matcher = ros_io::KeyframeMatcher<nav_msgs::OdometryConstPtr, sensor_msgs:
                                         sensor_msgs::ImageConstPtr>;
 constexpr int kMaxSequencePaths = 9;  // path_1 .. path_9, as the original
 constexpr size_t kKeyOdometryCount = 10;
+constexpr size_t kMaxBufferedImages = 400;  // 20 s of a 20 Hz camera
 
 std::unique_ptr<LoopSource> makeLoopSource(const PoseGraphParams& params) {
   if (!params.loop_closure) return nullptr;
@@ -42,7 +43,8 @@ class PoseGraphNode {
         shift_(params.visualization_shift_x, params.visualization_shift_y, 0.0),
         R_bc_(params.R_bc),
         t_bc_(params.t_bc),
-        closure_(params, &graph_, makeLoopSource(params)) {
+        closure_(params, &graph_, makeLoopSource(params)),
+        matcher_(kMaxBufferedImages, /*poses_only=*/!params.loop_closure) {
     if (params.load_previous_pose_graph) {
       closure_.loadPrevious();
       ROS_INFO("pose_graph: loaded %zu keyframes from %s", graph_.size(),
@@ -65,12 +67,18 @@ class PoseGraphNode {
     odometry_pub_ = private_nh.advertise<nav_msgs::Odometry>("odometry_rect", 1000);
 
     subs_.push_back(nh.subscribe("/vins_estimator/keyframe_pose", 2000, &PoseGraphNode::onPose, this));
-    subs_.push_back(
-        nh.subscribe("/vins_estimator/keyframe_point", 2000, &PoseGraphNode::onPoints, this));
-    subs_.push_back(nh.subscribe(params.image_topic, 2000, &PoseGraphNode::onImage, this));
+    // Without loop closure the graph is the keyframe poses alone: not receiving the images
+    // (20 Hz, 360 kB each) and points is most of what makes the idle node cheap.
+    if (params.loop_closure) {
+      subs_.push_back(
+          nh.subscribe("/vins_estimator/keyframe_point", 2000, &PoseGraphNode::onPoints, this));
+      subs_.push_back(nh.subscribe(params.image_topic, 2000, &PoseGraphNode::onImage, this));
+    }
     subs_.push_back(nh.subscribe("/vins_estimator/odometry", 2000, &PoseGraphNode::onOdometry, this));
-    subs_.push_back(
-        nh.subscribe("/vins_estimator/imu_propagate", 2000, &PoseGraphNode::onPropagated, this));
+    if (params.visualize_imu_forward) {  // 200 Hz messages only their camera marker needs
+      subs_.push_back(
+          nh.subscribe("/vins_estimator/imu_propagate", 2000, &PoseGraphNode::onPropagated, this));
+    }
     subs_.push_back(
         nh.subscribe("/vins_estimator/extrinsic", 2000, &PoseGraphNode::onExtrinsic, this));
     subs_.push_back(nh.subscribe("/vins_estimator/relo_relative_pose", 2000,
@@ -145,7 +153,6 @@ class PoseGraphNode {
   }
 
   void onPropagated(const nav_msgs::OdometryConstPtr& msg) {
-    if (!params_.visualize_imu_forward) return;
     Eigen::Vector3d p_vio, p;
     Eigen::Quaterniond q_vio, q;
     std::string error;
@@ -218,7 +225,13 @@ class PoseGraphNode {
   void process(const Matcher::Match& match) {
     KeyframeInput input;
     std::string error;
-    if (!ros_io::keyframeInputFromMsgs(*match.pose, *match.points, *match.image, &input, &error)) {
+    const bool converted =
+        params_.loop_closure
+            ? ros_io::keyframeInputFromMsgs(*match.pose, *match.points, *match.image, &input,
+                                            &error)
+            : ros_io::poseFromOdometry(*match.pose, &input.p_vio, &input.q_vio, &error);
+    input.timestamp = match.pose->header.stamp.toSec();
+    if (!converted) {
       ROS_WARN("pose_graph: keyframe at %.3f s skipped: %s", match.stamp_ns * 1e-9, error.c_str());
       return;
     }

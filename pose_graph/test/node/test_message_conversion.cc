@@ -5,6 +5,7 @@
 #include <sensor_msgs/image_encodings.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "node/keyframe_matcher.h"
 
@@ -203,6 +204,25 @@ TEST(KeyframeMatcher, PairsByStampAndDropsWhatCannotMatch) {
   ASSERT_EQ(problems.size(), 1u);
   EXPECT_NE(problems[0].find("no keyframe points"), std::string::npos);
   EXPECT_EQ(matcher.pendingPoses(), 0u);
+}
+
+// loop_closure 0: a pose is a complete keyframe, in arrival order, with nothing else buffered.
+TEST(KeyframeMatcher, PosesOnlyNeedNoPointsOrImages) {
+  KeyframeMatcher<int, int, int> matcher(5, /*poses_only=*/true);
+  KeyframeMatcher<int, int, int>::Match match;
+  std::vector<std::string> problems;
+  EXPECT_FALSE(matcher.next(&match, &problems));
+  matcher.addPose(4, 40);
+  matcher.addPose(7, 70);
+  ASSERT_TRUE(matcher.next(&match, &problems));
+  EXPECT_EQ(match.stamp_ns, 4);
+  EXPECT_EQ(match.pose, 40);
+  ASSERT_TRUE(matcher.next(&match, &problems));
+  EXPECT_EQ(match.stamp_ns, 7);
+  EXPECT_FALSE(matcher.next(&match, &problems));
+  EXPECT_TRUE(problems.empty());
+  std::cout << "  figure: poses-only matcher: 2 keyframes from 2 poses, "
+            << matcher.bufferedImages() << " images buffered\n";
 }
 
 }  // namespace
