@@ -1,25 +1,9 @@
 // The feature tracker lifts ~150 points per frame: lifting and projecting must not allocate.
-// This binary replaces the global operator new to count heap allocations.
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <vins_test/allocation_counter.h>
 
 #include "camera_model/camera.h"
 #include "camera_test_utils.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* memory = std::malloc(size == 0 ? 1 : size)) return memory;
-  throw std::bad_alloc();
-}
-void operator delete(void* memory) noexcept { std::free(memory); }
-void operator delete(void* memory, std::size_t) noexcept { std::free(memory); }
 
 namespace camera_model {
 namespace {
@@ -31,10 +15,10 @@ TEST(CameraModels, LiftAndProjectDoNotAllocate) {
       testing_utils::testDataPath("mei_752x480.yaml"),
       testing_utils::testDataPath("scaramuzza_1280x960.yaml")};
   for (const std::string& file : files) {
-    const long at_start = g_allocations.load();
+    const long at_start = vins_test::heapAllocations();
     const CameraPtr camera = loadCameraFromYaml(file);
     const auto grid = testing_utils::imageGrid(*camera, 16.0);
-    const long before = g_allocations.load();
+    const long before = vins_test::heapAllocations();
     ASSERT_GT(before - at_start, 0) << "the counting operator new is not in effect";
     double checksum = 0.0;
     for (const Eigen::Vector2d& pixel : grid) {
@@ -48,7 +32,7 @@ TEST(CameraModels, LiftAndProjectDoNotAllocate) {
       camera->undistToPlane(Eigen::Vector2d(0.1, 0.2), reprojected);
       checksum += reprojected.x() + J(0, 0) + sphere.z();
     }
-    const long allocations = g_allocations.load() - before;
+    const long allocations = vins_test::heapAllocations() - before;
     std::printf("  figure: %s heap allocations in %zu lift/project calls = %ld (threshold 0)\n",
                 modelTypeToString(camera->modelType()).c_str(), 4 * grid.size(), allocations);
     EXPECT_EQ(allocations, 0);

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <vector>
 
 #include "camera_model/pinhole_camera.h"
 #include "camera_test_utils.h"
@@ -61,12 +63,8 @@ TEST(MeiCamera, ProjectsRaysBehindTheCamera) {
   EXPECT_LT(angle, 1e-9);
 }
 
-TEST(MeiCamera, ZeroXiEqualsPinhole) {
-  // xi = 0 reduces the unified model to the pinhole radtan model with f = gamma.
-  const MeiParameters mei_params = loadCamera().parameters();
-  MeiParameters zero_xi = mei_params;
-  zero_xi.xi = 0.0;
-  const MeiCamera mei(zero_xi);
+// The pinhole radtan camera with the MEI camera's distortion and f = gamma, c = (u0, v0).
+PinholeCamera pinholeWithMeiIntrinsics(const MeiParameters& mei_params) {
   PinholeParameters pinhole_params;
   pinhole_params.image_width = mei_params.image_width;
   pinhole_params.image_height = mei_params.image_height;
@@ -78,7 +76,16 @@ TEST(MeiCamera, ZeroXiEqualsPinhole) {
   pinhole_params.fy = mei_params.gamma2;
   pinhole_params.cx = mei_params.u0;
   pinhole_params.cy = mei_params.v0;
-  const PinholeCamera pinhole(pinhole_params);
+  return PinholeCamera(pinhole_params);
+}
+
+TEST(MeiCamera, ZeroXiEqualsPinhole) {
+  // xi = 0 reduces the unified model to the pinhole radtan model with f = gamma.
+  const MeiParameters mei_params = loadCamera().parameters();
+  MeiParameters zero_xi = mei_params;
+  zero_xi.xi = 0.0;
+  const MeiCamera mei(zero_xi);
+  const PinholeCamera pinhole = pinholeWithMeiIntrinsics(mei_params);
   double worst_pixel = 0.0;
   double worst_ray = 0.0;
   for (const auto& pixel : imageGrid(mei, 16.0)) {
@@ -98,6 +105,77 @@ TEST(MeiCamera, ZeroXiEqualsPinhole) {
               "(thresholds 1e-12, 1e-9)\n", worst_ray, worst_pixel);
   EXPECT_LT(worst_ray, 1e-12);
   EXPECT_LT(worst_pixel, 1e-9);
+}
+
+// Undistorted lenses, pixels worked out by hand: with xi = 1 the model is the stereographic
+// projection, r = gamma tan(theta / 2); in general r = gamma sin(theta) / (cos(theta) + xi).
+// (For xi > 1 two rays share a pixel; the lift returns the one nearer the axis, as chosen here.)
+TEST(MeiCamera, NonZeroXiProjectsKnownRaysWhereWorkedOutByHand) {
+  struct Case {
+    double xi;
+    Eigen::Vector3d point;
+    Eigen::Vector2d pixel;
+  };
+  const double s3 = std::sqrt(3.0);
+  const std::vector<Case> cases = {
+      {1.0, {1.0, 0.0, 1.0}, {376.0 + 400.0 * (std::sqrt(2.0) - 1.0), 240.0}},  // tan(22.5 deg)
+      {1.0, {0.0, 2.0, 0.0}, {376.0, 240.0 + 400.0}},                            // tan(45 deg)
+      {0.5, {1.0, 0.0, s3}, {376.0 + 400.0 * 0.5 / (s3 / 2.0 + 0.5), 240.0}},     // 30 deg
+      {2.0, {-3.0, 0.0, 0.0}, {376.0 - 400.0 * 0.5, 240.0}},                      // 90 deg
+      {2.0, {0.0, s3, 1.0}, {376.0, 240.0 + 400.0 * s3 / 5.0}},                   // 60 deg
+  };
+  double worst_pixel = 0.0;
+  double worst_ray = 0.0;
+  for (const Case& c : cases) {
+    MeiParameters params;
+    params.image_width = 752;
+    params.image_height = 480;
+    params.xi = c.xi;
+    params.gamma1 = params.gamma2 = 400.0;
+    params.u0 = 376.0;
+    params.v0 = 240.0;
+    const MeiCamera camera(params);
+    Eigen::Vector2d pixel;
+    camera.spaceToPlane(c.point, pixel);
+    Eigen::Vector3d ray;
+    camera.liftSphere(c.pixel, ray);
+    worst_pixel = std::max(worst_pixel, (pixel - c.pixel).norm());
+    worst_ray = std::max(worst_ray, (ray - c.point.normalized()).norm());
+  }
+  std::printf("  figure: MEI xi in {0.5, 1, 2} vs hand-computed pixels: max error %.2e px, lifted "
+              "rays %.2e (thresholds 1e-9, 1e-12)\n", worst_pixel, worst_ray);
+  EXPECT_LT(worst_pixel, 1e-9);
+  EXPECT_LT(worst_ray, 1e-12);
+}
+
+// With distortion: by the model's definition, MEI projects P like the pinhole radtan camera
+// projects the ray from the shifted centre, (Px, Py, Pz + xi |P|).
+TEST(MeiCamera, NonZeroXiWithDistortionEqualsPinholeFromTheShiftedCentre) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(0.0, 1.5);  // up to 86 deg off the axis
+  std::uniform_real_distribution<double> azimuth(-M_PI, M_PI);
+  double worst = 0.0;
+  for (const MeiCamera& camera : testCameras()) {
+    const double xi = camera.parameters().xi;
+    const PinholeCamera pinhole = pinholeWithMeiIntrinsics(camera.parameters());
+    for (int i = 0; i < 500; ++i) {
+      const double theta = angle(rng);
+      const double phi = azimuth(rng);
+      // Keep to the lens's calibrated field (|m| <= 0.6, where the radtan polynomial is monotonic).
+      if (std::sin(theta) / (std::cos(theta) + xi) > 0.6) continue;
+      const Eigen::Vector3d P = 2.5 * Eigen::Vector3d(std::sin(theta) * std::cos(phi),
+                                                      std::sin(theta) * std::sin(phi),
+                                                      std::cos(theta));
+      Eigen::Vector2d mei_pixel;
+      Eigen::Vector2d pinhole_pixel;
+      camera.spaceToPlane(P, mei_pixel);
+      pinhole.spaceToPlane(Eigen::Vector3d(P.x(), P.y(), P.z() + xi * P.norm()), pinhole_pixel);
+      worst = std::max(worst, (mei_pixel - pinhole_pixel).norm());
+    }
+  }
+  std::printf("  figure: MEI (xi 0.95 and 1, distorted) vs pinhole from the shifted centre: max "
+              "pixel diff %.2e px (threshold 1e-9)\n", worst);
+  EXPECT_LT(worst, 1e-9);
 }
 
 TEST(MeiCamera, AnalyticJacobianMatchesNumeric) {

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <cstdio>
+
 namespace pose_graph {
 namespace {
 
@@ -27,6 +29,43 @@ struct DatabaseFixture : ::testing::Test {
   BinaryVocabulary vocabulary;
   std::vector<BowVector> bows;
 };
+
+// Scores worked out by hand from s(v, w) = 1 - 0.5 |v - w|_1 (L1-normalized vectors), for the
+// query q = (0.3, 0.6, 0.1, 0) over words 0..3:
+//   A = (0.5, 0.5, 0, 0):  |q - A|_1 = 0.2 + 0.1 + 0.1       = 0.4  ->  0.8
+//   B = (0, 0.5, 0.5, 0):  |q - B|_1 = 0.3 + 0.1 + 0.4       = 0.8  ->  0.6
+//   C = (0, 0, 0, 1):      no shared word                           ->  0 (not returned)
+//   D = q                                                           ->  1
+TEST(BowDatabase, HandMadeVectorsGetTheirHandComputedScores) {
+  const BowVector a = {{0, 0.5}, {1, 0.5}};
+  const BowVector b = {{1, 0.5}, {2, 0.5}};
+  const BowVector c = {{3, 1.0}};
+  const BowVector q = {{0, 0.3}, {1, 0.6}, {2, 0.1}};
+  BowDatabase database(4);
+  for (const BowVector& v : {a, b, c, q}) database.add(v);
+
+  const auto all = database.query(q, 10, database.size());
+  ASSERT_EQ(all.size(), 3u);  // C shares no word
+  std::printf("  figure: scores of D, A, B = %.6f, %.6f, %.6f (by hand 1, 0.8, 0.6)\n",
+              all[0].score, all[1].score, all[2].score);
+  EXPECT_EQ(all[0].entry, 3);
+  EXPECT_NEAR(all[0].score, 1.0, 1e-12);
+  EXPECT_EQ(all[1].entry, 0);
+  EXPECT_NEAR(all[1].score, 0.8, 1e-12);
+  EXPECT_EQ(all[2].entry, 1);
+  EXPECT_NEAR(all[2].score, 0.6, 1e-12);
+  EXPECT_NEAR(l1Score(q, a), 0.8, 1e-12);
+  EXPECT_NEAR(l1Score(q, b), 0.6, 1e-12);
+  EXPECT_NEAR(l1Score(q, c), 0.0, 1e-12);
+
+  const auto older = database.query(q, 10, 2);  // entries 0 and 1 only
+  ASSERT_EQ(older.size(), 2u);
+  EXPECT_EQ(older[0].entry, 0);
+  EXPECT_EQ(older[1].entry, 1);
+  const auto best = database.query(q, 1, database.size());
+  ASSERT_EQ(best.size(), 1u);
+  EXPECT_EQ(best[0].entry, 3);
+}
 
 TEST_F(DatabaseFixture, TopMatchOfAStoredImageIsItselfWithTheL1Score) {
   BowDatabase database(vocabulary.wordCount());

@@ -1,5 +1,4 @@
 // The window solve evaluates every factor many times per frame: Evaluate must not allocate.
-// This binary replaces the global operator new to count heap allocations.
 #include "vins_estimator/factor/imu_factor.h"
 #include "vins_estimator/factor/marginalization_factor.h"
 #include "vins_estimator/factor/projection_factor.h"
@@ -9,23 +8,9 @@
 #include "random_state.h"
 
 #include <gtest/gtest.h>
+#include <vins_test/allocation_counter.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <memory>
-#include <new>
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* memory = std::malloc(size == 0 ? 1 : size)) return memory;
-  throw std::bad_alloc();
-}
-void operator delete(void* memory) noexcept { std::free(memory); }
-void operator delete(void* memory, std::size_t) noexcept { std::free(memory); }
 
 namespace vins_estimator {
 namespace {
@@ -65,7 +50,7 @@ TEST(Factors, EvaluateDoesNotAllocate) {
   const double* imu_params[4] = {pose_i, speed_bias_i, pose_j, speed_bias_j};
   const double* visual_params[5] = {pose_i, pose_j, extrinsic, &inverse_depth, &td};
   const double* prior_params[2] = {pose_j, speed_bias_j};
-  const long before = g_allocations.load();
+  const long before = vins_test::heapAllocations();
   bool ok = true;
   for (int k = 0; k < 100; ++k) {
     ok &= imu.Evaluate(imu_params, residual, jacobians);
@@ -74,14 +59,14 @@ TEST(Factors, EvaluateDoesNotAllocate) {
     ok &= timed.Evaluate(visual_params, residual, jacobians);
     ok &= prior.Evaluate(prior_params, residual, jacobians);
   }
-  const long allocations = g_allocations.load() - before;
+  const long allocations = vins_test::heapAllocations() - before;
   std::printf("  figure: heap allocations in 500 factor evaluations = %ld (threshold 0)\n", allocations);
   EXPECT_TRUE(ok);
   EXPECT_EQ(allocations, 0);
   // The counter is live: building a factor does allocate (the preintegration copy).
-  const long before_copy = g_allocations.load();
+  const long before_copy = vins_test::heapAllocations();
   const ImuFactor copy(pre);
-  EXPECT_GT(g_allocations.load() - before_copy, 0);
+  EXPECT_GT(vins_test::heapAllocations() - before_copy, 0);
 }
 
 }  // namespace
