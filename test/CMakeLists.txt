@@ -12,6 +12,9 @@ vins_add_pytest(sim_hard_images python/test_sim_hard_images.py)
 # The shipped configs and the launch files that name them.
 vins_add_pytest(configs python/test_configs.py)
 
+# run_tests.sh's result counter: skipped tests fail the run and are listed with their reason.
+vins_add_pytest(count_test_results python/test_count_test_results.py)
+
 # The install space: the copy step of `catkin_make install` into a folder of the build tree, then
 # euroc.launch + vins_rviz.launch from there (clean environment, private roscore, Xvfb) on the
 # short simulated bag of the estimator's rostests (same folder, so it is simulated once).
