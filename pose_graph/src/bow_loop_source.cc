@@ -1,10 +1,13 @@
 #include "pose_graph/bow_loop_source.h"
 
+#include "pose_graph/pose_graph_files.h"
+
 namespace pose_graph {
 
 BowLoopSource::BowLoopSource(const PoseGraphParams& params) {
-  auto vocabulary = std::make_shared<const BinaryVocabulary>(
-      BinaryVocabulary::load(params.support_files_path + kVocabularyFile));
+  const std::string vocabulary_path = params.support_files_path + kVocabularyFile;
+  auto vocabulary = std::make_shared<const BinaryVocabulary>(BinaryVocabulary::load(vocabulary_path));
+  vocabulary_identity_ = describeVocabularyFile(vocabulary_path);
   LoopDetectorParams detector_params;
   detector_params.save_image = params.save_image;
   detector_ = std::make_unique<LoopDetector>(vocabulary, params.camera, params.R_bc, params.t_bc,
@@ -29,14 +32,19 @@ cv::Mat BowLoopSource::keyframeImage(int index) const {
   return keyframe ? keyframe->image : cv::Mat();
 }
 
-void BowLoopSource::save(const std::string& folder) const {
+std::string BowLoopSource::placeData() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  detector_->save(folder);
+  return detector_->placeData();
 }
 
-void BowLoopSource::load(const std::string& folder) {
+void BowLoopSource::replacePlaceData(const std::string& bytes, const std::string& path) {
   std::lock_guard<std::mutex> lock(mutex_);
-  detector_->load(folder);
+  detector_->replacePlaceData(bytes, path);
+}
+
+void BowLoopSource::keepKeyframesBefore(int index) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  detector_->keepKeyframesBefore(index);
 }
 
 }  // namespace pose_graph

@@ -11,9 +11,13 @@ LoopClosure::LoopClosure(const PoseGraphParams& params, PoseGraph* graph,
     : params_(params),
       graph_(graph),
       source_(std::move(source)),
-      skip_first_left_(skip_first_keyframes) {}
+      skip_first_left_(skip_first_keyframes) {
+  if (source_) identity_.vocabulary = source_->vocabularyIdentity();
+  if (params_.camera) identity_.camera = describeCamera(*params_.camera);
+}
 
 KeyframeOutcome LoopClosure::addKeyframe(int64_t stamp_ns, const KeyframeInput& input) {
+  std::lock_guard<std::mutex> lock(mutex_);
   KeyframeOutcome outcome;
   if (skip_first_left_ > 0) {
     --skip_first_left_;
@@ -49,20 +53,45 @@ void LoopClosure::setExtrinsic(const Eigen::Matrix3d& R_bc, const Eigen::Vector3
   if (source_) source_->setExtrinsic(R_bc, t_bc);
 }
 
-void LoopClosure::save() const {
-  std::error_code ec;
-  std::filesystem::create_directories(params_.pose_graph_save_path, ec);
-  if (ec) {
-    throw PoseGraphFileError("cannot create '" + params_.pose_graph_save_path + "' (" +
-                             ec.message() + ")");
-  }
-  savePoseGraph(params_.poseGraphFile(), graph_->keyframes());
-  if (source_) source_->save(params_.pose_graph_save_path);
+PoseGraphMap LoopClosure::snapshot() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  PoseGraphMap map;
+  map.identity = identity_;
+  map.keyframes = graph_->keyframes();
+  if (source_) map.place_data = source_->placeData();
+  return map;
 }
 
-void LoopClosure::loadPrevious() {
-  graph_->loadBaseMap(loadPoseGraph(params_.poseGraphFile()));
-  if (source_) source_->load(params_.pose_graph_save_path);
+size_t LoopClosure::saveMap(const std::string& folder) const {
+  const PoseGraphMap map = snapshot();
+  pose_graph::saveMap(folder, map);
+  return map.keyframes.size();
+}
+
+size_t LoopClosure::loadMap(const std::string& folder) {
+  // Everything is read and checked before anything changes.
+  const PoseGraphMap map = pose_graph::loadMap(folder);
+  checkMapIdentity(map, identity_, folder);
+  const std::string place_path = (std::filesystem::path(folder) / kMapPlaceFile).string();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (source_ && !map.place_data.empty()) {
+    try {
+      source_->replacePlaceData(map.place_data, place_path);
+    } catch (const std::runtime_error& e) {
+      throw PoseGraphFileError(e.what());
+    }
+  }
+  // Cannot fail: pose_graph::loadMap checked the indices and loops loadBaseMap requires.
+  graph_->loadBaseMap(map.keyframes);
+  return map.keyframes.size();
+}
+
+void LoopClosure::resetSession() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  graph_->dropSessions();
+  if (source_) source_->keepKeyframesBefore(static_cast<int>(graph_->size()));
+  has_last_position_ = false;
+  skip_counter_ = 0;
 }
 
 }  // namespace pose_graph

@@ -4,34 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <map>
+#include <iostream>
 
 #include "drifting_trajectory.h"
+#include "fake_loop_source.h"
 #include "pose_graph/pose_graph_files.h"
 
 namespace pose_graph {
 namespace {
-
-// Returns the true loop for the keyframes it was told about; records what it saw.
-class FakeLoopSource : public LoopSource {
- public:
-  std::map<int, LoopConstraint> loops;  // by the index the graph gives the keyframe
-  std::vector<int> seen;
-  std::string saved_to, loaded_from;
-
-  std::optional<LoopConstraint> addKeyframe(int index, const KeyframeInput&, bool detect) override {
-    seen.push_back(index);
-    const auto it = loops.find(index);
-    if (!detect || it == loops.end()) return std::nullopt;
-    return it->second;
-  }
-  void setExtrinsic(const Eigen::Matrix3d&, const Eigen::Vector3d&) override {}
-  cv::Mat keyframeImage(int) const override { return cv::Mat(); }
-  void save(const std::string& folder) const override {
-    const_cast<FakeLoopSource*>(this)->saved_to = folder;
-  }
-  void load(const std::string& folder) override { loaded_from = folder; }
-};
 
 KeyframeInput inputAt(const testing::Pose& pose) {
   KeyframeInput input;
@@ -50,8 +30,8 @@ TEST(LoopClosure, SkipsFirstKeyframesThenEverySkipCnt) {
   PoseGraphParams params = testParams();
   params.skip_cnt = 2;
   PoseGraph graph;
-  auto source = std::make_unique<FakeLoopSource>();
-  FakeLoopSource* fake = source.get();
+  auto source = std::make_unique<testing::FakeLoopSource>();
+  testing::FakeLoopSource* fake = source.get();
   LoopClosure closure(params, &graph, std::move(source), 3);
   const testing::DriftingTrajectory t = testing::makeDriftingTrajectory({});
   std::vector<bool> added;
@@ -85,7 +65,7 @@ TEST(LoopClosure, SkipDisDropsKeyframesTooCloseToTheLastOne) {
 TEST(LoopClosure, DetectedLoopsBecomeGraphEdges) {
   const testing::DriftingTrajectory t = testing::makeDriftingTrajectory({});
   PoseGraph graph;
-  auto source = std::make_unique<FakeLoopSource>();
+  auto source = std::make_unique<testing::FakeLoopSource>();
   source->loops[150] = testing::trueLoop(t, 150, 30);
   LoopConstraint implausible = testing::trueLoop(t, 160, 40);
   implausible.relative_t = Eigen::Vector3d(30.0, 0.0, 0.0);
@@ -111,19 +91,16 @@ TEST(LoopClosure, SavedSessionLoadsAsBaseMap) {
   std::filesystem::remove_all(params.pose_graph_save_path);
   {
     PoseGraph graph;
-    auto source = std::make_unique<FakeLoopSource>();
-    FakeLoopSource* fake = source.get();
-    LoopClosure closure(params, &graph, std::move(source), 0);
+    LoopClosure closure(params, &graph, std::make_unique<testing::FakeLoopSource>(), 0);
     for (int k = 0; k < 50; ++k) closure.addKeyframe(k, inputAt(t.vio[k]));
     closure.save();
-    EXPECT_EQ(fake->saved_to, params.pose_graph_save_path);
   }
   PoseGraph graph;
-  auto source = std::make_unique<FakeLoopSource>();
-  FakeLoopSource* fake = source.get();
+  auto source = std::make_unique<testing::FakeLoopSource>();
+  testing::FakeLoopSource* fake = source.get();
   LoopClosure closure(params, &graph, std::move(source), 0);
   closure.loadPrevious();
-  EXPECT_EQ(fake->loaded_from, params.pose_graph_save_path);
+  EXPECT_EQ(fake->seen.size(), 50u);  // the place data came back
   EXPECT_EQ(graph.size(), 50u);
   EXPECT_EQ(graph.keyframe(49).sequence, 0);
   EXPECT_EQ(closure.addKeyframe(100, inputAt(t.vio[60])).index, 50);
@@ -132,6 +109,39 @@ TEST(LoopClosure, SavedSessionLoadsAsBaseMap) {
   PoseGraph empty;
   LoopClosure missing(PoseGraphParams(), &empty, nullptr, 0);
   EXPECT_THROW(missing.loadPrevious(), PoseGraphFileError);
+}
+
+TEST(LoopClosure, ResetDropsTheSessionKeepsTheBaseMap) {
+  const testing::DriftingTrajectory t = testing::makeDriftingTrajectory({});
+  const PoseGraphParams params = testParams();
+  std::filesystem::remove_all(params.pose_graph_save_path);
+  PoseGraph graph;
+  auto source = std::make_unique<testing::FakeLoopSource>();
+  testing::FakeLoopSource* fake = source.get();
+  LoopClosure closure(params, &graph, std::move(source), 0);
+  for (int k = 0; k < 30; ++k) closure.addKeyframe(k, inputAt(t.vio[k]));
+  closure.resetSession();
+  std::cout << "  figure: keyframes after a reset without a map " << graph.size() << std::endl;
+  EXPECT_EQ(graph.size(), 0u);
+  EXPECT_TRUE(fake->seen.empty());
+  EXPECT_EQ(closure.addKeyframe(100, inputAt(t.vio[40])).index, 0);
+
+  for (int k = 1; k < 20; ++k) closure.addKeyframe(100 + k, inputAt(t.vio[40 + k]));
+  EXPECT_EQ(closure.saveMap(params.pose_graph_save_path), 20u);
+  // Loading replaces the live session; a reset then keeps the loaded map.
+  for (int k = 0; k < 7; ++k) closure.addKeyframe(200 + k, inputAt(t.vio[70 + k]));
+  EXPECT_EQ(closure.loadMap(params.pose_graph_save_path), 20u);
+  EXPECT_EQ(graph.size(), 20u);
+  for (int k = 0; k < 5; ++k) closure.addKeyframe(300 + k, inputAt(t.vio[90 + k]));
+  EXPECT_EQ(graph.size(), 25u);
+  EXPECT_EQ(graph.keyframe(24).sequence, 1);
+  closure.resetSession();
+  std::cout << "  figure: keyframes after a reset with a 20-keyframe map " << graph.size()
+            << std::endl;
+  EXPECT_EQ(graph.size(), 20u);
+  EXPECT_EQ(fake->seen.size(), 20u);
+  EXPECT_EQ(graph.keyframe(19).sequence, 0);
+  EXPECT_EQ(closure.addKeyframe(400, inputAt(t.vio[100])).index, 20);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <random>
 
 namespace pose_graph {
@@ -240,11 +241,10 @@ TEST_F(LoopDetectorTest, SavedKeyframesLoadIdenticallyAndStillCloseTheLoop) {
   EXPECT_GT(stored->keypoints.size(), 300u);
   EXPECT_LE(stored->keypoints.size(), 500u);
 
-  const std::string folder = (std::filesystem::temp_directory_path() /
-                              ("pose_graph_test_loop_store_" + std::to_string(::getpid()))).string();
-  detector.save(folder);
+  const std::string path = "place_keyframes.bin";
+  const std::string bytes = detector.placeData();
   LoopDetector loaded = makeDetector(params);
-  loaded.load(folder);
+  loaded.replacePlaceData(bytes, path);
   ASSERT_EQ(loaded.size(), detector.size());
   for (int i = 0; i < detector.size(); ++i) {
     const PlaceKeyframe* a = detector.keyframe(i);
@@ -259,22 +259,26 @@ TEST_F(LoopDetectorTest, SavedKeyframesLoadIdenticallyAndStillCloseTheLoop) {
     for (size_t k = 0; k < a->bow.size(); ++k) EXPECT_EQ(a->bow[k].weight, b->bow[k].weight);
   }
   EXPECT_TRUE(loaded.addKeyframe(11, revisit(Pose(), rng)).loop);
-  EXPECT_THROW(loaded.load(folder), std::runtime_error);  // indices would repeat
+  // Replacing drops the keyframe added since; keepKeyframesBefore forgets the newest.
+  loaded.replacePlaceData(bytes, path);
+  EXPECT_EQ(loaded.size(), detector.size());
+  loaded.keepKeyframesBefore(5);
+  std::cout << "  figure: keyframes kept before index 5: " << loaded.size() << std::endl;
+  EXPECT_EQ(loaded.size(), 5);
+  EXPECT_EQ(loaded.keyframe(5), nullptr);
 
-  const std::string file = folder + "/place_keyframes.bin";
-  {
-    std::fstream corrupt(file, std::ios::in | std::ios::out | std::ios::binary);
-    corrupt.seekp(200);
-    corrupt.put('\x5a');
-  }
+  std::string corrupt = bytes;
+  corrupt[200] ^= 0x5a;
   try {
-    makeDetector(params).load(folder);
+    loaded.replacePlaceData(corrupt, path);
     ADD_FAILURE() << "a corrupt store loaded";
   } catch (const std::runtime_error& error) {
-    EXPECT_NE(std::string(error.what()).find(file), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find(path), std::string::npos) << error.what();
   }
-  std::filesystem::remove_all(folder);
-  EXPECT_THROW(makeDetector(params).load(folder), std::runtime_error);
+  EXPECT_EQ(loaded.size(), 5);  // unchanged by the failed load
+  EXPECT_THROW(loaded.replacePlaceData(bytes.substr(0, bytes.size() / 2), path),
+               std::runtime_error);
+  EXPECT_EQ(loaded.size(), 5);
 }
 
 }  // namespace

@@ -23,8 +23,10 @@ class BowLoopSource : public LoopSource {
                                             bool detect) override;
   void setExtrinsic(const Eigen::Matrix3d& R_bc, const Eigen::Vector3d& t_bc) override;
   cv::Mat keyframeImage(int index) const override;
-  void save(const std::string& folder) const override;
-  void load(const std::string& folder) override;
+  std::string vocabularyIdentity() const override { return vocabulary_identity_; }
+  std::string placeData() const override;
+  void replacePlaceData(const std::string& bytes, const std::string& path) override;
+  void keepKeyframesBefore(int index) override;
 
   const LoopDetection& lastDetection() const { return last_detection_; }
 
@@ -32,6 +34,7 @@ class BowLoopSource : public LoopSource {
   mutable std::mutex mutex_;  // the detector is not thread-safe; images are read from elsewhere
   std::unique_ptr<LoopDetector> detector_;
   LoopDetection last_detection_;
+  std::string vocabulary_identity_;
 };
 
 }  // namespace pose_graph

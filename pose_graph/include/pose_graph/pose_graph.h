@@ -103,9 +103,13 @@ class PoseGraph {
   // Starts a new session: later keyframes get a new sequence number, its own VIO frame, no drift.
   void startNewSequence();
 
-  // Installs a saved graph as the fixed base map (sequence 0); the graph must be empty. Keyframes
-  // must have indices 0..n-1 in order; throws std::invalid_argument otherwise.
+  // Installs a saved graph as the fixed base map (sequence 0) in place of everything the graph
+  // holds (after a running optimization ends); later keyframes are sequence 1. Keyframes must
+  // have indices 0..n-1 in order and loops to older ones; throws std::invalid_argument otherwise
+  // and leaves the graph unchanged.
   void loadBaseMap(const std::vector<GraphKeyframe>& keyframes);
+  // Drops every keyframe that is not part of the base map (a reset of the current session).
+  void dropSessions();
 
   bool optimizationPending() const;
   // Runs the 4-DOF optimization if a loop was added since the last run (synchronous).
@@ -128,6 +132,7 @@ class PoseGraph {
     YawShift vio_to_map;
   };
 
+  void installBaseMapLocked(const std::vector<GraphKeyframe>& keyframes);
   void alignSequenceLocked(int sequence, const GraphKeyframe& current, const GraphKeyframe& old,
                            const LoopEdge& loop);
 

@@ -137,8 +137,9 @@ void PoseGraph::startNewSequence() {
 }
 
 void PoseGraph::loadBaseMap(const std::vector<GraphKeyframe>& loaded) {
+  // A running solve would write its result into the replaced keyframes: wait for it.
+  std::lock_guard<std::mutex> optimize_lock(optimize_mutex_);
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!keyframes_.empty()) throw std::invalid_argument("loadBaseMap: the graph is not empty");
   for (size_t i = 0; i < loaded.size(); ++i) {
     const GraphKeyframe& kf = loaded[i];
     if (kf.index != static_cast<int>(i)) {
@@ -150,19 +151,38 @@ void PoseGraph::loadBaseMap(const std::vector<GraphKeyframe>& loaded) {
                                   " loops to keyframe " + std::to_string(kf.loop.old_index));
     }
   }
+  installBaseMapLocked(loaded);
+}
+
+void PoseGraph::dropSessions() {
+  std::lock_guard<std::mutex> optimize_lock(optimize_mutex_);
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<GraphKeyframe> base;
+  for (const GraphKeyframe& kf : keyframes_) {
+    if (kf.sequence == 0) base.push_back(kf);
+  }
+  installBaseMapLocked(base);
+}
+
+void PoseGraph::installBaseMapLocked(const std::vector<GraphKeyframe>& loaded) {
   keyframes_ = loaded;
+  earliest_loop_index_ = -1;
+  pending_current_index_ = -1;
+  drift_ = YawShift();
+  sequences_.clear();
+  current_sequence_ = 1;
+  if (keyframes_.empty()) {
+    sequences_[current_sequence_].aligned = true;  // no map: as constructed
+    return;
+  }
   for (GraphKeyframe& kf : keyframes_) {
     kf.sequence = 0;
     if (kf.has_loop && (earliest_loop_index_ < 0 || kf.loop.old_index < earliest_loop_index_)) {
       earliest_loop_index_ = kf.loop.old_index;
     }
   }
-  sequences_.clear();
   sequences_[0].aligned = true;
-  current_sequence_ = 1;
   sequences_[current_sequence_] = SequenceFrame();  // aligned by its first loop into the map
-  drift_ = YawShift();
-  pending_current_index_ = -1;
 }
 
 bool PoseGraph::optimizationPending() const {

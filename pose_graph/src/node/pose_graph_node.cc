@@ -46,9 +46,13 @@ class PoseGraphNode {
         closure_(params, &graph_, makeLoopSource(params)),
         matcher_(kMaxBufferedImages, /*poses_only=*/!params.loop_closure) {
     if (params.load_previous_pose_graph) {
-      closure_.loadPrevious();
-      ROS_INFO("pose_graph: loaded %zu keyframes from %s", graph_.size(),
-               params.poseGraphFile().c_str());
+      try {
+        closure_.loadPrevious();
+        ROS_INFO("pose_graph: loaded a map of %zu keyframes from %s", graph_.size(),
+                 params.pose_graph_save_path.c_str());
+      } catch (const PoseGraphFileError& e) {
+        ROS_ERROR("pose_graph: no map loaded, starting with an empty one: %s", e.what());
+      }
     }
     optimizer_ = std::make_unique<BackgroundOptimizer>(
         &graph_, [this](const OptimizationReport& report) { onOptimized(report); });

@@ -37,13 +37,16 @@ void printTimes(const char* name, const std::vector<double>& samples_ms, std::FI
 
 }  // namespace
 
-OfflinePoseGraph::OfflinePoseGraph(const PoseGraphParams& params, std::FILE* log)
+OfflinePoseGraph::OfflinePoseGraph(const PoseGraphParams& params, const std::string& map_folder,
+                                   std::FILE* log)
     : params_(params), log_(log), closure_(params, &graph_, makeLoopSource(params)) {
-  if (params.load_previous_pose_graph) {
-    closure_.loadPrevious();
-    std::fprintf(log_, "[pose_graph_offline] loaded %zu keyframes from %s\n", graph_.size(),
-                 params.poseGraphFile().c_str());
-  }
+  const std::string folder = !map_folder.empty()                ? map_folder
+                             : params.load_previous_pose_graph ? params.pose_graph_save_path
+                                                               : std::string();
+  if (folder.empty()) return;
+  const size_t loaded = closure_.loadMap(folder);
+  std::fprintf(log_, "[pose_graph_offline] loaded a map of %zu keyframes from %s\n", loaded,
+               folder.c_str());
 }
 
 std::optional<vins_estimator::RelocalizationRequest> OfflinePoseGraph::addKeyframe(
@@ -126,6 +129,12 @@ void OfflinePoseGraph::optimize() {
 
 void OfflinePoseGraph::writeResult() const {
   writeLoopResultCsv(params_.result_csv, graph_.keyframes());
+}
+
+void OfflinePoseGraph::saveMap(const std::string& folder) const {
+  const size_t saved = closure_.saveMap(folder);
+  std::fprintf(log_, "[pose_graph_offline] saved a map of %zu keyframes to %s\n", saved,
+               folder.c_str());
 }
 
 void printLoopSummary(const OfflineLoopStats& stats, std::FILE* out) {

@@ -36,8 +36,11 @@ struct OfflineLoopStats {
 class OfflinePoseGraph {
  public:
   // Loads the vocabulary when params.loop_closure (VocabularyError naming the file when missing)
-  // and the previous graph when params.load_previous_pose_graph.
-  explicit OfflinePoseGraph(const PoseGraphParams& params, std::FILE* log = stderr);
+  // and, as the fixed base map, the map in `map_folder` (--load-map) or else the previous graph
+  // when params.load_previous_pose_graph. A map that cannot be loaded throws PoseGraphFileError
+  // (a script asked for it: no silent empty map).
+  explicit OfflinePoseGraph(const PoseGraphParams& params, const std::string& map_folder = "",
+                            std::FILE* log = stderr);
 
   // Adds one keyframe; throws std::runtime_error only on internal errors. With
   // fast_relocalization, an accepted loop is returned as the estimator's relocalization request
@@ -51,6 +54,8 @@ class OfflinePoseGraph {
 
   // vins_result_loop.csv (params.result_csv), one line per keyframe. Throws PoseGraphFileError.
   void writeResult() const;
+  // The whole graph and its place data as a map folder (--save-map). Throws PoseGraphFileError.
+  void saveMap(const std::string& folder) const;
 
   const OfflineLoopStats& stats() const { return stats_; }
   const PoseGraph& graph() const { return graph_; }

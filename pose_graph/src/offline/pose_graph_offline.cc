@@ -2,14 +2,18 @@
 // bag in one process, without roscore, deterministically (see OfflinePoseGraph).
 //   rosrun pose_graph pose_graph_offline <config.yaml> <bag> [--output-dir D] [--vins-folder F]
 //                                        [--wall-clock-budget] [--single-thread] [--progress S]
+//                                        [--load-map M] [--save-map M]
 // Writes vins_result_no_loop.csv (every frame, VIO) and vins_result_loop.csv (every keyframe of
-// the graph, loop-corrected) into D (default: the config's output_path).
+// the graph, loop-corrected) into D (default: the config's output_path). --load-map starts from
+// the map in folder M as the fixed base session (as load_previous_pose_graph does, which it
+// overrides); --save-map writes the final graph as a map into folder M.
 #include <camera_model/config_file.h>
 #include <opencv2/core.hpp>
 
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "offline/bag_runner.h"
 #include "offline/command_line.h"
@@ -21,9 +25,13 @@ int main(int argc, char** argv) {
   // One OpenCV thread, as vins_offline: cheaper for small calls, and nothing left to chance.
   cv::setNumThreads(1);
   vins_estimator::offline::BagRunOptions options;
+  std::string load_map, save_map;
+  const std::vector<vins_estimator::offline::ValueOption> map_options = {
+      {"--load-map", "M", "start from the map in folder M (fixed base session)", &load_map},
+      {"--save-map", "M", "save the final graph as a map into folder M", &save_map}};
   switch (vins_estimator::offline::parseBagRunCommandLine(
       argc, argv, "pose_graph_offline", "vins_result_no_loop.csv and vins_result_loop.csv",
-      &options)) {
+      map_options, &options)) {
     case vins_estimator::offline::CommandLineOutcome::kHelpShown: return 0;
     case vins_estimator::offline::CommandLineOutcome::kError: return 2;
     case vins_estimator::offline::CommandLineOutcome::kRun: break;
@@ -44,7 +52,7 @@ int main(int argc, char** argv) {
     std::string output_dir = options.output_dir.empty() ? params.output_path : options.output_dir;
     if (output_dir.back() != '/') output_dir += '/';
     params.result_csv = output_dir + "vins_result_loop.csv";
-    pose_graph::offline::OfflinePoseGraph pose_graph(params);
+    pose_graph::offline::OfflinePoseGraph pose_graph(params, load_map);
     options.on_keyframe = [&pose_graph](const vins_estimator::offline::KeyframeWithImage& kf) {
       return pose_graph.addKeyframe(kf);
     };
@@ -59,6 +67,7 @@ int main(int argc, char** argv) {
                  params.result_csv.c_str(), params.loop_closure ? "on" : "off");
     const vins_estimator::offline::RunSummary summary = runner.run();
     pose_graph.writeResult();
+    if (!save_map.empty()) pose_graph.saveMap(save_map);
     vins_estimator::offline::printSummary(summary, stdout);
     pose_graph::offline::printLoopSummary(pose_graph.stats(), stdout);
   } catch (const camera_model::ConfigError& e) {

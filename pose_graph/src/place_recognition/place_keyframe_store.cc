@@ -1,14 +1,11 @@
-// LoopDetector::save / load: <folder>/place_keyframes.bin (magic, version, BRIEF settings,
-// keyframes, checksum). Bags of words are recomputed on load, so the file stays valid for any
+// LoopDetector::placeData / replacePlaceData: the bytes of a map's place_keyframes.bin (magic,
+// version, BRIEF settings, keyframes, checksum). Bags of words are recomputed on load, so the file stays valid for any
 // vocabulary trained with the same BRIEF pattern.
 #include "pose_graph/place_recognition/loop_detector.h"
 
 #include "binary_io.h"
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
 
 namespace pose_graph {
@@ -16,7 +13,6 @@ namespace {
 
 constexpr char kMagic[8] = {'P', 'G', 'P', 'L', 'A', 'C', 'E', 'K'};
 constexpr std::uint32_t kFormatVersion = 1;
-constexpr const char* kFileName = "place_keyframes.bin";
 
 class StoreError : public std::runtime_error {
  public:
@@ -25,9 +21,8 @@ class StoreError : public std::runtime_error {
 
 }  // namespace
 
-void LoopDetector::save(const std::string& folder) const {
+std::string LoopDetector::placeData() const {
   using binary_io::append;
-  const std::string path = (std::filesystem::path(folder) / kFileName).string();
   std::string bytes(kMagic, sizeof(kMagic));
   append(bytes, kFormatVersion);
   append(bytes, static_cast<std::int32_t>(params_.brief.patch_size));
@@ -48,19 +43,10 @@ void LoopDetector::save(const std::string& folder) const {
     }
   }
   binary_io::appendChecksum(bytes);
-  std::error_code error;
-  std::filesystem::create_directories(folder, error);
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) throw std::runtime_error(path + ": cannot open the keyframe store for writing");
-  file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (!file) throw std::runtime_error(path + ": writing the keyframe store failed");
+  return bytes;
 }
 
-void LoopDetector::load(const std::string& folder) {
-  const std::string path = (std::filesystem::path(folder) / kFileName).string();
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw std::runtime_error(path + ": cannot open the keyframe store (missing?)");
-  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+void LoopDetector::replacePlaceData(const std::string& bytes, const std::string& path) {
   if (bytes.size() < sizeof(kMagic) || bytes.compare(0, sizeof(kMagic), kMagic, sizeof(kMagic)) != 0) {
     throw std::runtime_error(path + ": not a place keyframe store (bad magic header)");
   }
@@ -106,7 +92,7 @@ void LoopDetector::load(const std::string& folder) {
     throw std::runtime_error(path + ": keyframe store has trailing bytes");
   }
   // Check all indices first so that a bad store leaves the detector unchanged.
-  int previous = keyframes_.empty() ? std::numeric_limits<int>::min() : keyframes_.back().index;
+  int previous = std::numeric_limits<int>::min();
   for (const PlaceKeyframe& k : loaded) {
     if (k.index <= previous) {
       throw std::runtime_error(path + ": keyframe index " + std::to_string(k.index) + " after " +
@@ -114,7 +100,22 @@ void LoopDetector::load(const std::string& folder) {
     }
     previous = k.index;
   }
+  clear();
   for (PlaceKeyframe& k : loaded) append(std::move(k));
+}
+
+void LoopDetector::keepKeyframesBefore(int keyframe_index) {
+  std::vector<PlaceKeyframe> kept = std::move(keyframes_);
+  clear();
+  for (PlaceKeyframe& k : kept) {
+    if (k.index < keyframe_index) append(std::move(k));
+  }
+}
+
+void LoopDetector::clear() {
+  keyframes_.clear();
+  position_of_index_.clear();
+  database_ = BowDatabase(database_.wordCount());
 }
 
 }  // namespace pose_graph

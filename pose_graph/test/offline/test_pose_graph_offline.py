@@ -2,6 +2,8 @@
 give byte-identical vins_result_loop.csv and vins_result_no_loop.csv; the loop CSV has the
 original's format, one line per graph keyframe, and scores against the ground truth; with
 loop_closure 0 it is the VIO keyframe poses; a bad config and a missing vocabulary fail clearly.
+Both runs save identical maps (--save-map); the map loaded into a third run (--load-map) is its
+fixed base session, which the new session closes loops into; a corrupt map fails clearly.
 On a 42 s bag that revisits its start (short_bag.py "loop"), loops are found and, with
 fast_relocalization 1, refined by the estimator; two such runs are identical and the loop-closed
 keyframes score better than the VIO.
@@ -38,6 +40,12 @@ MAX_KEYFRAME_REFINEMENT_M = 0.01
 # keyframes 0.011 m 4-DOF against 0.014 m for the VIO.
 MIN_LOOPS_ON_LOOP_BAG = 5
 MAX_LOOP_BAG_ATE_4DOF_M = 0.025
+# The first run's map loaded into a second run on the same bag, measured: 102 keyframes loaded,
+# 77 loops into the map, keyframes at most 0.015 m from the map's at the same stamp.
+FIRST_MAP = os.path.join(WORK_DIR, "map_first")
+SECOND_MAP = os.path.join(WORK_DIR, "map_second")
+MIN_LOOPS_INTO_MAP = 10
+MAX_DISTANCE_TO_MAP_M = 0.05
 
 
 def figure(what, value, threshold):
@@ -83,12 +91,19 @@ def ate_4dof(path, ground_truth=None):
 def test_two_runs_identical_and_scored():
     first = os.path.join(WORK_DIR, "run_first")
     second = os.path.join(WORK_DIR, "run_second")
-    output = run(LOOP_CONFIG, first).stdout
-    run(LOOP_CONFIG, second)
+    for folder in (FIRST_MAP, SECOND_MAP):
+        shutil.rmtree(folder, ignore_errors=True)
+    output = run(LOOP_CONFIG, first, ["--save-map", FIRST_MAP]).stdout
+    run(LOOP_CONFIG, second, ["--save-map", SECOND_MAP])
     for name in ("vins_result_loop.csv", "vins_result_no_loop.csv"):
         identical = filecmp.cmp(os.path.join(first, name), os.path.join(second, name),
                                 shallow=False)
         figure("two runs give identical " + name, int(identical), 1)
+        assert identical, name + " differs between two runs"
+    for name in ("pose_graph.txt", "place_keyframes.bin"):
+        identical = filecmp.cmp(os.path.join(FIRST_MAP, name), os.path.join(SECOND_MAP, name),
+                                shallow=False)
+        figure("two runs save identical map files " + name, int(identical), 1)
         assert identical, name + " differs between two runs"
     assert re.search(r"loops: \d+ candidates, \d+ verified, \d+ accepted; \d+ optimizations",
                      output), "no loop summary printed"
@@ -107,6 +122,66 @@ def test_two_runs_identical_and_scored():
     ate = ate_4dof(os.path.join(first, "vins_result_loop.csv"))
     figure("loop CSV 4-DOF ATE RMSE, m", "%.4f" % ate, MAX_ATE_4DOF_M)
     assert ate <= MAX_ATE_4DOF_M
+
+
+def map_keyframe_count(folder):
+    with open(os.path.join(folder, "pose_graph.txt")) as stream:
+        header = stream.read().split("\nkeyframes ", 1)[1]
+    return int(header.split("\n", 1)[0])
+
+
+def test_saved_map_loads_into_a_second_session(tmp_path):
+    """The map of the first run as the fixed base session of a run on the same bag: the new
+    session finds loops into it and lies on it."""
+    if not os.path.exists(os.path.join(FIRST_MAP, "pose_graph.txt")):
+        run(LOOP_CONFIG, os.path.join(WORK_DIR, "run_first"), ["--save-map", FIRST_MAP])
+    with open(os.path.join(FIRST_MAP, "pose_graph.txt")) as stream:
+        head = stream.read(600)
+    assert head.startswith("vins_pose_graph_format 2\nvocabulary brief_k10L4.bin ")
+    assert "\ncamera PINHOLE 752 480 " in head and "\nplace_data place_keyframes.bin " in head
+    base = map_keyframe_count(FIRST_MAP)
+    output_dir = str(tmp_path / "second_session")
+    merged_map = str(tmp_path / "merged_map")
+    output = run(LOOP_CONFIG, output_dir, ["--load-map", FIRST_MAP, "--save-map", merged_map]).stdout
+    loaded = int(re.search(r"loaded a map of (\d+) keyframes", output).group(1))
+    figure("keyframes loaded from the map", loaded, base)
+    assert loaded == base
+    into_map = [int(m.group(1)) for m in re.finditer(r"loop (\d+) -> (\d+) ", output)
+                if int(m.group(2)) < base]
+    figure("loops from the second session into the map", len(into_map), MIN_LOOPS_INTO_MAP)
+    assert len(into_map) >= MIN_LOOPS_INTO_MAP
+    figure("keyframes of the second session before its first loop into the map",
+           min(into_map) - base, "-")
+    rows = lines(os.path.join(output_dir, "vins_result_loop.csv"))
+    session = rows[base:]
+    assert len(session) >= MIN_KEYFRAMES
+    assert map_keyframe_count(merged_map) == len(rows)
+    # The same bag again: every keyframe of the new session lies on the map's at the same stamp.
+    position = {line.split(",")[0]: [float(v) for v in line.split(",")[1:4]] for line in rows[:base]}
+    worst = max(max(abs(a - b) for a, b in zip(position[line.split(",")[0]],
+                                               [float(v) for v in line.split(",")[1:4]]))
+                for line in session if line.split(",")[0] in position)
+    figure("largest distance of a second-session keyframe to the map's at its stamp, m",
+           "%.4f" % worst, MAX_DISTANCE_TO_MAP_M)
+    assert worst <= MAX_DISTANCE_TO_MAP_M
+
+
+def test_bad_map_fails_clearly(tmp_path):
+    if not os.path.exists(os.path.join(FIRST_MAP, "pose_graph.txt")):
+        run(LOOP_CONFIG, os.path.join(WORK_DIR, "run_first"), ["--save-map", FIRST_MAP])
+    corrupt = tmp_path / "corrupt_map"
+    shutil.copytree(FIRST_MAP, str(corrupt))
+    graph_file = corrupt / "pose_graph.txt"
+    text = bytearray(graph_file.read_bytes())
+    text[len(text) // 2] ^= 0x01
+    graph_file.write_bytes(bytes(text))
+    result = run(LOOP_CONFIG, str(tmp_path / "out"), ["--load-map", str(corrupt)], check=False)
+    figure("exit code with a corrupt map", result.returncode, "!= 0")
+    assert result.returncode != 0
+    assert str(graph_file) in result.stdout and "checksum mismatch" in result.stdout
+    result = run(LOOP_CONFIG, str(tmp_path / "out"), ["--load-map", str(tmp_path / "none")],
+                 check=False)
+    assert result.returncode != 0 and "missing" in result.stdout
 
 
 def test_loop_closure_off_gives_the_vio_keyframe_poses():

@@ -1,5 +1,6 @@
 #include "offline/command_line.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <utility>
@@ -10,8 +11,13 @@ namespace offline {
 
 namespace {
 
-void printUsage(const std::string& program, const std::string& outputs, std::FILE* out) {
+void printUsage(const std::string& program, const std::string& outputs,
+                const std::vector<ValueOption>& extra, std::FILE* out) {
   const std::string indent(program.size() + 8, ' ');
+  std::string extra_flags;
+  for (const ValueOption& option : extra) {
+    extra_flags += " [" + option.flag + " " + option.metavar + "]";
+  }
   std::fprintf(out,
                "usage: %s <config.yaml> <bag> [--output-dir D] [--vins-folder F]\n"
                "%s[--wall-clock-budget] [--single-thread] [--progress S] [--initialization-log F]\n"
@@ -27,6 +33,11 @@ void printUsage(const std::string& program, const std::string& outputs, std::FIL
                "  --initialization-log F  CSV of the initialization attempts (reasons) and the "
                "accepted windows' states\n",
                program.c_str(), indent.c_str(), outputs.c_str());
+  if (!extra_flags.empty()) std::fprintf(out, "%s%s\n", indent.c_str(), extra_flags.c_str() + 1);
+  for (const ValueOption& option : extra) {
+    std::fprintf(out, "  %s %s  %s\n", option.flag.c_str(), option.metavar.c_str(),
+                 option.usage.c_str());
+  }
 }
 
 }  // namespace
@@ -34,11 +45,27 @@ void printUsage(const std::string& program, const std::string& outputs, std::FIL
 CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::string& program,
                                           const std::string& outputs, BagRunOptions* options,
                                           std::FILE* out, std::FILE* err) {
+  return parseBagRunCommandLine(argc, argv, program, outputs, {}, options, out, err);
+}
+
+CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::string& program,
+                                          const std::string& outputs,
+                                          const std::vector<ValueOption>& extra,
+                                          BagRunOptions* options, std::FILE* out,
+                                          std::FILE* err) {
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
-    if (arg == "--output-dir" || arg == "--vins-folder" || arg == "--progress" ||
+    const auto own = std::find_if(extra.begin(), extra.end(),
+                                  [&](const ValueOption& option) { return option.flag == arg; });
+    if (own != extra.end()) {
+      if (!has_value) {
+        std::fprintf(err, "%s: %s needs a value\n", program.c_str(), arg.c_str());
+        return CommandLineOutcome::kError;
+      }
+      *own->value = argv[++i];
+    } else if (arg == "--output-dir" || arg == "--vins-folder" || arg == "--progress" ||
         arg == "--initialization-log") {
       if (!has_value) {
         std::fprintf(err, "%s: %s needs a value\n", program.c_str(), arg.c_str());
@@ -65,18 +92,18 @@ CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::stri
     } else if (arg == "--single-thread") {
       options->pipelined = false;
     } else if (arg == "-h" || arg == "--help") {
-      printUsage(program, outputs, out);
+      printUsage(program, outputs, extra, out);
       return CommandLineOutcome::kHelpShown;
     } else if (!arg.empty() && arg[0] == '-') {
       std::fprintf(err, "%s: unknown option '%s'\n", program.c_str(), arg.c_str());
-      printUsage(program, outputs, err);
+      printUsage(program, outputs, extra, err);
       return CommandLineOutcome::kError;
     } else {
       positional.push_back(arg);
     }
   }
   if (positional.size() != 2) {
-    printUsage(program, outputs, err);
+    printUsage(program, outputs, extra, err);
     return CommandLineOutcome::kError;
   }
   options->config_file = positional[0];

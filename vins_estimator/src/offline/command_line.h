@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "offline/bag_runner.h"
 
@@ -13,11 +14,25 @@ namespace offline {
 
 enum class CommandLineOutcome { kRun, kHelpShown, kError };
 
+// An option of one program only, taking a value (pose_graph_offline's --save-map D, say).
+struct ValueOption {
+  std::string flag;     // "--save-map"
+  std::string metavar;  // "D"
+  std::string usage;    // one line for the usage text
+  std::string* value;   // receives the value when given
+};
+
 // Fills `options` from argv. Prints the usage to `out` for -h/--help, and a one-line reason plus
 // the usage to `err` for a bad command line. `outputs` says what --output-dir receives.
 CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::string& program,
                                           const std::string& outputs, BagRunOptions* options,
                                           std::FILE* out = stdout, std::FILE* err = stderr);
+// The same with the program's own options `extra`.
+CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::string& program,
+                                          const std::string& outputs,
+                                          const std::vector<ValueOption>& extra,
+                                          BagRunOptions* options, std::FILE* out = stdout,
+                                          std::FILE* err = stderr);
 
 // The folder holding config/fisheye_mask.jpg and support_files/ when --vins-folder is not given,
 // and why it was chosen (for a log line).

@@ -105,11 +105,13 @@ class LoopDetector {
   int size() const { return static_cast<int>(keyframes_.size()); }
   const LoopDetectorParams& params() const { return params_; }
 
-  // <folder>/place_keyframes.bin: every keyframe's index, time, corners and descriptors (the
-  // bags of words are recomputed on load). load() appends to the current keyframes; indices
-  // must stay increasing. Errors (std::runtime_error) name the file.
-  void save(const std::string& folder) const;
-  void load(const std::string& folder);
+  // A map's place data (place_keyframes.bin): every keyframe's index, time, corners and
+  // descriptors (the bags of words are recomputed on load). replacePlaceData() replaces all
+  // keyframes, or throws std::runtime_error naming `path` and leaves the detector unchanged.
+  std::string placeData() const;
+  void replacePlaceData(const std::string& bytes, const std::string& path);
+  // Forgets the keyframes from `keyframe_index` on (a dropped session).
+  void keepKeyframesBefore(int keyframe_index);
 
  private:
   struct WindowDescription {
@@ -118,6 +120,7 @@ class LoopDetector {
   };
   void requireIncreasingIndex(int keyframe_index) const;  // throws std::invalid_argument
   void append(PlaceKeyframe keyframe);
+  void clear();
   int queryCandidate(const BowVector& bow, double* score) const;  // position or -1
   void verify(const PlaceKeyframe& old, int current_index, const KeyframeInput& input,
               const WindowDescription& window, LoopDetection& detection) const;
