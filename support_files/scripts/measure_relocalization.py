@@ -1,0 +1,160 @@
+#!/usr/bin/env python3
+"""Relocalization into a saved map, two sessions in one scene (pose_graph_offline, deterministic).
+
+Session 1 builds a map (--save-map); session 2 starts with it loaded (--load-map) and must
+relocalize on its first verified loop into the map. Then session 1's SE3 alignment to its ground
+truth is applied, unchanged, to session 2's keyframes (vins_result_loop.csv): their ATE in that
+frame is the "map-frame ATE", compared with session 2's own SE3-aligned ATE. Also reported: the
+time to relocalize (first loop into the map, from session 2's first keyframe in the graph and from
+the bag start), loops into the map and wrong loops (> 0.3 m or > 3 deg against the truth).
+
+    .venv/bin/python support_files/scripts/measure_relocalization.py \
+        --runner .ws/devel/lib/pose_graph/pose_graph_offline --config config/euroc/euroc_config.yaml \
+        --session1 /work/bags/reloc/V1_01_easy --session2 /work/bags/reloc/V1_02_medium \
+        --work /tmp/reloc_run [--fast-relocalization] [--max-ratio 1.5]
+
+Session folders hold one .bag and groundtruth.tum, rendered in one shared scene
+(simulate_euroc.py --scene-from, support_files/vins_sim/README.md) and in one world frame. Exit
+code 0 when session 2 relocalized and map-frame ATE <= max-ratio x its own ATE, 1 otherwise,
+2 on errors. The last line is a JSON summary.
+"""
+import argparse
+import glob
+import json
+import os
+import re
+import sys
+
+from evo.core.trajectory import PoseTrajectory3D
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+from evaluation.pose_graph_runs import (PoseGraphRunError, ate, ate_with_fixed_alignment,  # noqa
+                                        check_loops, loops_into_map, read_map_keyframes,
+                                        run_pose_graph_offline, se3_alignment)
+from evaluation.trajectory_io import TrajectoryReadError, read_trajectory  # noqa: E402
+
+
+def session_paths(folder):
+    bags = glob.glob(os.path.join(folder, "*.bag"))
+    if len(bags) != 1:
+        raise PoseGraphRunError(f"{folder}: expected one .bag, found {len(bags)}")
+    return bags[0], os.path.join(folder, "groundtruth.tum")
+
+
+def config_with_fast_relocalization(config, work):
+    """A copy of the config with fast_relocalization: 1 (the estimator takes the loops)."""
+    with open(config) as stream:
+        text = stream.read()
+    text, count = re.subn(r"(?m)^fast_relocalization:\s*\d+", "fast_relocalization: 1", text)
+    if count != 1:
+        raise PoseGraphRunError(f"{config}: no 'fast_relocalization:' key to set")
+    path = os.path.join(work, "config_fast_relocalization.yaml")
+    with open(path, "w") as stream:
+        stream.write(text)
+    return path
+
+
+def within(trajectory, ground_truth):
+    """The poses of `trajectory` inside the ground truth's time span (one session's keyframes)."""
+    stamps = trajectory.timestamps
+    keep = (stamps >= ground_truth.timestamps[0] - 0.01) & (stamps <= ground_truth.timestamps[-1]
+                                                           + 0.01)
+    session = PoseTrajectory3D(
+        positions_xyz=trajectory.positions_xyz[keep],
+        orientations_quat_wxyz=trajectory.orientations_quat_wxyz[keep], timestamps=stamps[keep])
+    return session
+
+
+def measure(args):
+    os.makedirs(args.work, exist_ok=True)
+    config = (config_with_fast_relocalization(args.config, args.work) if args.fast_relocalization
+              else args.config)
+    bag1, gt1_path = session_paths(args.session1)
+    bag2, gt2_path = session_paths(args.session2)
+    gt1, gt2 = read_trajectory(gt1_path), read_trajectory(gt2_path)
+    if gt2.timestamps[0] <= gt1.timestamps[-1] and gt1.timestamps[0] <= gt2.timestamps[-1]:
+        raise PoseGraphRunError("the two sessions overlap in time: their keyframes could not be "
+                                "told apart in the loop CSV")
+    out1, out2 = os.path.join(args.work, "session1"), os.path.join(args.work, "session2")
+    map_folder = os.path.join(out1, "map")
+    for folder in (out1, out2):
+        os.makedirs(folder, exist_ok=True)
+    extra = ["--progress", "0"] + (["--vins-folder", args.vins_folder] if args.vins_folder
+                                   else [])
+    run_pose_graph_offline(args.runner, config, bag1, out1, save_map=map_folder, extra=extra)
+    stdout2, stderr2 = run_pose_graph_offline(args.runner, config, bag2, out2,
+                                              load_map=map_folder,
+                                              save_map=os.path.join(out2, "map"), extra=extra)
+    map_size = len(read_map_keyframes(map_folder))
+
+    est1 = read_trajectory(os.path.join(out1, "vins_result_loop.csv"))
+    rotation, translation = se3_alignment(gt1, est1)
+    session1_se3, _, _ = ate(gt1, est1)
+
+    everything2 = read_trajectory(os.path.join(out2, "vins_result_loop.csv"))
+    est2 = within(everything2, gt2)
+    own_se3, own_4dof, matched = ate(gt2, est2)
+    map_frame_ate, _ = ate_with_fixed_alignment(gt2, est2, rotation, translation)
+
+    reloc = loops_into_map(stdout2 + stderr2, map_size)
+    report = {"session1_loop_ate_se3": session1_se3, "session2_poses": matched,
+              "session2_own_ate_se3": own_se3, "session2_own_ate_4dof": own_4dof,
+              "map_frame_ate": map_frame_ate, "ratio": map_frame_ate / own_se3,
+              "map_keyframes": map_size, "loops_into_map": len(reloc),
+              "relocalized": bool(reloc)}
+    if reloc:
+        first_index = reloc[0][0]
+        all_stamps = everything2.timestamps
+        # Graph index = line of the loop CSV (map keyframes first, then session 2's).
+        report["relocalized_at_s"] = float(all_stamps[first_index])
+        report["time_to_relocalize_from_first_keyframe_s"] = float(
+            all_stamps[first_index] - est2.timestamps[0])
+        report["time_to_relocalize_from_bag_start_s"] = float(
+            all_stamps[first_index] - gt2.timestamps[0])
+    checks = check_loops(read_map_keyframes(os.path.join(out2, "map")), [gt1, gt2])
+    report["loops_session2"] = len([c for c in checks if c.current_index >= map_size])
+    report["wrong_loops_session2"] = sum(c.wrong for c in checks if c.current_index >= map_size)
+    report["passed"] = bool(reloc) and report["ratio"] <= args.max_ratio
+    return report
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--runner", required=True, help="pose_graph_offline executable")
+    parser.add_argument("--config", required=True)
+    parser.add_argument("--session1", required=True, help="folder: map-building session")
+    parser.add_argument("--session2", required=True, help="folder: session run in the map")
+    parser.add_argument("--work", required=True, help="output folder")
+    parser.add_argument("--vins-folder", help="passed to pose_graph_offline (vocabulary)")
+    parser.add_argument("--fast-relocalization", action="store_true",
+                        help="run both sessions with fast_relocalization: 1")
+    parser.add_argument("--max-ratio", type=float, default=1.5,
+                        help="map-frame ATE / own ATE that passes (default: %(default)s)")
+    args = parser.parse_args()
+    try:
+        report = measure(args)
+    except (PoseGraphRunError, TrajectoryReadError) as error:
+        print(f"measure_relocalization: {error}", file=sys.stderr)
+        return 2
+    print(f"session 1: loop-closed ATE (SE3) {report['session1_loop_ate_se3']:.3f} m; map of "
+          f"{report['map_keyframes']} keyframes")
+    print(f"session 2: {report['session2_poses']} keyframes, own ATE SE3 "
+          f"{report['session2_own_ate_se3']:.3f} m, 4-DOF {report['session2_own_ate_4dof']:.3f} m")
+    print(f"  figure: map-frame ATE = {report['map_frame_ate']:.3f} m "
+          f"({report['ratio']:.2f}x the own ATE, limit {args.max_ratio}x)")
+    if report["relocalized"]:
+        print(f"  figure: time to relocalize = "
+              f"{report['time_to_relocalize_from_first_keyframe_s']:.1f} s after session 2's first "
+              f"keyframe in the graph ({report['time_to_relocalize_from_bag_start_s']:.1f} s "
+              f"after the bag start); {report['loops_into_map']} loops into the map")
+    else:
+        print("  figure: time to relocalize = never (no loop into the map)")
+    print(f"  figure: session 2 loops = {report['loops_session2']}, wrong "
+          f"{report['wrong_loops_session2']}")
+    print(json.dumps(report))
+    return 0 if report["passed"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
