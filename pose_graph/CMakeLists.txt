@@ -25,10 +25,6 @@ file(GLOB POSE_GRAPH_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/place_recognition/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/graph/*.cc
 )
-if(NOT POSE_GRAPH_CORE_SOURCES)
-  message(STATUS "pose_graph: no core sources yet, nothing to build")
-  return()
-endif()
 add_library(pose_graph_core ${POSE_GRAPH_CORE_SOURCES})
 target_include_directories(pose_graph_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(pose_graph_core PUBLIC camera_model Ceres::ceres ${OpenCV_LIBS})
@@ -59,13 +55,19 @@ foreach(tool_source ${POSE_GRAPH_TOOLS})
   target_compile_definitions(pose_graph_${tool_name} PRIVATE VINS_REPO_DIR="${VINS_REPO_DIR}")
 endforeach()
 
+# Test helpers (header-only, test/*.h: drifting trajectories, place-recognition test data): code
+# outside test/ (the benchmarks) reaches them through this target only.
+add_library(pose_graph_test_utils INTERFACE)
+target_include_directories(pose_graph_test_utils INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/test)
+target_link_libraries(pose_graph_test_utils INTERFACE pose_graph_core)
+
 # Benchmarks (not tests; figures go to docs/benchmarks.md).
 file(GLOB POSE_GRAPH_BENCHMARKS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/benchmark/benchmark_*.cc)
 foreach(benchmark_source ${POSE_GRAPH_BENCHMARKS})
   get_filename_component(benchmark_name ${benchmark_source} NAME_WE)
   add_executable(pose_graph_${benchmark_name} ${benchmark_source})
-  target_link_libraries(pose_graph_${benchmark_name} pose_graph_core)
+  target_link_libraries(pose_graph_${benchmark_name} pose_graph_test_utils)
   # Benchmarks read the real EuRoC images and the committed vocabulary, as the tests do.
   target_compile_definitions(pose_graph_${benchmark_name} PRIVATE
     VINS_SHARED_DATA_DIR="${VINS_SHARED_DATA_DIR}" VINS_REPO_DIR="${VINS_REPO_DIR}")

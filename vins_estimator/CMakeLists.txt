@@ -72,13 +72,19 @@ install(DIRECTORY include/vins_estimator/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_D
 install(DIRECTORY launch/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)
 
 # ---------------------------------------------------------------------------------------------
+# Test helpers (header-only, test/*.h: simulated windows, synthetic motion, random states): code
+# outside test/ (the benchmarks) reaches them through this target only.
+add_library(vins_estimator_test_utils INTERFACE)
+target_include_directories(vins_estimator_test_utils INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/test)
+target_link_libraries(vins_estimator_test_utils INTERFACE vins_estimator_core)
+
 # Benchmarks (not tests; figures go to docs/benchmarks.md).
 file(GLOB VINS_ESTIMATOR_BENCHMARKS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/benchmark/benchmark_*.cc)
 foreach(benchmark_source ${VINS_ESTIMATOR_BENCHMARKS})
   get_filename_component(benchmark_name ${benchmark_source} NAME_WE)
   add_executable(vins_estimator_${benchmark_name} ${benchmark_source})
-  target_link_libraries(vins_estimator_${benchmark_name} vins_estimator_core)
+  target_link_libraries(vins_estimator_${benchmark_name} vins_estimator_test_utils)
 endforeach()
 
 # ---------------------------------------------------------------------------------------------

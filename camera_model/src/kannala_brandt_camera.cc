@@ -164,20 +164,12 @@ void KannalaBrandtCamera::spaceToPlane(const Eigen::Vector3d& P, Eigen::Vector2d
 std::string KannalaBrandtCamera::parametersToString() const {
   std::ostringstream out;
   out.precision(10);
-  out << "Camera Parameters:\n"
-      << "    model_type KANNALA_BRANDT\n"
-      << "   camera_name " << parameters_.camera_name << "\n"
-      << "   image_width " << parameters_.image_width << "\n"
-      << "  image_height " << parameters_.image_height << "\n"
-      << "Projection Parameters\n"
-      << "            k2 " << parameters_.k2 << "\n"
-      << "            k3 " << parameters_.k3 << "\n"
-      << "            k4 " << parameters_.k4 << "\n"
-      << "            k5 " << parameters_.k5 << "\n"
-      << "            mu " << parameters_.mu << "\n"
-      << "            mv " << parameters_.mv << "\n"
-      << "            u0 " << parameters_.u0 << "\n"
-      << "            v0 " << parameters_.v0 << "\n";
+  const KannalaBrandtParameters& k = parameters_;
+  out << "KANNALA_BRANDT camera '" << k.camera_name << "', " << k.image_width << "x"
+      << k.image_height << " px\n  theta_d = theta (1 + k2 theta^2 + k3 theta^4 + k4 theta^6 + "
+      << "k5 theta^8), k2..k5 = " << k.k2 << " " << k.k3 << " " << k.k4 << " " << k.k5
+      << "\n  focal (mu, mv) = (" << k.mu << ", " << k.mv << ") px, centre (u0, v0) = (" << k.u0
+      << ", " << k.v0 << ") px\n";
   return out.str();
 }
 

@@ -98,23 +98,12 @@ void MeiCamera::spaceToPlane(const Eigen::Vector3d& P, Eigen::Vector2d& p,
 std::string MeiCamera::parametersToString() const {
   std::ostringstream out;
   out.precision(10);
-  out << "Camera Parameters:\n"
-      << "    model_type MEI\n"
-      << "   camera_name " << parameters_.camera_name << "\n"
-      << "   image_width " << parameters_.image_width << "\n"
-      << "  image_height " << parameters_.image_height << "\n"
-      << "Mirror Parameters\n"
-      << "            xi " << parameters_.xi << "\n"
-      << "Distortion Parameters\n"
-      << "            k1 " << parameters_.k1 << "\n"
-      << "            k2 " << parameters_.k2 << "\n"
-      << "            p1 " << parameters_.p1 << "\n"
-      << "            p2 " << parameters_.p2 << "\n"
-      << "Projection Parameters\n"
-      << "        gamma1 " << parameters_.gamma1 << "\n"
-      << "        gamma2 " << parameters_.gamma2 << "\n"
-      << "            u0 " << parameters_.u0 << "\n"
-      << "            v0 " << parameters_.v0 << "\n";
+  const MeiParameters& k = parameters_;
+  out << "MEI camera '" << k.camera_name << "', " << k.image_width << "x" << k.image_height
+      << " px\n  sphere centre shift xi = " << k.xi << "\n  generalized focal (gamma1, gamma2) = ("
+      << k.gamma1 << ", " << k.gamma2 << ") px, centre (u0, v0) = (" << k.u0 << ", " << k.v0
+      << ") px\n  radial-tangential distortion k1 k2 p1 p2 = " << k.k1 << " " << k.k2 << " "
+      << k.p1 << " " << k.p2 << "\n";
   return out.str();
 }
 

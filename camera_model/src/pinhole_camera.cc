@@ -78,21 +78,11 @@ void PinholeCamera::spaceToPlane(const Eigen::Vector3d& P, Eigen::Vector2d& p,
 std::string PinholeCamera::parametersToString() const {
   std::ostringstream out;
   out.precision(10);
-  out << "Camera Parameters:\n"
-      << "    model_type PINHOLE\n"
-      << "   camera_name " << parameters_.camera_name << "\n"
-      << "   image_width " << parameters_.image_width << "\n"
-      << "  image_height " << parameters_.image_height << "\n"
-      << "Distortion Parameters\n"
-      << "            k1 " << parameters_.k1 << "\n"
-      << "            k2 " << parameters_.k2 << "\n"
-      << "            p1 " << parameters_.p1 << "\n"
-      << "            p2 " << parameters_.p2 << "\n"
-      << "Projection Parameters\n"
-      << "            fx " << parameters_.fx << "\n"
-      << "            fy " << parameters_.fy << "\n"
-      << "            cx " << parameters_.cx << "\n"
-      << "            cy " << parameters_.cy << "\n";
+  const PinholeParameters& k = parameters_;
+  out << "PINHOLE camera '" << k.camera_name << "', " << k.image_width << "x" << k.image_height
+      << " px\n  focal (fx, fy) = (" << k.fx << ", " << k.fy << ") px, centre (cx, cy) = ("
+      << k.cx << ", " << k.cy << ") px\n  radial-tangential distortion k1 k2 p1 p2 = " << k.k1
+      << " " << k.k2 << " " << k.p1 << " " << k.p2 << "\n";
   return out.str();
 }
 

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "../test/drifting_trajectory.h"
+#include "drifting_trajectory.h"
 #include "pose_graph/pose_graph.h"
 
 namespace {

@@ -110,9 +110,9 @@ TEST(LoopVerification, PnpRansacRecoversTheBodyPoseDespiteOutliers) {
     observations.push_back(n);
   }
   PnpSettings settings;
-  const PnpResult result = solveBodyPosePnpRansac(points_w, observations, yawPitchRoll(1.3, 0, 0),
-                                                  t_w_b + Eigen::Vector3d(0.3, -0.2, 0.1), R_bc,
-                                                  t_bc, settings);
+  const BodyPosePnpResult result =
+      solveBodyPosePnpRansac(points_w, observations, yawPitchRoll(1.3, 0, 0),
+                             t_w_b + Eigen::Vector3d(0.3, -0.2, 0.1), R_bc, t_bc, settings);
   ASSERT_TRUE(result.success);
   EXPECT_GE(result.inliers.size(), 74u);
   EXPECT_LE(result.inliers.size(), 77u);  // an outlier may fall within 10 px by chance

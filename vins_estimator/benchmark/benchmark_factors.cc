@@ -12,7 +12,7 @@
 #include "vins_estimator/schur_dogleg_solver.h"
 #include "vins_estimator/so3.h"
 
-#include "../test/synthetic_motion.h"
+#include "synthetic_motion.h"
 
 #include <ceres/ceres.h>
 

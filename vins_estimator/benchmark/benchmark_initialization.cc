@@ -2,7 +2,7 @@
 // error distribution of the vision-only SfM + visual-inertial alignment, its run time, and the
 // extrinsic rotation calibration. Scenarios: hand-held excitation, a third of it, constant
 // velocity (must be refused). Usage: vins_estimator_benchmark_initialization [windows=50]
-#include "../test/simulated_window.h"
+#include "simulated_window.h"
 #include "vins_estimator/initial/initial_extrinsic_rotation.h"
 #include "vins_estimator/initial/initial_sfm.h"
 #include "vins_estimator/initial/visual_inertial_alignment.h"

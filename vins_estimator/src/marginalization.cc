@@ -19,8 +19,9 @@ namespace vins_estimator {
 
 namespace {
 
-// Eigenvalues at or below this are treated as zero (unobservable directions), as the original.
-constexpr double kEigenvalueThreshold = 1e-8;
+// Eigenvalues of the dropped block and LDL^T pivots of the prior at or below this are treated as
+// zero (unobservable directions), as the original treats eigenvalues.
+constexpr double kZeroCurvatureThreshold = 1e-8;
 
 // The dropped one-dimensional parameters (columns < m) that share no Hessian entry with each
 // other: eliminating them is a diagonal inverse. `remaining` lists every other column in order
@@ -251,7 +252,7 @@ void MarginalizationInfo::marginalize() {
     Eigen::VectorXd inverse_diagonal(d.size());
     for (size_t k = 0; k < d.size(); ++k) {
       const double value = H(d[k], d[k]);
-      inverse_diagonal(k) = value > kEigenvalueThreshold ? 1.0 / value : 0.0;
+      inverse_diagonal(k) = value > kZeroCurvatureThreshold ? 1.0 / value : 0.0;
     }
     const Eigen::MatrixXd H_rd = H(rest, d);
     const Eigen::MatrixXd W = H_rd * inverse_diagonal.asDiagonal();
@@ -268,7 +269,7 @@ void MarginalizationInfo::marginalize() {
         0.5 * (H.topLeftCorner(m_dense, m_dense) + H.topLeftCorner(m_dense, m_dense).transpose());
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_mm(Hmm);
     const Eigen::VectorXd inv_values =
-        (eig_mm.eigenvalues().array() > kEigenvalueThreshold)
+        (eig_mm.eigenvalues().array() > kZeroCurvatureThreshold)
             .select(eig_mm.eigenvalues().array().inverse(), 0.0);
     const Eigen::MatrixXd Hmm_inv =
         eig_mm.eigenvectors() * inv_values.asDiagonal() * eig_mm.eigenvectors().transpose();
@@ -288,9 +289,9 @@ void MarginalizationInfo::marginalize() {
   // Pivots at or below the threshold are the gauge / unobserved directions: dropped.
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(schur_hessian_);
   const Eigen::ArrayXd pivots = ldlt.vectorD().array();
-  const Eigen::ArrayXd sqrt_pivots = (pivots > kEigenvalueThreshold).select(pivots.sqrt(), 0.0);
+  const Eigen::ArrayXd sqrt_pivots = (pivots > kZeroCurvatureThreshold).select(pivots.sqrt(), 0.0);
   const Eigen::ArrayXd inv_sqrt_pivots =
-      (pivots > kEigenvalueThreshold).select(pivots.sqrt().inverse(), 0.0);
+      (pivots > kZeroCurvatureThreshold).select(pivots.sqrt().inverse(), 0.0);
   // L^T P: the permutation applied as column swaps (a dense product with P costs n^3). With P
   // the matrix (transpositionsP() * I), Eigen's M * transpositionsP() applies the swaps in the
   // other order: M * P is M * transpositionsP().transpose() (checked against the dense product).
@@ -305,7 +306,7 @@ void MarginalizationInfo::marginalize() {
   // u_k = (L^T P) row k, O(n^2) per dropped pivot instead of the n^3 product J_p^T J_p.
   linearized_hessian_ = schur_hessian_;
   for (int k = 0; k < static_cast<int>(pivots.size()); ++k) {
-    if (pivots(k) > kEigenvalueThreshold) continue;
+    if (pivots(k) > kZeroCurvatureThreshold) continue;
     const Eigen::RowVectorXd u = Lt_P.row(k);
     linearized_hessian_.noalias() -= pivots(k) * (u.transpose() * u);
   }

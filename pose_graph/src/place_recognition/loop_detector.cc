@@ -205,7 +205,7 @@ void LoopDetector::verify(const PlaceKeyframe& old, int current_index, const Key
   settings.iterations = params_.pnp_iterations;
   settings.reprojection_threshold = params_.pnp_reprojection_threshold / params_.virtual_focal_length;
   settings.confidence = params_.pnp_confidence;
-  const PnpResult pnp =
+  const BodyPosePnpResult pnp =
       solveBodyPosePnpRansac(points_w, old_observations, R_w_cur, input.p_vio, R_bc_, t_bc_, settings);
   detection.pnp_inliers = pnp.success ? static_cast<int>(pnp.inliers.size()) : 0;
   if (detection.pnp_inliers < params_.min_loop_inliers) {

@@ -75,12 +75,13 @@ std::vector<bool> fundamentalInliers(const camera_model::Camera& camera,
   return inlier;
 }
 
-PnpResult solveBodyPosePnpRansac(const std::vector<Eigen::Vector3d>& points_w,
-                                 const std::vector<Eigen::Vector2d>& observations,
-                                 const Eigen::Matrix3d& R_w_b_guess,
-                                 const Eigen::Vector3d& t_w_b_guess, const Eigen::Matrix3d& R_bc,
-                                 const Eigen::Vector3d& t_bc, const PnpSettings& settings) {
-  PnpResult result;
+BodyPosePnpResult solveBodyPosePnpRansac(const std::vector<Eigen::Vector3d>& points_w,
+                                         const std::vector<Eigen::Vector2d>& observations,
+                                         const Eigen::Matrix3d& R_w_b_guess,
+                                         const Eigen::Vector3d& t_w_b_guess,
+                                         const Eigen::Matrix3d& R_bc, const Eigen::Vector3d& t_bc,
+                                         const PnpSettings& settings) {
+  BodyPosePnpResult result;
   if (points_w.size() != observations.size()) {
     throw std::invalid_argument("solveBodyPosePnpRansac: point and observation counts differ");
   }

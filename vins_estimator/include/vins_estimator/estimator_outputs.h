@@ -47,7 +47,7 @@ struct FrameReport {
   FrameOutcome outcome = FrameOutcome::kInitializing;
   std::string message;           // why initialization was refused / what failed
   bool keyframe = false;         // the 2nd newest frame was kept (oldest frame marginalized)
-  double solve_ms = 0.0;         // Ceres solve time of this frame
+  double solve_ms = 0.0;         // window solve time of this frame (either window_solver)
   int solver_iterations = 0;     // iterations of that solve (0: no solve)
   double total_ms = 0.0;         // everything the estimator did for this frame
   int features_in_window = 0;    // features with a depth estimate

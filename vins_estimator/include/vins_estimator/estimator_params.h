@@ -7,9 +7,15 @@
 #include <string>
 
 #include "vins_estimator/measurement_buffer.h"
-#include "vins_estimator/window_solver.h"
 
 namespace vins_estimator {
+
+// Which minimizer solves the sliding window (config key `window_solver`). Both run the same
+// trust-region dogleg with the inverse depths eliminated by the Schur complement.
+enum class WindowSolver {
+  kSchurDogleg,  // "schur_dogleg" (default): schur_dogleg_solver.h, specialized to the window
+  kCeresDogleg,  // "ceres": Ceres DENSE_SCHUR + DOGLEG, the original's settings
+};
 
 enum class ExtrinsicMode {
   kFixed = 0,      // estimate_extrinsic: 0 — trust R_bc, t_bc

@@ -4,7 +4,8 @@
 // H = J^T J and b = -J^T r (J in tangent coordinates, robust losses applied as Ceres applies
 // them) are built over all blocks the residuals touch, the dropped blocks are eliminated with
 // the Schur complement (pseudo-inverse: eigenvalues <= 1e-8 are treated as zero), and the result
-// A dx = b' is factored as A = J_p^T J_p, b' = -J_p^T r_p from A's eigen-decomposition. The prior
+// A dx = b' is factored as A = J_p^T J_p, b' = -J_p^T r_p from a pivoted LDL^T of A (pivots
+// <= 1e-8 are the unobservable directions and are dropped). The prior
 // cost 1/2 |r_p + J_p (x (-) x0)|^2 then equals, up to a constant, the Gauss-Newton model of the
 // marginalized terms minimized over the dropped variables (see MarginalizationFactor).
 //

@@ -13,13 +13,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "vins_estimator/estimator_params.h"
 #include "vins_estimator/factor/pose_manifold.h"
 #include "vins_estimator/factor/projection_options.h"
 #include "vins_estimator/feature_manager.h"
 #include "vins_estimator/marginalization.h"
 #include "vins_estimator/relocalization.h"
 #include "vins_estimator/sliding_window.h"
-#include "vins_estimator/window_solver.h"
 
 namespace ceres {
 class CostFunction;

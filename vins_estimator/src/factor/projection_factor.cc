@@ -23,10 +23,8 @@ bool ProjectionFactor::Evaluate(double const* const* parameters, double* residua
   const Eigen::Vector3d point_camera_i = ray_i_ / inverse_depth;
   const bool need_jacobians = jacobians != nullptr;
   pg::TransferJacobians transfer;
-  transfer.with_extrinsic = need_jacobians && jacobians[2] != nullptr;
   const Eigen::Vector3d point_camera_j =
-      pg::transferPoint(parameters[0], parameters[1], parameters[2], point_camera_i,
-                        need_jacobians ? &transfer : nullptr);
+      pg::transferFactorPoint(parameters, jacobians, point_camera_i, &transfer);
 
   const pg::ObservationFunction f(options_.residual, tangent_basis_);
   pg::Matrix23 df;

@@ -30,6 +30,17 @@ Eigen::Vector3d transferPoint(const double* pose_i, const double* pose_j, const 
                               const Eigen::Vector3d& point_camera_i,
                               TransferJacobians* jacobians);
 
+// transferPoint for a projection factor, whose parameters[0..2] are pose_i, pose_j and the
+// extrinsic: fills `transfer` only when the caller asked for Jacobians, and the extrinsic's only
+// when its block is wanted (it is constant in most configurations).
+inline Eigen::Vector3d transferFactorPoint(double const* const* parameters, double** jacobians,
+                                           const Eigen::Vector3d& point_camera_i,
+                                           TransferJacobians* transfer) {
+  transfer->with_extrinsic = jacobians != nullptr && jacobians[2] != nullptr;
+  return transferPoint(parameters[0], parameters[1], parameters[2], point_camera_i,
+                       jacobians != nullptr ? transfer : nullptr);
+}
+
 // The observation function f of the residual r = f(p_cj) - f(observed):
 // unit sphere: f(x) = B x / |x| with B the 2x3 tangent basis of the observed bearing (fixed at
 // construction); normalized plane: f(x) = (x/z, y/z).

@@ -40,7 +40,8 @@ std::vector<bool> fundamentalInliers(const camera_model::Camera& camera,
 // Undistorted normalized plane point (x/z, y/z) of a pixel.
 Eigen::Vector2d normalizedPoint(const camera_model::Camera& camera, const cv::Point2f& pixel);
 
-struct PnpResult {
+// A keyframe's body pose from PnP RANSAC, with the inlier matches.
+struct BodyPosePnpResult {
   bool success = false;
   Eigen::Matrix3d R_w_b = Eigen::Matrix3d::Identity();  // body pose of the observing keyframe
   Eigen::Vector3d t_w_b = Eigen::Vector3d::Zero();
@@ -56,11 +57,12 @@ struct PnpSettings {
 // Body pose (in the points' world) of the keyframe that sees world points `points_w` at
 // normalized plane points `observations`: cv::solvePnPRansac started from the guessed body pose
 // R_w_b_guess, t_w_b_guess; camera-body extrinsic R_bc, t_bc (camera in body).
-PnpResult solveBodyPosePnpRansac(const std::vector<Eigen::Vector3d>& points_w,
-                                 const std::vector<Eigen::Vector2d>& observations,
-                                 const Eigen::Matrix3d& R_w_b_guess,
-                                 const Eigen::Vector3d& t_w_b_guess, const Eigen::Matrix3d& R_bc,
-                                 const Eigen::Vector3d& t_bc, const PnpSettings& settings);
+BodyPosePnpResult solveBodyPosePnpRansac(const std::vector<Eigen::Vector3d>& points_w,
+                                         const std::vector<Eigen::Vector2d>& observations,
+                                         const Eigen::Matrix3d& R_w_b_guess,
+                                         const Eigen::Vector3d& t_w_b_guess,
+                                         const Eigen::Matrix3d& R_bc, const Eigen::Vector3d& t_bc,
+                                         const PnpSettings& settings);
 
 // Yaw of a rotation in the original's yaw-pitch-roll convention: atan2(R(1,0), R(0,0)), rad.
 double yawOf(const Eigen::Matrix3d& R);
