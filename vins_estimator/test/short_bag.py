@@ -4,7 +4,10 @@
 - "loop": the first 42 s of V1_02_medium (real ground truth from ../shared/data, seed 1), which
   revisits its start: ~13 verified loops, for the loop-closure / relocalization pytest;
 - "fisheye": the "ci" trajectory (builtin, 20 s, seed 0) through config/tum_vi/tum_vi_config.yaml
-  (512x512 KANNALA_BRANDT) with that config's IMU noise, for the tum_vi.launch rostest.
+  (512x512 KANNALA_BRANDT) with that config's IMU noise, for the tum_vi.launch rostest;
+- "reloc_session1" / "reloc_session2": the first 25 s of V1_01_easy (seed 1) and of V1_02_medium
+  (seed 2) in one scene built around both whole trajectories (--scene-from, scene seed 1), for
+  the relocalization pytest (map from session 1, session 2 relocalizes in it).
 
 The folder name carries a hash of the simulator's sources and options, so a changed simulator
 regenerates it; a lock file serializes tests that start at the same time; generation goes to a
@@ -24,6 +27,10 @@ def _variants(repo_dir):
     """name -> (folder prefix, bag file name, simulator options)."""
     v1_02 = os.path.join(os.path.dirname(os.path.realpath(repo_dir)), "shared", "data", "euroc_gt",
                          "V1_02_medium.csv")
+    v1_01 = os.path.join(os.path.dirname(v1_02), "V1_01_easy.txt")
+    v1_02_tum = os.path.join(os.path.dirname(v1_02), "V1_02_medium.txt")
+    shared_scene = ["--scene-from", v1_01, v1_02_tum, "--scene-seed", "1", "--duration", "25",
+                    "--no-asl"]
     tum_vi_config = os.path.join(repo_dir, "config", "tum_vi", "tum_vi_config.yaml")
     return {
         "ci": ("ci_20s_", "ci_20s.bag", ["--duration", "20", "--seed", "0", "--no-asl"]),
@@ -32,6 +39,10 @@ def _variants(repo_dir):
                      tum_vi_config, "--imu-noise-yaml", tum_vi_config]),
         "loop": ("loop_42s_", "loop_42s.bag",
                  ["--trajectory", v1_02, "--duration", "42", "--seed", "1", "--no-asl"]),
+        "reloc_session1": ("reloc_session1_25s_", "reloc_session1_25s.bag",
+                           ["--trajectory", v1_01, "--seed", "1"] + shared_scene),
+        "reloc_session2": ("reloc_session2_25s_", "reloc_session2_25s.bag",
+                           ["--trajectory", v1_02_tum, "--seed", "2"] + shared_scene),
     }
 
 
@@ -89,7 +100,8 @@ def ensure_short_bag(data_dir, repo_dir, python, variant="ci"):
 
 if __name__ == "__main__":
     if len(sys.argv) not in (4, 5):
-        print("usage: short_bag.py <data dir> <repo dir> <python> [ci|loop|fisheye]",
+        print("usage: short_bag.py <data dir> <repo dir> <python> "
+              "[ci|loop|fisheye|reloc_session1|reloc_session2]",
               file=sys.stderr)
         sys.exit(2)
     print(ensure_short_bag(*sys.argv[1:]))
