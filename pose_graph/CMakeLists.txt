@@ -2,16 +2,21 @@ cmake_minimum_required(VERSION 3.16)
 project(pose_graph)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs sensor_msgs nav_msgs geometry_msgs visualization_msgs cv_bridge camera_model)
+  roscpp std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs cv_bridge
+  camera_model vins_estimator message_generation)
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
 
+# The node's map services (~save_map, ~load_map; ~reset is std_srvs/Trigger).
+add_service_files(FILES SaveMap.srv LoadMap.srv)
+generate_messages(DEPENDENCIES std_msgs)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES pose_graph_core
-  CATKIN_DEPENDS roscpp std_msgs sensor_msgs nav_msgs geometry_msgs visualization_msgs cv_bridge
-    camera_model
+  CATKIN_DEPENDS roscpp std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs
+    cv_bridge camera_model vins_estimator message_runtime
 )
 
 # ---------------------------------------------------------------------------------------------

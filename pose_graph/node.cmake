@@ -9,6 +9,7 @@ add_dependencies(pose_graph_ros ${catkin_EXPORTED_TARGETS})
 
 add_executable(pose_graph_node src/node/pose_graph_node.cc)
 target_link_libraries(pose_graph_node pose_graph_ros Threads::Threads)
+add_dependencies(pose_graph_node ${${PROJECT_NAME}_EXPORTED_TARGETS})  # srv/ headers
 
 if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(pose_graph_test_message_conversion test/node/test_message_conversion.cc

@@ -1,11 +1,10 @@
 # Offline loop closure: pose_graph_offline runs vins_estimator's bag runner (tracker + estimator,
-# no roscore) and feeds every keyframe synchronously to the pose graph (src/offline/). Its sources
-# include the two packages' node/message_conversion.h by their path from the repository root.
+# no roscore) and feeds every keyframe synchronously to the pose graph (src/offline/), through
+# vins_estimator's public offline API (include/vins_estimator/offline/, ros_io/).
 add_library(pose_graph_offline_runner
   src/offline/keyframe_from_estimator.cc
   src/offline/offline_pose_graph.cc
 )
-target_include_directories(pose_graph_offline_runner PUBLIC ${VINS_REPO_DIR})
 target_link_libraries(pose_graph_offline_runner PUBLIC pose_graph_ros vins_estimator_offline)
 
 add_executable(pose_graph_offline src/offline/pose_graph_offline.cc)

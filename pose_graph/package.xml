@@ -14,6 +14,7 @@
 
   <depend>roscpp</depend>
   <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>sensor_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>geometry_msgs</depend>
@@ -23,6 +24,9 @@
   <!-- pose_graph_offline runs the estimator's offline bag runner -->
   <depend>vins_estimator</depend>
   <build_depend>eigen</build_depend>
+  <!-- the node's map services (srv/) -->
+  <build_depend>message_generation</build_depend>
+  <exec_depend>message_runtime</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>rosbag</test_depend>

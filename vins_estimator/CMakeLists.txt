@@ -32,20 +32,24 @@ target_link_libraries(vins_estimator_core PUBLIC camera_model Ceres::ceres ${Ope
 target_link_libraries(vins_estimator_core PRIVATE Threads::Threads)
 
 # ---------------------------------------------------------------------------------------------
-# ROS side: message conversion and publishing (vins_estimator_ros, headers in src/node/), the
-# node `vins_estimator`, and the offline bag runner `vins_offline` (src/offline/: rosbag, no roscore).
+# ROS side: message conversion and publishing (vins_estimator_ros; public header
+# include/vins_estimator/ros_io/message_conversion.h, the rest private in src/node/), the node
+# `vins_estimator`, and the offline bag runner `vins_offline` (src/offline/: rosbag, no roscore;
+# public API include/vins_estimator/offline/: bag_runner.h, command_line.h, run_statistics.h,
+# which pose_graph_offline builds on). No src/ folder is exported.
 add_library(vins_estimator_ros
   src/node/message_conversion.cc
   src/node/camera_frustum_marker.cc
   src/node/estimator_publisher.cc
 )
-target_include_directories(vins_estimator_ros PUBLIC src)
+target_include_directories(vins_estimator_ros PRIVATE src)
 target_include_directories(vins_estimator_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(vins_estimator_ros PUBLIC vins_estimator_core ${catkin_LIBRARIES})
 add_dependencies(vins_estimator_ros ${catkin_EXPORTED_TARGETS})
 
 add_executable(vins_estimator_node src/node/estimator_node.cc)
 set_target_properties(vins_estimator_node PROPERTIES OUTPUT_NAME vins_estimator)
+target_include_directories(vins_estimator_node PRIVATE src)
 target_link_libraries(vins_estimator_node vins_estimator_ros Threads::Threads)
 
 add_library(vins_estimator_offline
@@ -53,7 +57,7 @@ add_library(vins_estimator_offline
   src/offline/command_line.cc
   src/offline/run_statistics.cc
 )
-target_include_directories(vins_estimator_offline PUBLIC src)
+target_include_directories(vins_estimator_offline PRIVATE src)
 target_link_libraries(vins_estimator_offline PUBLIC vins_estimator_ros feature_tracker_core)
 # Where a config outside the project finds config/ and support_files/ (chooseVinsFolder).
 target_compile_definitions(vins_estimator_offline PRIVATE VINS_SOURCE_FOLDER="${VINS_REPO_DIR}"
@@ -105,6 +109,7 @@ if(CATKIN_ENABLE_TESTING)
     LIBRARIES vins_estimator_offline)
   vins_add_gtest(vins_estimator_test_bounded_queue test/node/test_bounded_queue.cc
     LIBRARIES vins_estimator_offline)
+  target_include_directories(vins_estimator_test_bounded_queue PRIVATE src)  # a private header
   vins_add_gtest(vins_estimator_test_command_line test/node/test_command_line.cc
     LIBRARIES vins_estimator_offline)
 

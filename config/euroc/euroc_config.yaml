@@ -78,6 +78,7 @@ loop_closure: 1                    # 1 = detect loops and optimize the 4-DOF pos
 load_previous_pose_graph: 0        # 1 = load the pose graph saved in pose_graph_save_path at start
 fast_relocalization: 0             # 1 = feed loop matches back to the estimator (relocalization)
 pose_graph_save_path: "/tmp/vins_output/pose_graph/" # where the pose graph is saved and loaded
+#pose_graph_autosave_period: 60   # optional: the pose_graph node also saves the map every N s (0/absent: off)
 
 # --- camera-IMU time offset ---
 estimate_td: 0                      # 1 = estimate the time offset online

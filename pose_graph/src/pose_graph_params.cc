@@ -55,6 +55,10 @@ PoseGraphParams loadPoseGraphParams(const std::string& config_file) {
     cfg.fail("pose_graph_save_path", "folder '" + p.pose_graph_save_path +
                                          "' does not exist (load_previous_pose_graph is 1)");
   }
+  // Optional (not in the original's configs): periodic map saves of the node.
+  if (cfg.has("pose_graph_autosave_period")) {
+    p.autosave_period = cfg.getDoubleInRange("pose_graph_autosave_period", 0.0, 86400.0);
+  }
   p.output_path = folderKey(cfg, "output_path");
   prepareFolder(cfg, "output_path", p.output_path);
   p.result_csv = p.output_path + "vins_result_loop.csv";

@@ -19,6 +19,7 @@ struct PoseGraphParams {
   bool load_previous_pose_graph = false;
   bool fast_relocalization = false;
   std::string pose_graph_save_path;  // folder, always ends with '/'
+  double autosave_period = 0.0;      // s; the node saves the map this often (optional; 0: off)
   std::string output_path;           // folder, created when missing, always ends with '/'
   std::string result_csv;            // output_path + "vins_result_loop.csv"
   bool save_image = true;            // keep keyframe images (for match images)

@@ -1,11 +1,18 @@
 // ROS node `pose_graph` (executable pose_graph_node): the estimator's keyframes in, loop closure
 // and the 4-DOF pose graph, corrected trajectory and odometry out. Callbacks convert and buffer;
 // one thread pairs keyframe poses with their points and images and runs place recognition; the
-// BackgroundOptimizer solves the graph after each loop (the original's two threads).
+// BackgroundOptimizer solves the graph after each loop (the original's two threads). The map
+// services (~save_map, ~load_map, ~reset) and the optional autosave run on threads of their own,
+// so a save never holds up odometry or keyframes.
 #include <camera_model/config_file.h>
 #include <cv_bridge/cv_bridge.h>
+#include <pose_graph/LoadMap.h>
+#include <pose_graph/SaveMap.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <std_srvs/Trigger.h>
 
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -88,33 +95,112 @@ class PoseGraphNode {
     subs_.push_back(nh.subscribe("/vins_estimator/relo_relative_pose", 2000,
                                  &PoseGraphNode::onReloRelativePose, this));
     worker_ = std::thread(&PoseGraphNode::work, this);
+
+    // The services have their own queue and thread: a save or load takes its time there.
+    ros::NodeHandle service_nh(private_nh);
+    service_nh.setCallbackQueue(&service_queue_);
+    services_.push_back(service_nh.advertiseService("save_map", &PoseGraphNode::onSaveMap, this));
+    services_.push_back(service_nh.advertiseService("load_map", &PoseGraphNode::onLoadMap, this));
+    services_.push_back(service_nh.advertiseService("reset", &PoseGraphNode::onReset, this));
+    service_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &service_queue_);
+    service_spinner_->start();
+    if (params.autosave_period > 0.0) {
+      autosaver_ = std::thread(&PoseGraphNode::autosave, this);
+      ROS_INFO("pose_graph: saving the map to %s every %.0f s", params.pose_graph_save_path.c_str(),
+               params.autosave_period);
+    }
     ROS_INFO("pose_graph: loop closure %s, images on %s; writing %s",
              params.loop_closure ? "on" : "off", params.image_topic.c_str(),
              params.result_csv.c_str());
   }
 
   ~PoseGraphNode() {
+    service_spinner_->stop();
     {
       std::lock_guard<std::mutex> lock(matcher_mutex_);
       stopping_ = true;
     }
     matcher_cv_.notify_one();
     worker_.join();
+    {
+      std::lock_guard<std::mutex> lock(autosave_mutex_);
+      autosave_stopping_ = true;
+    }
+    autosave_cv_.notify_one();
+    if (autosaver_.joinable()) autosaver_.join();
     optimizer_->waitUntilIdle();
     optimizer_.reset();
     publishGraph();
     if (graph_.size() > 0) {
-      try {
-        closure_.save();
-        ROS_INFO("pose_graph: saved %zu keyframes to %s", graph_.size(),
-                 params_.pose_graph_save_path.c_str());
-      } catch (const std::exception& e) {
-        ROS_ERROR("pose_graph: saving the graph failed: %s", e.what());
-      }
+      std::string message;
+      saveMap(params_.pose_graph_save_path, &message);
     }
   }
 
  private:
+  // ---- map services and autosave (their own threads) ----
+  // One save at a time; logs and returns what happened.
+  bool saveMap(const std::string& folder, std::string* message, size_t* keyframes = nullptr) {
+    std::lock_guard<std::mutex> lock(save_mutex_);
+    try {
+      const size_t saved = closure_.saveMap(folder);
+      if (keyframes) *keyframes = saved;
+      *message = "saved a map of " + std::to_string(saved) + " keyframes to " + folder;
+      ROS_INFO("pose_graph: %s", message->c_str());
+      return true;
+    } catch (const std::exception& e) {
+      *message = std::string("saving the map failed: ") + e.what();
+      ROS_ERROR("pose_graph: %s", message->c_str());
+      return false;
+    }
+  }
+
+  bool onSaveMap(pose_graph::SaveMap::Request& request, pose_graph::SaveMap::Response& response) {
+    size_t keyframes = 0;
+    response.success = saveMap(request.path.empty() ? params_.pose_graph_save_path : request.path,
+                               &response.message, &keyframes);
+    response.keyframes = static_cast<uint32_t>(keyframes);
+    return true;
+  }
+
+  bool onLoadMap(pose_graph::LoadMap::Request& request, pose_graph::LoadMap::Response& response) {
+    try {
+      if (request.path.empty()) throw PoseGraphFileError("no map folder given");
+      const size_t loaded = closure_.loadMap(request.path);
+      response.success = true;
+      response.keyframes = static_cast<uint32_t>(loaded);
+      response.message = "loaded a map of " + std::to_string(loaded) + " keyframes from " +
+                         request.path;
+      ROS_INFO("pose_graph: %s", response.message.c_str());
+    } catch (const std::exception& e) {
+      response.success = false;
+      response.message = std::string("map not loaded, the graph is unchanged: ") + e.what();
+      ROS_ERROR("pose_graph: %s", response.message.c_str());
+    }
+    publishGraph();
+    return true;
+  }
+
+  bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
+    closure_.resetSession();
+    response.success = true;
+    response.message = "session dropped; " + std::to_string(graph_.size()) +
+                       " keyframes of the base map kept";
+    ROS_INFO("pose_graph: %s", response.message.c_str());
+    publishGraph();
+    return true;
+  }
+
+  void autosave() {
+    const auto period = std::chrono::duration<double>(params_.autosave_period);
+    std::unique_lock<std::mutex> lock(autosave_mutex_);
+    while (!autosave_cv_.wait_for(lock, period, [this] { return autosave_stopping_; })) {
+      if (graph_.size() == 0) continue;
+      std::string message;
+      saveMap(params_.pose_graph_save_path, &message);
+    }
+  }
+
   // ---- callbacks (spinner thread): buffer ----
   void onPose(const nav_msgs::OdometryConstPtr& msg) {
     buffer([&](Matcher& m) { m.addPose(ros_io::toNanoseconds(msg->header.stamp), msg); });
@@ -300,7 +386,6 @@ class PoseGraphNode {
   void publishGraph() {
     std::lock_guard<std::mutex> lock(publish_mutex_);
     const std::vector<GraphKeyframe> keyframes = graph_.keyframes();
-    if (keyframes.empty()) return;
     const int current_sequence = graph_.currentSequence();
     std::vector<nav_msgs::Path> paths(kMaxSequencePaths + 1);
     nav_msgs::Path no_loop;
@@ -313,7 +398,9 @@ class PoseGraphNode {
         no_loop.poses.push_back(ros_io::poseStamped(kf.p_vio, kf.q_vio, kf.stamp_ns, shift_));
       }
     }
-    const ros::Time stamp = ros_io::fromNanoseconds(keyframes.back().stamp_ns);
+    // An empty graph (after a reset) is published too, so the displays clear.
+    const ros::Time stamp =
+        keyframes.empty() ? ros::Time::now() : ros_io::fromNanoseconds(keyframes.back().stamp_ns);
     for (nav_msgs::Path& path : paths) path.header.stamp = stamp;
     no_loop.header.stamp = stamp;
     pg_path_pub_.publish(paths[std::min(current_sequence, kMaxSequencePaths)]);
@@ -336,7 +423,7 @@ class PoseGraphNode {
   Eigen::Matrix3d R_bc_;
   Eigen::Vector3d t_bc_;
   PoseGraph graph_;
-  LoopClosure closure_;  // used by the worker thread only (and setExtrinsic, thread-safe)
+  LoopClosure closure_;  // thread-safe: keyframes (worker), services, autosave
   std::unique_ptr<BackgroundOptimizer> optimizer_;
 
   std::mutex matcher_mutex_;
@@ -346,6 +433,15 @@ class PoseGraphNode {
   std::thread worker_;
   std::mutex publish_mutex_;
   std::deque<Eigen::Vector3d> key_odometry_;  // spinner thread only
+
+  std::mutex save_mutex_;
+  ros::CallbackQueue service_queue_;
+  std::vector<ros::ServiceServer> services_;
+  std::unique_ptr<ros::AsyncSpinner> service_spinner_;
+  std::mutex autosave_mutex_;
+  std::condition_variable autosave_cv_;
+  bool autosave_stopping_ = false;
+  std::thread autosaver_;
 
   std::vector<ros::Subscriber> subs_;
   ros::Publisher pg_path_pub_, base_path_pub_, no_loop_path_pub_;

@@ -1,12 +1,10 @@
-#include "pose_graph/src/offline/keyframe_from_estimator.h"
+#include "offline/keyframe_from_estimator.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <sensor_msgs/image_encodings.h>
 
-// Both packages name their message conversion node/message_conversion.h: spelled out from the
-// repository root so each include is unambiguous.
-#include "pose_graph/src/node/message_conversion.h"
-#include "vins_estimator/src/node/message_conversion.h"
+#include "node/message_conversion.h"
+#include "vins_estimator/ros_io/message_conversion.h"
 
 namespace pose_graph {
 namespace offline {

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "offline/bag_runner.h"
+#include "vins_estimator/offline/bag_runner.h"
 #include "pose_graph/keyframe_data.h"
 
 namespace pose_graph {

@@ -1,13 +1,13 @@
-#include "pose_graph/src/offline/offline_pose_graph.h"
+#include "offline/offline_pose_graph.h"
 
 #include <time.h>
 
 #include <algorithm>
 
-#include "offline/run_statistics.h"
+#include "vins_estimator/offline/run_statistics.h"
 #include "pose_graph/bow_loop_source.h"
 #include "pose_graph/pose_graph_files.h"
-#include "pose_graph/src/offline/keyframe_from_estimator.h"
+#include "offline/keyframe_from_estimator.h"
 
 namespace pose_graph {
 namespace offline {

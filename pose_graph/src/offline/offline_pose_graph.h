@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "offline/bag_runner.h"
+#include "vins_estimator/offline/bag_runner.h"
 #include "pose_graph/loop_closure.h"
 #include "pose_graph/pose_graph.h"
 #include "pose_graph/pose_graph_params.h"

@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "offline/bag_runner.h"
-#include "offline/command_line.h"
+#include "vins_estimator/offline/bag_runner.h"
+#include "vins_estimator/offline/command_line.h"
 #include "pose_graph/place_recognition/binary_vocabulary.h"
 #include "pose_graph/pose_graph_params.h"
-#include "pose_graph/src/offline/offline_pose_graph.h"
+#include "offline/offline_pose_graph.h"
 
 int main(int argc, char** argv) {
   // One OpenCV thread, as vins_offline: cheaper for small calls, and nothing left to chance.

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 
-#include "pose_graph/src/offline/keyframe_from_estimator.h"
+#include "offline/keyframe_from_estimator.h"
 
 namespace pose_graph {
 namespace offline {

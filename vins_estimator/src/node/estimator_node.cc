@@ -23,7 +23,7 @@
 #include <variant>
 
 #include "node/estimator_publisher.h"
-#include "node/message_conversion.h"
+#include "vins_estimator/ros_io/message_conversion.h"
 #include "vins_estimator/estimator_params.h"
 #include "vins_estimator/heap_retention.h"
 #include "vins_estimator/output/estimation_loop.h"

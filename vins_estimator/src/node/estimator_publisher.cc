@@ -7,7 +7,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "node/camera_frustum_marker.h"
-#include "node/message_conversion.h"
+#include "vins_estimator/ros_io/message_conversion.h"
 
 namespace vins_estimator {
 namespace ros_io {

@@ -1,4 +1,4 @@
-#include "node/message_conversion.h"
+#include "vins_estimator/ros_io/message_conversion.h"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "offline/bag_runner.h"
+#include "vins_estimator/offline/bag_runner.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <rosbag/bag.h>
@@ -16,9 +16,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include "node/message_conversion.h"
+#include "vins_estimator/ros_io/message_conversion.h"
 #include "offline/bounded_queue.h"
-#include "offline/command_line.h"
+#include "vins_estimator/offline/command_line.h"
 
 namespace vins_estimator {
 namespace offline {

@@ -1,4 +1,4 @@
-#include "offline/command_line.h"
+#include "vins_estimator/offline/command_line.h"
 
 #include <algorithm>
 #include <cstdlib>

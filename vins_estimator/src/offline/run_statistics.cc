@@ -1,4 +1,4 @@
-#include "offline/run_statistics.h"
+#include "vins_estimator/offline/run_statistics.h"
 
 #include <algorithm>
 #include <cmath>

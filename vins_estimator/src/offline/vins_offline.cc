@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "offline/bag_runner.h"
-#include "offline/command_line.h"
+#include "vins_estimator/offline/bag_runner.h"
+#include "vins_estimator/offline/command_line.h"
 #include "vins_estimator/heap_retention.h"
 
 int main(int argc, char** argv) {

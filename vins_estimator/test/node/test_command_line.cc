@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "offline/command_line.h"
+#include "vins_estimator/offline/command_line.h"
 
 namespace vins_estimator {
 namespace offline {

@@ -7,7 +7,7 @@
 #include <limits>
 #include <string>
 
-#include "node/message_conversion.h"
+#include "vins_estimator/ros_io/message_conversion.h"
 
 namespace vins_estimator {
 namespace ros_io {

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "offline/run_statistics.h"
+#include "vins_estimator/offline/run_statistics.h"
 
 namespace vins_estimator {
 namespace offline {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "offline/bag_runner.h"
+#include "vins_estimator/offline/bag_runner.h"
 
 namespace vins_estimator {
 namespace offline {

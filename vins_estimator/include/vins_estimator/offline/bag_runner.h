@@ -25,7 +25,7 @@
 #include <opencv2/core.hpp>
 #include <rosbag/view.h>
 
-#include "offline/run_statistics.h"
+#include "vins_estimator/offline/run_statistics.h"
 #include "vins_estimator/estimator_params.h"
 #include "vins_estimator/output/estimation_loop.h"
 #include "vins_estimator/relocalization.h"
