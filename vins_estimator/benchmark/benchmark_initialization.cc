@@ -1,7 +1,8 @@
 // Statistics of the initialization over many simulated windows (not a test): acceptance rate and
 // error distribution of the vision-only SfM + visual-inertial alignment, its run time, and the
-// extrinsic rotation calibration. Scenarios: hand-held excitation, a third of it, constant
-// velocity (must be refused). Usage: vins_estimator_benchmark_initialization [windows=50]
+// extrinsic rotation calibration. Scenarios: hand-held excitation, a third of it, and windows
+// that must be refused: constant velocity, rotation only, an IMU one frame (100 ms) ahead of the
+// camera. Usage: vins_estimator_benchmark_initialization [windows=50]
 #include "simulated_window.h"
 #include "vins_estimator/initial/initial_extrinsic_rotation.h"
 #include "vins_estimator/initial/initial_sfm.h"
@@ -40,14 +41,21 @@ SimulationOptions realistic(unsigned seed) {
 struct Stats {
   int windows = 0, sfm_ok = 0, accepted = 0;
   std::vector<double> scale_error, gravity_deg, bias_error, sfm_ms, align_ms, sfm_cpu_ms;
+  std::vector<double> residual_rms;  // whitened alignment residual, every aligned window
 };
 
-void runScenario(const char* name, double amplitude_factor, int windows) {
+enum class Scenario { kMotion, kConstantVelocity, kRotationOnly, kImuFrameAhead };
+
+void runScenario(const char* name, Scenario scenario, double amplitude_factor, int windows) {
   Stats s;
   for (int i = 0; i < windows; ++i) {
     SimulationOptions o = realistic(1000 + i);
     o.translation_amplitude *= amplitude_factor;
-    if (amplitude_factor == 0.0) o.drift_velocity = Eigen::Vector3d(0.2, 0.8, 0.3);
+    if (scenario == Scenario::kConstantVelocity) o.drift_velocity = Eigen::Vector3d(0.2, 0.8, 0.3);
+    if (scenario == Scenario::kRotationOnly) {
+      o.drift_velocity.setZero();
+      o.rotation_amplitude_deg = 15.0;
+    }
     const SimulatedWindow w = simulateWindow(o);
     FeatureManager features;
     for (int k = 0; k < o.num_frames; ++k) features.addFeaturesCheckParallax(k, w.frames[k].features, 0.0);
@@ -62,8 +70,11 @@ void runScenario(const char* name, double amplitude_factor, int windows) {
     if (!sfm.success) continue;
     ++s.sfm_ok;
     std::vector<AlignmentFrame> frames;
-    for (int k = 0; k < o.num_frames; ++k) {
-      frames.push_back({sfm.R_lc[k] * w.R_bc.transpose(), sfm.p_lc[k], w.preintegrations[k].get()});
+    // kImuFrameAhead: every interval gets the IMU of the next one (the last frame is dropped).
+    const int ahead = scenario == Scenario::kImuFrameAhead ? 1 : 0;
+    for (int k = 0; k + ahead < o.num_frames; ++k) {
+      frames.push_back({sfm.R_lc[k] * w.R_bc.transpose(), sfm.p_lc[k],
+                        k > 0 ? w.preintegrations[k + ahead].get() : nullptr});
     }
     AlignmentOptions options;
     options.g_norm = o.g_norm;
@@ -71,6 +82,7 @@ void runScenario(const char* name, double amplitude_factor, int windows) {
     const AlignmentResult a = alignVisualInertial(frames, w.t_bc, options);
     const auto t3 = std::chrono::steady_clock::now();
     s.align_ms.push_back(std::chrono::duration<double, std::milli>(t3 - t2).count());
+    if (a.residual_rms > 0.0) s.residual_rms.push_back(a.residual_rms);
     if (!a.success) continue;
     ++s.accepted;
     const CameraPose ref = w.camera(sfm.reference_frame);
@@ -82,11 +94,12 @@ void runScenario(const char* name, double amplitude_factor, int windows) {
                             180.0 / M_PI);
     s.bias_error.push_back(100.0 * (a.gyro_bias - o.gyr_bias).norm() / o.gyr_bias.norm());
   }
-  std::printf("| %s | %d | %d | %d | %.2f / %.2f | %.3f / %.3f | %.1f / %.1f | %.1f (%.1f CPU) | %.2f |\n",
+  std::printf("| %s | %d | %d | %d | %.2f / %.2f | %.3f / %.3f | %.1f / %.1f | %.2f / %.2f | %.1f (%.1f CPU) | %.2f |\n",
               name, s.windows, s.sfm_ok, s.accepted, percentile(s.scale_error, 0.5),
               percentile(s.scale_error, 1.0), percentile(s.gravity_deg, 0.5),
               percentile(s.gravity_deg, 1.0), percentile(s.bias_error, 0.5),
-              percentile(s.bias_error, 1.0), percentile(s.sfm_ms, 0.5),
+              percentile(s.bias_error, 1.0), percentile(s.residual_rms, 0.5),
+              percentile(s.residual_rms, 1.0), percentile(s.sfm_ms, 0.5),
               percentile(s.sfm_cpu_ms, 0.5), percentile(s.align_ms, 0.5));
 }
 
@@ -122,11 +135,15 @@ void runExtrinsic(int sequences) {
 int main(int argc, char** argv) {
   const int windows = argc > 1 ? std::max(1, std::atoi(argv[1])) : 50;
   std::printf("| scenario | windows | SfM ok | accepted | scale error %% median / max | "
-              "gravity deg median / max | gyro bias error %% median / max | SfM ms median | "
-              "alignment ms median |\n|---|---|---|---|---|---|---|---|---|\n");
-  runScenario("hand-held excitation", 1.0, windows);
-  runScenario("1/3 of the excitation", 1.0 / 3.0, windows);
-  runScenario("constant velocity (must be refused)", 0.0, windows);
+              "gravity deg median / max | gyro bias error %% median / max | alignment residual "
+              "RMS median / max | SfM ms median | alignment ms median |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n");
+  runScenario("hand-held excitation", Scenario::kMotion, 1.0, windows);
+  runScenario("1/3 of the excitation", Scenario::kMotion, 1.0 / 3.0, windows);
+  runScenario("constant velocity (must be refused)", Scenario::kConstantVelocity, 0.0, windows);
+  runScenario("rotation only (must be refused)", Scenario::kRotationOnly, 0.0, windows);
+  runScenario("IMU 100 ms ahead of the camera (must be refused)", Scenario::kImuFrameAhead, 1.0,
+              windows);
   runExtrinsic(windows);
   return 0;
 }

@@ -1,11 +1,13 @@
 #include "vins_estimator/estimator.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <limits>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "vins_estimator/feature_manager.h"
 #include "vins_estimator/initial/initial_extrinsic_rotation.h"
@@ -49,6 +51,11 @@ constexpr size_t kMinKeyframeFeatures = 5;
 constexpr double kInitializationRetryInterval = 0.1;
 // A feature whose mean reprojection error in the window exceeds this (px) is an outlier.
 constexpr double kOutlierReprojectionPx = 3.0;
+// An initialization is refused when the first window solve (all visual and IMU factors) moves
+// the window's scale or gravity direction further than this from the alignment's: the linear
+// alignment's assumptions (accelerometer bias near zero, exact vision-only poses) did not hold.
+constexpr double kMaxInitializationScaleChange = 0.1;
+constexpr double kMaxInitializationGravityChangeDeg = 3.0;
 
 BodyState toBodyState(const FrameState& f) {
   BodyState s;
@@ -59,6 +66,32 @@ BodyState toBodyState(const FrameState& f) {
   s.ba = f.ba;
   s.bg = f.bg;
   return s;
+}
+
+// How the first window solve changed an initialized window: the relative change of its path
+// length, and the largest change of a frame's tilt (the world's up direction in the body frame).
+struct InitializationChange {
+  double scale = 0.0;
+  double gravity_deg = 0.0;
+};
+
+InitializationChange initializationChange(const std::vector<FrameState>& aligned,
+                                          const SlidingWindow& solved) {
+  InitializationChange change;
+  double aligned_length = 0.0, solved_length = 0.0;
+  for (size_t k = 0; k < aligned.size(); ++k) {
+    const FrameState& after = solved.frame(static_cast<int>(k));
+    if (k > 0) {
+      aligned_length += (aligned[k].p - aligned[k - 1].p).norm();
+      solved_length += (after.p - solved.frame(static_cast<int>(k) - 1).p).norm();
+    }
+    const Eigen::Vector3d up_before = aligned[k].R.transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d up_after = after.R.transpose() * Eigen::Vector3d::UnitZ();
+    const double angle = std::atan2(up_before.cross(up_after).norm(), up_before.dot(up_after));
+    change.gravity_deg = std::max(change.gravity_deg, angle * 180.0 / M_PI);
+  }
+  if (aligned_length > 0.0) change.scale = solved_length / aligned_length - 1.0;
+  return change;
 }
 
 double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
@@ -262,17 +295,39 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
         const InitializationResult init = initializer_.initialize(window_, features_, R_bc_, t_bc_);
         if (init.success) {
           initialized_ = true;
+          const std::vector<FrameState> aligned(&window_.frame(0),
+                                                &window_.frame(0) + window_.newest() + 1);
+          const Eigen::Matrix3d R_bc_before = R_bc_;
+          const Eigen::Vector3d t_bc_before = t_bc_;
+          const double td_before = td_;
           features_.triangulate(window_.cameraPoses(R_bc_, t_bc_));
           const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_);
           report.solve_ms = solve.solve_ms;
           report.solver_iterations = solve.iterations;
-          report.outcome = FrameOutcome::kInitialized;
+          const InitializationChange change = initializationChange(aligned, window_);
           std::ostringstream msg;
-          msg << "initialized: scale " << init.scale << ", gyro bias "
-              << init.gyro_bias.transpose() << ", SfM RMS " << init.sfm_rms_px << " px";
-          const std::string anchored = applyAnchor();
-          if (!anchored.empty()) msg << "; " << anchored;
-          report.message = msg.str();
+          msg.precision(4);
+          msg << "scale " << init.scale << ", gyro bias " << init.gyro_bias.transpose()
+              << ", accel bias " << init.accel_bias.transpose() << ", SfM RMS " << init.sfm_rms_px
+              << " px, alignment residual " << init.alignment_residual_rms << ", gravity std "
+              << init.gravity_std_deg << " deg; the first window solve moved the scale by "
+              << 100.0 * change.scale << " %, gravity by " << change.gravity_deg << " deg";
+          if (std::abs(change.scale) > kMaxInitializationScaleChange ||
+              change.gravity_deg > kMaxInitializationGravityChangeDeg) {
+            // Vision and IMU disagree beyond what the alignment assumed: a later window retries.
+            initialized_ = false;
+            optimizer_.clearPrior();
+            features_.clearDepths();
+            R_bc_ = R_bc_before;
+            t_bc_ = t_bc_before;
+            td_ = td_before;
+            report.message = "refused after the first window solve: " + msg.str();
+          } else {
+            report.outcome = FrameOutcome::kInitialized;
+            const std::string anchored = applyAnchor();
+            if (!anchored.empty()) msg << "; " << anchored;
+            report.message = "initialized: " + msg.str();
+          }
         } else {
           report.message = init.reason;
         }

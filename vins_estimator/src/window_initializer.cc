@@ -61,12 +61,19 @@ InitializationResult WindowInitializer::initialize(SlidingWindow& window,
     f.R = world.R_wb[k];
     f.p = world.p_wb[k];
     f.v = world.v_wb[k];
+    f.ba = alignment.accel_bias;
     f.bg = alignment.gyro_bias;
-    if (k > 0) *window.preintegration(k) = *preintegrations[k];
+    if (k > 0) {
+      preintegrations[k]->repropagate(alignment.accel_bias, alignment.gyro_bias);
+      *window.preintegration(k) = *preintegrations[k];
+    }
   }
   result.success = true;
   result.scale = alignment.scale;
   result.gyro_bias = alignment.gyro_bias;
+  result.accel_bias = alignment.accel_bias;
+  result.alignment_residual_rms = alignment.residual_rms;
+  result.gravity_std_deg = alignment.gravity_std_deg;
   return result;
 }
 

@@ -28,6 +28,29 @@ TimedObservation timedObservation(const FeatureObservation& obs, double rolling_
   return t;
 }
 
+// (ba - mean) / sigma on a speed-bias block [v, ba, bg].
+class AccelBiasPrior : public ceres::SizedCostFunction<3, kSpeedBiasSize> {
+ public:
+  AccelBiasPrior(const Eigen::Vector3d& mean, double sigma) : mean_(mean), sigma_(sigma) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const Eigen::Map<const Eigen::Vector3d> ba(parameters[0] + 3);
+    Eigen::Map<Eigen::Vector3d> r(residuals);
+    r = (ba - mean_) / sigma_;
+    if (jacobians && jacobians[0]) {
+      Eigen::Map<Eigen::Matrix<double, 3, kSpeedBiasSize, Eigen::RowMajor>> J(jacobians[0]);
+      J.setZero();
+      J.block<3, 3>(0, 3).diagonal().setConstant(1.0 / sigma_);
+    }
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d mean_;
+  double sigma_;
+};
+
 }  // namespace
 
 WindowOptimizer::WindowOptimizer(const WindowOptimizerOptions& options)
@@ -43,6 +66,7 @@ WindowOptimizer::~WindowOptimizer() = default;
 void WindowOptimizer::clearPrior() {
   prior_.reset();
   prior_blocks_.clear();
+  accel_bias_prior_.reset();
 }
 
 std::shared_ptr<ceres::CostFunction> WindowOptimizer::makeVisualFactor(
@@ -99,6 +123,13 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
     auto prior = std::make_shared<MarginalizationFactor>(*prior_);
     factors.push_back(prior);
     problem->addResidual(prior.get(), nullptr, prior_blocks_);
+  } else if (options_.accel_bias_prior_sigma > 0.0) {
+    if (!accel_bias_prior_) {
+      accel_bias_prior_ = std::make_shared<AccelBiasPrior>(window.frame(0).ba,
+                                                           options_.accel_bias_prior_sigma);
+    }
+    factors.push_back(accel_bias_prior_);
+    problem->addResidual(accel_bias_prior_.get(), nullptr, {speed_bias_blocks_[0]});
   }
 
   for (int j = 1; j <= newest; ++j) {
@@ -250,6 +281,10 @@ void WindowOptimizer::marginalizeOldest(SlidingWindow& window, const FeatureMana
     info->addResidualBlock(std::make_shared<MarginalizationFactor>(*prior_), nullptr,
                            prior_blocks_, drop);
   }
+  if (!prior_ && accel_bias_prior_) {
+    info->addResidualBlock(accel_bias_prior_, nullptr, {speed_bias0}, {0});
+  }
+  accel_bias_prior_.reset();
 
   const ImuPreintegration* preintegration = window.preintegration(1);
   if (preintegration && preintegration->sumDt() > 0.0 &&

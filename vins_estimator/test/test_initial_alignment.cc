@@ -256,6 +256,52 @@ TEST(VisualInertialAlignment, GyroBiasFromTrueRotationsAndRepropagation) {
   EXPECT_LT(max_rotation_error, 1e-3);
 }
 
+// The acceptance checks as a whole: a window with enough motion is accepted within a few percent
+// of scale and a degree of gravity; a window whose camera only rotates (no translation to
+// triangulate from, however large the image motion) and one whose IMU runs a frame off the
+// camera are refused, whatever step refuses them.
+TEST(VisualInertialAlignment, AcceptsAGoodWindowAndRefusesWrongOnes) {
+  Pipeline good(realisticWindow(51));
+  ASSERT_TRUE(good.sfm.success) << good.sfm.reason;
+  const AlignmentResult accepted = alignVisualInertial(good.frames, good.window.t_bc, AlignmentOptions{9.81});
+  const AlignmentErrors e = errorsOf(good, accepted);
+  std::printf("  figure: good window accepted = %d, scale error %.2f %% (threshold 3 %%), gravity "
+              "error %.3f deg (threshold 1 deg), residual RMS %.2f (max %.1f), gravity std %.3f "
+              "deg, scale std %.4f\n",
+              accepted.success, 100 * e.scale_relative, e.gravity_deg, accepted.residual_rms,
+              AlignmentOptions().max_residual_rms, accepted.gravity_std_deg,
+              accepted.scale_relative_std);
+  EXPECT_TRUE(accepted.success) << accepted.reason;
+  EXPECT_LT(e.scale_relative, 0.03);
+  EXPECT_LT(e.gravity_deg, 1.0);
+
+  SimulationOptions rotation_only = realisticWindow(52);
+  rotation_only.translation_amplitude.setZero();
+  rotation_only.drift_velocity.setZero();
+  rotation_only.rotation_amplitude_deg = 15.0;
+  Pipeline rotating(rotation_only);
+  std::string reason = rotating.sfm.success ? "" : "vision-only SfM: " + rotating.sfm.reason;
+  if (rotating.sfm.success) {
+    const AlignmentResult a = alignVisualInertial(rotating.frames, rotating.window.t_bc, AlignmentOptions{9.81});
+    EXPECT_FALSE(a.success) << "scale " << a.scale << ", scale std " << a.scale_relative_std;
+    reason = a.success ? "" : "alignment: " + a.reason;
+  }
+  std::printf("  figure: rotation-only window refused = %d (%s)\n", !reason.empty(),
+              reason.substr(0, 160).c_str());
+
+  // An IMU 100 ms (one frame) ahead of the camera: every interval pairs the camera's motion with
+  // the IMU of the next one.
+  SimulatedWindow imu_of_good = simulateWindow(realisticWindow(51));
+  std::vector<AlignmentFrame> lagged(good.frames.begin(), good.frames.end() - 1);
+  for (size_t k = 1; k < lagged.size(); ++k) {
+    lagged[k].preintegration = imu_of_good.preintegrations[k + 1].get();
+  }
+  const AlignmentResult inconsistent = alignVisualInertial(lagged, good.window.t_bc, AlignmentOptions{9.81});
+  std::printf("  figure: IMU 100 ms off the camera refused = %d (%s), residual RMS %.2f\n",
+              !inconsistent.success, inconsistent.reason.c_str(), inconsistent.residual_rms);
+  EXPECT_FALSE(inconsistent.success);
+}
+
 TEST(GravityAlignedWorld, RotatesGravityToZAndZeroesTheFirstYaw) {
   const Eigen::Vector3d g_c0(1.0, -9.0, 3.0);
   const Eigen::Matrix3d R_c0_b0 =

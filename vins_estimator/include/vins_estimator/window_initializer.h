@@ -18,7 +18,10 @@ struct InitializationResult {
   std::string reason;  // why it was refused
   double scale = 0.0;
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();
   double sfm_rms_px = 0.0;
+  double alignment_residual_rms = 0.0;  // whitened (AlignmentResult::residual_rms)
+  double gravity_std_deg = 0.0;
 };
 
 class WindowInitializer {
@@ -26,7 +29,7 @@ class WindowInitializer {
   WindowInitializer(const SfmOptions& sfm_options, const AlignmentOptions& alignment_options);
 
   // On success the window's states (R, p, v, bg of every frame) are in the world frame, its
-  // preintegrations repropagated with the estimated gyro bias, and `features` holds metric
+  // preintegrations repropagated with the estimated biases, and `features` holds metric
   // depths. On failure nothing observable changed except feature depths (cleared).
   InitializationResult initialize(SlidingWindow& window, FeatureManager& features,
                                   const Eigen::Matrix3d& R_bc, const Eigen::Vector3d& t_bc) const;

@@ -45,6 +45,11 @@ struct WindowOptimizerOptions {
   int image_height = 480;
   // Preintegration intervals longer than this (s) carry too little information to be trusted.
   double max_imu_interval = 10.0;
+  // Until the first marginalization (no prior yet) the accelerometer bias is tied to the tilt
+  // only by the rotation within one short window: the solves then hold it near its current value
+  // (the initialization's) with this standard deviation (m/s^2; 0 = no such prior). The
+  // marginalization carries the prior's information on.
+  double accel_bias_prior_sigma = 0.1;
 };
 
 // Relocalization measurements for one solve: window frame `frame` is a keyframe that the pose
@@ -123,6 +128,9 @@ class WindowOptimizer {
 
   std::unique_ptr<MarginalizationInfo> prior_;
   std::vector<double*> prior_blocks_;
+  // The accelerometer bias prior of the solves before the first marginalization (see
+  // WindowOptimizerOptions::accel_bias_prior_sigma), on frame 0's bias as the first solve found it.
+  std::shared_ptr<ceres::CostFunction> accel_bias_prior_;
 };
 
 }  // namespace vins_estimator
