@@ -230,11 +230,16 @@ void FeatureTracker::measurePublishedMotion() {
 }
 
 void FeatureTracker::equalize(const cv::Mat& image) {
+  // A 3x3 binomial blur first (sigma ~0.7 px): shot and read noise, raised by the camera's gain
+  // in dim light and by CLAHE in low-contrast areas, otherwise makes corners of noise and pulls
+  // the optical flow; corners and edges survive it. On the rendered hard images the ATE of a
+  // 30 s MH_01 cut halved, clean bags unchanged (docs/benchmarks.md, "Feature tracker").
+  cv::GaussianBlur(image, smoothed_, cv::Size(3, 3), 0, 0, cv::BORDER_REFLECT_101);
   if (params_.equalize) {
-    clahe_.apply(image, equalized_);
+    clahe_.apply(smoothed_, equalized_);
     working_image_ = equalized_;
   } else {
-    working_image_ = image;
+    working_image_ = smoothed_;
   }
 }
 

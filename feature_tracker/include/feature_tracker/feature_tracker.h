@@ -83,6 +83,7 @@ class FeatureTracker {
   FundamentalOutlierRejector outlier_rejector_;
 
   // Image buffers, reused from frame to frame.
+  cv::Mat smoothed_;   // the image after the noise-suppressing 3x3 blur
   cv::Mat equalized_;
   cv::Mat working_image_;  // the (possibly equalized) image being processed
   std::vector<cv::Mat> previous_pyramid_, current_pyramid_;
