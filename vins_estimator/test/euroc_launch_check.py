@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """rostest checker of vins_estimator/launch/euroc.launch (feature_tracker + vins_estimator) on the
-short simulated bag, played with `rosbag play` at 2x: the estimator initializes within a few
+short simulated bag, played with `rosbag play` at 1x (real time): the estimator initializes within a few
 seconds, keeps publishing at the feature rate, and its trajectory's 4-DOF ATE against the bag's
 ground truth stays under a threshold. Then the offline runner on the same bag: two runs give
 byte-identical CSVs, with an ATE close to the node's. Relocalization wiring: one keyframe's own
@@ -24,8 +24,8 @@ from geometry_msgs.msg import Point32
 from sensor_msgs.msg import ChannelFloat32, PointCloud
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
-from rostest_support import (count_lines, evaluate, figure, private_param,  # noqa: E402
-                             wait_for_subscribers, write_tum)
+from rostest_support import (check_initialization, check_publishing, count_lines,  # noqa: E402
+                             evaluate, figure, play_through_pipeline, private_param, write_tum)
 from short_bag import ensure_short_bag  # noqa: E402
 
 # Thresholds, from measured runs with margin (docs/benchmarks.md, section vins_estimator node):
@@ -73,16 +73,7 @@ class EurocLaunch(unittest.TestCase):
                                                      cls.repo_dir, cls.python)
         with rosbag.Bag(cls.bag) as bag:
             cls.bag_start, cls.bag_end = bag.get_start_time(), bag.get_end_time()
-        missing = wait_for_subscribers({"/imu0": ["/vins_estimator"],
-                                        "/feature_tracker/feature": ["/vins_estimator"],
-                                        "/cam0/image_raw": ["/feature_tracker"]}, timeout=60.0)
-        if missing:
-            raise RuntimeError("nodes not subscribed: %s" % missing)
-        rospy.sleep(1.0)  # let our subscribers connect to the estimator's publishers
-        start = time.time()
-        subprocess.run(["rosbag", "play", "--quiet", "--rate", str(PLAY_RATE), cls.bag], check=True)
-        cls.play_wall_s = time.time() - start
-        rospy.sleep(3.0)  # the pipeline drains
+        cls.play_wall_s = play_through_pipeline(cls.bag, PLAY_RATE)
         cls.offline_results = None
 
     @classmethod
@@ -131,25 +122,12 @@ class EurocLaunch(unittest.TestCase):
             return [m.header.stamp.to_sec() for m in self.odometry]
 
     def test_1_initializes_quickly(self):
-        stamps = self.stamps()
-        self.assertTrue(stamps, "no /vins_estimator/odometry at all")
-        delay = stamps[0] - self.bag_start
-        figure("node initialization, s after the bag start", "%.2f" % delay, MAX_INITIALIZATION_S)
-        self.assertLessEqual(delay, MAX_INITIALIZATION_S)
+        check_initialization(self, self.stamps(), self.bag_start, MAX_INITIALIZATION_S)
 
     def test_2_keeps_publishing(self):
         stamps = self.stamps()
-        self.assertGreater(len(stamps), 1)
-        expected = (self.bag_end - stamps[0]) * FEATURE_RATE_HZ
-        fraction = len(stamps) / expected
-        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
-        figure("odometry messages / feature frames after initialization", "%.2f" % fraction,
-               MIN_ODOMETRY_FRACTION)
-        figure("largest odometry gap, s", "%.2f" % max(gaps), MAX_ODOMETRY_GAP_S)
-        self.assertGreaterEqual(fraction, MIN_ODOMETRY_FRACTION)
-        self.assertLessEqual(max(gaps), MAX_ODOMETRY_GAP_S)
-        self.assertGreaterEqual(stamps[-1], self.bag_end - 1.0, "stopped before the bag's end")
-        self.assertTrue(all(b > a for a, b in zip(stamps, stamps[1:])), "stamps not increasing")
+        check_publishing(self, stamps, self.bag_end, FEATURE_RATE_HZ, MIN_ODOMETRY_FRACTION,
+                         MAX_ODOMETRY_GAP_S)
         # The node's CSV has one line per published odometry.
         csv = os.path.join(self.node_output_dir, "vins_result_no_loop.csv")
         lines = count_lines(csv)

@@ -74,3 +74,46 @@ def evaluate(python, repo_dir, ground_truth, estimate, estimate_format):
 def count_lines(path):
     with open(path) as stream:
         return sum(1 for line in stream if line.strip())
+
+
+# What the tracker and the estimator subscribe to (launch/euroc.launch and its variants).
+PIPELINE_INPUTS = {"/imu0": ["/vins_estimator"],
+                   "/feature_tracker/feature": ["/vins_estimator"],
+                   "/cam0/image_raw": ["/feature_tracker"]}
+
+
+def play_through_pipeline(bag, rate, why_not_subscribed=""):
+    """Waits until the tracker and the estimator subscribe, plays `bag` with `rosbag play` at
+    `rate` and lets the pipeline drain; returns the wall time of the play (s)."""
+    missing = wait_for_subscribers(PIPELINE_INPUTS, timeout=60.0)
+    if missing:
+        raise RuntimeError("nodes not subscribed%s: %s" % (why_not_subscribed, missing))
+    rospy.sleep(1.0)  # let the checker's subscribers connect to the estimator's publishers
+    start = time.time()
+    subprocess.run(["rosbag", "play", "--quiet", "--rate", str(rate), bag], check=True)
+    play_wall_s = time.time() - start
+    rospy.sleep(3.0)  # the pipeline drains
+    return play_wall_s
+
+
+def check_initialization(test, stamps, bag_start, max_delay_s, label=""):
+    """The first odometry comes within max_delay_s of the bag's start."""
+    test.assertTrue(stamps, "no /vins_estimator/odometry at all")
+    delay = stamps[0] - bag_start
+    figure(label + "node initialization, s after the bag start", "%.2f" % delay, max_delay_s)
+    test.assertLessEqual(delay, max_delay_s)
+
+
+def check_publishing(test, stamps, bag_end, feature_rate_hz, min_fraction, max_gap_s, label=""):
+    """After initialization the odometry follows the feature frames to the bag's end: at least
+    min_fraction of them, no gap over max_gap_s, increasing stamps."""
+    test.assertGreater(len(stamps), 1, "fewer than two odometry messages")
+    fraction = len(stamps) / ((bag_end - stamps[0]) * feature_rate_hz)
+    gaps = [b - a for a, b in zip(stamps, stamps[1:])]
+    figure(label + "odometry messages / feature frames after initialization", "%.2f" % fraction,
+           min_fraction)
+    figure(label + "largest odometry gap, s", "%.2f" % max(gaps), max_gap_s)
+    test.assertGreaterEqual(fraction, min_fraction)
+    test.assertLessEqual(max(gaps), max_gap_s)
+    test.assertGreaterEqual(stamps[-1], bag_end - 1.0, "stopped before the bag's end")
+    test.assertTrue(all(b > a for a, b in zip(stamps, stamps[1:])), "stamps not increasing")

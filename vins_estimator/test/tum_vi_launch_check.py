@@ -5,10 +5,8 @@ simulated fisheye bag (short_bag.py, variant "fisheye"), played with `rosbag pla
 estimator initializes, keeps publishing odometry at the feature rate, and its trajectory's ATE
 (4-DOF and SE3 aligned) against the bag's ground truth stays under thresholds."""
 import os
-import subprocess
 import sys
 import threading
-import time
 import unittest
 
 import rosbag
@@ -17,7 +15,8 @@ import rostest
 from nav_msgs.msg import Odometry
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
-from rostest_support import evaluate, figure, private_param, wait_for_subscribers, write_tum  # noqa: E402,E501
+from rostest_support import (check_initialization, check_publishing, evaluate,  # noqa: E402
+                             figure, play_through_pipeline, private_param, write_tum)
 from short_bag import ensure_short_bag  # noqa: E402
 
 # Thresholds from measured runs with margin (docs/benchmarks.md, section "Fisheye and
@@ -47,17 +46,8 @@ class TumViLaunch(unittest.TestCase):
                                                      cls.repo_dir, cls.python, "fisheye")
         with rosbag.Bag(cls.bag) as bag:
             cls.bag_start, cls.bag_end = bag.get_start_time(), bag.get_end_time()
-        missing = wait_for_subscribers({"/imu0": ["/vins_estimator"],
-                                        "/feature_tracker/feature": ["/vins_estimator"],
-                                        "/cam0/image_raw": ["/feature_tracker"]}, timeout=60.0)
-        if missing:
-            raise RuntimeError("nodes not subscribed (did the tracker start with fisheye: 1?): %s"
-                               % missing)
-        rospy.sleep(1.0)
-        start = time.time()
-        subprocess.run(["rosbag", "play", "--quiet", "--rate", str(PLAY_RATE), cls.bag], check=True)
-        cls.play_wall_s = time.time() - start
-        rospy.sleep(3.0)  # the pipeline drains
+        cls.play_wall_s = play_through_pipeline(
+            cls.bag, PLAY_RATE, " (did the tracker start with fisheye: 1?)")
 
     @classmethod
     def on_odometry(cls, msg):
@@ -70,20 +60,9 @@ class TumViLaunch(unittest.TestCase):
 
     def test_1_initializes_and_keeps_publishing(self):
         stamps = self.stamps()
-        self.assertTrue(stamps, "no /vins_estimator/odometry at all")
-        delay = stamps[0] - self.bag_start
-        figure("fisheye node initialization, s after the bag start", "%.2f" % delay,
-               MAX_INITIALIZATION_S)
-        self.assertLessEqual(delay, MAX_INITIALIZATION_S)
-        fraction = len(stamps) / ((self.bag_end - stamps[0]) * FEATURE_RATE_HZ)
-        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
-        figure("fisheye odometry messages / feature frames after initialization",
-               "%.2f" % fraction, MIN_ODOMETRY_FRACTION)
-        figure("fisheye largest odometry gap, s", "%.2f" % max(gaps, default=0.0),
-               MAX_ODOMETRY_GAP_S)
-        self.assertGreaterEqual(fraction, MIN_ODOMETRY_FRACTION)
-        self.assertLessEqual(max(gaps, default=0.0), MAX_ODOMETRY_GAP_S)
-        self.assertGreaterEqual(stamps[-1], self.bag_end - 1.0, "stopped before the bag's end")
+        check_initialization(self, stamps, self.bag_start, MAX_INITIALIZATION_S, "fisheye ")
+        check_publishing(self, stamps, self.bag_end, FEATURE_RATE_HZ, MIN_ODOMETRY_FRACTION,
+                         MAX_ODOMETRY_GAP_S, "fisheye ")
 
     def test_2_ate(self):
         with self.lock:
