@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """rostest checker of the pose_graph node's map services in pose_graph_launch.test (rostest
-starts the nodes afresh for each test): after the short bag at 2x, ~save_map writes a valid map (format tag, checksum, one line per keyframe of the path), ~reset drops the session,
+starts the nodes afresh for each test): after the short bag at 2x, the autosave (every 2 s in
+this config) has written a valid map into pose_graph_save_path, ~save_map writes a valid map (format tag, checksum, one line per keyframe of the path), ~reset drops the session,
 ~load_map brings the saved map back as the base session, and a corrupt map is refused through
 ~load_map with the file and the reason while the node stays alive and its graph unchanged."""
 import os
@@ -64,7 +65,16 @@ class PoseGraphServices(unittest.TestCase):
         cls.save = rospy.ServiceProxy("/pose_graph/save_map", SaveMap)
         cls.load = rospy.ServiceProxy("/pose_graph/load_map", LoadMap)
         cls.reset = rospy.ServiceProxy("/pose_graph/reset", Trigger)
+        # What the previous test's nodes saved at their shutdown must not pass for an autosave.
+        cls.autosave_folder = os.path.join(cls.work_dir, "launch_output", "pose_graph")
+        shutil.rmtree(cls.autosave_folder, ignore_errors=True)
         play_through_pipeline(bag, PLAY_RATE)
+
+    def test_autosave_wrote_a_map(self):
+        self.assertTrue(os.path.isdir(self.autosave_folder), "no autosave in " + self.autosave_folder)
+        count = check_map(self.autosave_folder)
+        figure("keyframes in the autosaved map", count, ">= %d" % MIN_KEYFRAMES)
+        self.assertGreaterEqual(count, MIN_KEYFRAMES)
 
     def test_save_reset_load_and_a_corrupt_map(self):
         folder = os.path.join(self.work_dir, "service_map")

@@ -1,6 +1,7 @@
 # rostest of vins_estimator/launch/euroc.launch with the pose graph on the estimator's short
 # simulated bag (generated once, shared with the estimator's rostests: short_bag.py). The EuRoC
-# config is used with output_path and pose_graph_save_path redirected into the build folder.
+# config is used with output_path and pose_graph_save_path redirected into the build folder and
+# the map autosave every 2 s.
 find_package(rostest REQUIRED)
 set(POSE_GRAPH_ROSTEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/rostest)
 set(_pg_euroc_config ${VINS_REPO_DIR}/config/euroc/euroc_config.yaml)
@@ -11,6 +12,8 @@ string(REGEX REPLACE "output_path: *\"[^\"]*\""
 string(REGEX REPLACE "pose_graph_save_path: *\"[^\"]*\""
   "pose_graph_save_path: \"${POSE_GRAPH_ROSTEST_DIR}/launch_output/pose_graph/\""
   _pg_config_text "${_pg_config_text}")
+# The optional autosave on (pose_graph_services_check.py checks the map it writes).
+string(APPEND _pg_config_text "\npose_graph_autosave_period: 2\n")
 file(WRITE ${POSE_GRAPH_ROSTEST_DIR}/pose_graph_launch_config.yaml "${_pg_config_text}")
 # The bag folder of the estimator's rostests (same build tree), so the bag is simulated once.
 get_filename_component(_pg_bag_dir ${CMAKE_CURRENT_BINARY_DIR}/../vins_estimator/rostest/data
