@@ -41,11 +41,15 @@ set_target_properties(feature_tracker_node PROPERTIES OUTPUT_NAME feature_tracke
 target_link_libraries(feature_tracker_node feature_tracker_core ${catkin_LIBRARIES})
 add_dependencies(feature_tracker_node ${catkin_EXPORTED_TARGETS})
 
+# Test helpers (test/: rendered synthetic scenes, the real EuRoC images): code outside test/ (the
+# benchmark) reaches them through this target only.
+add_library(feature_tracker_test_utils STATIC test/synthetic_scene.cc)
+target_include_directories(feature_tracker_test_utils PUBLIC test)
+target_link_libraries(feature_tracker_test_utils PUBLIC feature_tracker_core)
+
 # Speed benchmark (not a test): ms per frame on the real images and on rendered frames.
-add_executable(feature_tracker_benchmark benchmark/feature_tracker_benchmark.cc
-  test/synthetic_scene.cc)
-target_include_directories(feature_tracker_benchmark PRIVATE test)
-target_link_libraries(feature_tracker_benchmark feature_tracker_core)
+add_executable(feature_tracker_benchmark benchmark/feature_tracker_benchmark.cc)
+target_link_libraries(feature_tracker_benchmark feature_tracker_test_utils)
 target_compile_definitions(feature_tracker_benchmark PRIVATE
   VINS_SHARED_DATA_DIR="${VINS_SHARED_DATA_DIR}" VINS_REPO_DIR="${VINS_REPO_DIR}")
 # Track statistics over an image folder (features per frame, track length, RANSAC inliers, CPU).
@@ -79,7 +83,7 @@ if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(feature_tracker_test_bad_input test/test_tracker_bad_input.cc
     LIBRARIES feature_tracker_core)
   vins_add_gtest(feature_tracker_test_synthetic test/test_tracker_synthetic.cc
-    test/synthetic_scene.cc LIBRARIES feature_tracker_core)
+    LIBRARIES feature_tracker_test_utils)
 
   find_package(rostest REQUIRED)
   add_rostest(test/feature_tracker_node.test DEPENDENCIES feature_tracker_node)
