@@ -12,7 +12,7 @@
 #include <limits>
 #include <vector>
 
-#include "vins_estimator/output/estimation_loop.h"
+#include "vins_estimator/estimation_loop.h"
 
 namespace vins_estimator {
 namespace {

@@ -26,7 +26,7 @@
 #include "vins_estimator/ros_io/message_conversion.h"
 #include "vins_estimator/estimator_params.h"
 #include "vins_estimator/heap_retention.h"
-#include "vins_estimator/output/estimation_loop.h"
+#include "vins_estimator/estimation_loop.h"
 #include "vins_estimator/output/health_monitor.h"
 #include "vins_estimator/output/imu_propagator.h"
 

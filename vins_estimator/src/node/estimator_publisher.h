@@ -7,7 +7,7 @@
 #include <ros/ros.h>
 #include <tf2_ros/transform_broadcaster.h>
 
-#include "vins_estimator/output/estimation_loop.h"
+#include "vins_estimator/estimation_loop.h"
 
 namespace vins_estimator {
 namespace ros_io {

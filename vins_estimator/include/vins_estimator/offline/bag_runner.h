@@ -27,7 +27,7 @@
 
 #include "vins_estimator/offline/run_statistics.h"
 #include "vins_estimator/estimator_params.h"
-#include "vins_estimator/output/estimation_loop.h"
+#include "vins_estimator/estimation_loop.h"
 #include "vins_estimator/relocalization.h"
 
 namespace vins_estimator {

@@ -1,4 +1,4 @@
-#include "vins_estimator/output/estimation_loop.h"
+#include "vins_estimator/estimation_loop.h"
 
 #include <chrono>
 #include <cmath>
