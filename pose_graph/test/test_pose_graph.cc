@@ -77,7 +77,9 @@ TEST(PoseGraph, LoopAgreeingWithVioChangesNothing) {
 
 TEST(PoseGraph, TrueLoopsCorrectDrift) {
   const DriftingTrajectory t = testing::makeDriftingTrajectory(TrajectorySettings());
-  PoseGraph graph;
+  PoseGraphOptions options;
+  options.loop_edge_weight = 1.0;  // exact loops: the solve must close them (default 0.1)
+  PoseGraph graph(options);
   testing::addVioKeyframes(t, &graph);
   const int loops = addLapLoops(t, 2, &graph);
   const OptimizationReport report = graph.optimize();
@@ -158,6 +160,7 @@ TEST(PoseGraph, OutlierLoopIsDownWeighted) {
   auto solve = [&](double huber_delta, bool with_outlier) {
     PoseGraphOptions options;
     options.loop_huber_delta = huber_delta;
+    options.max_loop_gap_base = 0.0;  // let the outlier in: this test is about its weight
     PoseGraph graph(options);
     testing::addVioKeyframes(t, &graph);
     addLapLoops(t, 5, &graph);
@@ -201,6 +204,30 @@ TEST(PoseGraph, RefusesImplausibleLoops) {
   loop.relative_t.x() = std::nan("");
   EXPECT_FALSE(graph.addLoop(loop, &why));
   EXPECT_FALSE(graph.optimizationPending());
+}
+
+// A loop that passed the image checks but puts the current keyframe metres away from where the
+// graph (VIO + earlier loops) has it, far beyond the drift since the old keyframe, is a place
+// that looks the same elsewhere: refused. The true loop after one drifting lap is taken.
+TEST(PoseGraph, RefusesLoopsBeyondTheDriftAllowance) {
+  const DriftingTrajectory t = testing::makeDriftingTrajectory(TrajectorySettings());
+  PoseGraph graph;
+  testing::addVioKeyframes(t, &graph);
+  std::string why;
+  LoopConstraint aliased = testing::trueLoop(t, 182, 62);
+  aliased.relative_t += Eigen::Vector3d(1.6, -1.2, 0.0);  // 2 m off
+  EXPECT_FALSE(graph.addLoop(aliased, &why));
+  EXPECT_NE(why.find("disagrees with the graph"), std::string::npos) << why;
+  std::printf("  figure: 2 m off loop refused: %s\n", why.c_str());
+  LoopConstraint turned = testing::trueLoop(t, 182, 62);
+  turned.relative_yaw = wrapAngle(turned.relative_yaw + 25.0 * M_PI / 180.0);
+  EXPECT_FALSE(graph.addLoop(turned, &why));
+  std::printf("  figure: 25 deg off loop refused: %s\n", why.c_str());
+  const LoopConstraint right = testing::trueLoop(t, 182, 62);
+  const GraphKeyframe current = graph.keyframe(182), old = graph.keyframe(62);
+  const double vio_gap = (old.p + old.q * right.relative_t - current.p).norm();
+  EXPECT_TRUE(graph.addLoop(right, &why)) << why;
+  std::printf("  figure: true loop after one lap taken, VIO gap %.3f m\n", vio_gap);
 }
 
 // A second session in its own VIO frame loops into the saved first session (the base map).

@@ -63,10 +63,25 @@ struct YawShift {
 struct PoseGraphOptions {
   int sequential_edges = 4;        // edges to this many previous keyframes (the original's 4)
   double loop_huber_delta = 0.1;   // Huber loss of loop edges (residual norm); <= 0: plain squares
+  // Information of a loop edge relative to a sequential one (the original weighs both 1). A loop's
+  // relative pose is measured to ~1.5-3 cm (PnP on the window's points; median error on the five
+  // simulated sequences), a sequential edge's, the VIO over a few keyframes, to a few mm: about
+  // 1/10 of the information. With equal weights each loop's own error bent the trajectory, and
+  // loop closure made V2_01 worse than the VIO (0.031 against 0.018 m).
+  double loop_edge_weight = 0.1;
   int max_iterations = 10;
   // Loops whose relative pose is implausible are refused (the original's limits).
   double max_loop_relative_yaw = 30.0 * M_PI / 180.0;  // rad
   double max_loop_distance = 20.0;                     // m
+  // A loop within one session must agree with the graph's current estimate up to the drift the
+  // VIO can have gathered since the old keyframe: refused when the current keyframe's position
+  // it implies is further from the estimate than base + per_metre * the VIO path travelled, or
+  // its yaw further than base + per_metre (deg). Catches perceptual aliasing (a matching place
+  // elsewhere) that passes the image checks. <= 0 base: no check.
+  double max_loop_gap_base = 0.5;            // m
+  double max_loop_gap_per_metre = 0.02;      // m per m travelled
+  double max_loop_yaw_gap_base_deg = 10.0;   // deg
+  double max_loop_yaw_gap_per_metre_deg = 0.05;  // deg per m travelled
 };
 
 struct OptimizationReport {
@@ -135,6 +150,10 @@ class PoseGraph {
   void installBaseMapLocked(const std::vector<GraphKeyframe>& keyframes);
   void alignSequenceLocked(int sequence, const GraphKeyframe& current, const GraphKeyframe& old,
                            const LoopEdge& loop);
+  // Why a loop within one sequence disagrees with the graph beyond the drift allowance (empty
+  // when it agrees).
+  std::string loopGapLocked(const GraphKeyframe& current, const GraphKeyframe& old,
+                            const LoopEdge& loop) const;
 
   PoseGraphOptions options_;
   mutable std::mutex mutex_;

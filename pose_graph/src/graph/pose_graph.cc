@@ -2,6 +2,7 @@
 #include "pose_graph/pose_graph.h"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "pose_graph/yaw_pitch_roll.h"
@@ -70,6 +71,10 @@ bool PoseGraph::addLoop(const LoopConstraint& loop, std::string* why) {
   edge.relative_q = loop.relative_q.normalized();
   edge.relative_yaw = wrapAngle(loop.relative_yaw);
   edge.inliers = loop.inliers;
+  if (old.sequence == current.sequence) {
+    const std::string gap = loopGapLocked(current, old, edge);
+    if (!gap.empty()) return refuse(gap);
+  }
   current.has_loop = true;
   current.loop = edge;
 
@@ -83,6 +88,29 @@ bool PoseGraph::addLoop(const LoopConstraint& loop, std::string* why) {
   pending_current_index_ = std::max(pending_current_index_, loop.current_index);
   if (why) why->clear();
   return true;
+}
+
+std::string PoseGraph::loopGapLocked(const GraphKeyframe& current, const GraphKeyframe& old,
+                                     const LoopEdge& loop) const {
+  if (options_.max_loop_gap_base <= 0.0) return std::string();
+  double travelled = 0.0;  // VIO path from the old keyframe to the current one
+  for (int k = current.index; k > old.index; --k) {
+    travelled += (keyframes_[k].p_vio - keyframes_[k - 1].p_vio).norm();
+  }
+  const Eigen::Vector3d p_implied = old.p + old.q * loop.relative_t;
+  const double gap = (p_implied - current.p).norm();
+  const double yaw_gap_deg =
+      std::abs(wrapAngle(yawOf(old.q) + loop.relative_yaw - yawOf(current.q))) * 180.0 / M_PI;
+  const double allowed = options_.max_loop_gap_base + options_.max_loop_gap_per_metre * travelled;
+  const double allowed_yaw_deg = options_.max_loop_yaw_gap_base_deg +
+                                 options_.max_loop_yaw_gap_per_metre_deg * travelled;
+  if (gap <= allowed && yaw_gap_deg <= allowed_yaw_deg) return std::string();
+  char reason[200];
+  std::snprintf(reason, sizeof(reason),
+                "disagrees with the graph by %.2f m / %.1f deg after %.1f m of VIO path "
+                "(allowed %.2f m / %.1f deg)",
+                gap, yaw_gap_deg, travelled, allowed, allowed_yaw_deg);
+  return reason;
 }
 
 // The loop puts the current keyframe at old * relative in the map; the yaw + translation that

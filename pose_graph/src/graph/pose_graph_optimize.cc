@@ -93,6 +93,9 @@ OptimizationReport PoseGraph::optimize() {
   }
   ceres::LossFunction* loop_loss = nullptr;
   if (options_.loop_huber_delta > 0.0) loop_loss = new ceres::HuberLoss(options_.loop_huber_delta);
+  if (options_.loop_edge_weight != 1.0) {
+    loop_loss = new ceres::ScaledLoss(loop_loss, options_.loop_edge_weight, ceres::TAKE_OWNERSHIP);
+  }
   bool loop_loss_used = false;
   for (size_t k = 0; k < n; ++k) {
     const GraphKeyframe& kf = data.keyframes[k];

@@ -25,12 +25,14 @@ from short_bag import ensure_short_bag  # noqa: E402
 
 # Issue 16 asks for a map-frame ATE within 1.5x the own aligned ATE; on the full sessions it is
 # 1.07x (docs/benchmarks.md). On these 25 s sessions both are only ~1-2 cm, where the error of
-# the few relocalizing loops (~1 cm) weighs: measured 0.017 m against 0.010 m (1.70x; 1.37x with
-# an earlier estimator). A session that never relocalizes stays in its own VIO frame, metres away.
+# the few relocalizing loops (~1 cm) weighs: measured 0.018 m against 0.013 m (1.47x; 1.37-1.70x
+# with other estimator builds). A session that never relocalizes stays in its own VIO frame,
+# metres away.
 MAX_MAP_FRAME_RATIO = 2.5
 MAX_MAP_FRAME_ATE_M = 0.05
-MAX_TIME_TO_RELOCALIZE_S = 15.0  # measured 4.8 s (a 25 s session that starts where the map's did)
-MAX_WRONG_LOOPS = 0  # measured 4 loops, none wrong
+MAX_TIME_TO_RELOCALIZE_S = 15.0  # measured 0.1 s after its first graph keyframe (4.8 s before
+# the loop edge weight and drift check; the session starts where the map's did)
+MAX_WRONG_LOOPS = 0  # measured 9 loops, none wrong
 
 
 def figure(what, value, threshold):
