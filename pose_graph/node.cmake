@@ -4,7 +4,7 @@ find_package(Threads REQUIRED)
 add_library(pose_graph_ros src/node/message_conversion.cc)
 target_include_directories(pose_graph_ros PUBLIC src)
 target_include_directories(pose_graph_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(pose_graph_ros PUBLIC pose_graph_core ${catkin_LIBRARIES})
+target_link_libraries(pose_graph_ros PUBLIC pose_graph_core vins_estimator_ros ${catkin_LIBRARIES})
 add_dependencies(pose_graph_ros ${catkin_EXPORTED_TARGETS})
 
 add_executable(pose_graph_node src/node/pose_graph_node.cc)

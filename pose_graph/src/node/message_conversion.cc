@@ -34,18 +34,6 @@ bool poseOf(const geometry_msgs::Pose& pose, Eigen::Vector3d* p, Eigen::Quaterni
   return true;
 }
 
-geometry_msgs::Pose poseMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  geometry_msgs::Pose pose;
-  pose.position.x = p.x();
-  pose.position.y = p.y();
-  pose.position.z = p.z();
-  pose.orientation.w = q.w();
-  pose.orientation.x = q.x();
-  pose.orientation.y = q.y();
-  pose.orientation.z = q.z();
-  return pose;
-}
-
 geometry_msgs::Point pointMsg(const Eigen::Vector3d& p) {
   geometry_msgs::Point point;
   point.x = p.x();
@@ -55,16 +43,6 @@ geometry_msgs::Point pointMsg(const Eigen::Vector3d& p) {
 }
 
 }  // namespace
-
-int64_t toNanoseconds(const ros::Time& stamp) {
-  return static_cast<int64_t>(stamp.sec) * 1000000000LL + stamp.nsec;
-}
-
-ros::Time fromNanoseconds(int64_t stamp_ns) {
-  ros::Time t;
-  t.fromNSec(static_cast<uint64_t>(std::max<int64_t>(stamp_ns, 0)));
-  return t;
-}
 
 bool poseFromOdometry(const nav_msgs::Odometry& msg, Eigen::Vector3d* p, Eigen::Quaterniond* q,
                       std::string* error) {

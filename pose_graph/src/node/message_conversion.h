@@ -20,12 +20,15 @@
 
 #include "pose_graph/keyframe_data.h"
 #include "pose_graph/pose_graph.h"
+#include "vins_estimator/ros_io/message_conversion.h"
 
 namespace pose_graph {
 namespace ros_io {
 
-int64_t toNanoseconds(const ros::Time& stamp);
-ros::Time fromNanoseconds(int64_t stamp_ns);
+// Stamps and poses convert as the estimator's messages do (one implementation for both nodes).
+using vins_estimator::ros_io::fromNanoseconds;
+using vins_estimator::ros_io::poseMsg;
+using vins_estimator::ros_io::toNanoseconds;
 
 // Pose of an Odometry message; false (reason in `error`) when non-finite or q is not unit.
 bool poseFromOdometry(const nav_msgs::Odometry& msg, Eigen::Vector3d* p, Eigen::Quaterniond* q,
