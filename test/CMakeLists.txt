@@ -15,6 +15,10 @@ vins_add_pytest(configs python/test_configs.py)
 # run_tests.sh's result counter: skipped tests fail the run and are listed with their reason.
 vins_add_pytest(count_test_results python/test_count_test_results.py)
 
+# score_initialization.py (time to first pose, scale and gravity error of an initialization) on a
+# synthetic log with a known answer.
+vins_add_pytest(score_initialization python/test_score_initialization.py)
+
 # The install space: the copy step of `catkin_make install` into a folder of the build tree, then
 # euroc.launch + vins_rviz.launch from there (clean environment, private roscore, Xvfb) on the
 # short simulated bag of the estimator's rostests (same folder, so it is simulated once).
