@@ -270,6 +270,24 @@ TEST(MapFile, OtherCameraIsRefused) {
                 "vocabulary_a 10 00000000000000aa", 460.0);
 }
 
+TEST(MapFile, CameraComparisonToleratesRoundingOnly) {
+  const std::string camera = describeCamera(*pinholeCamera(458.654));
+  // The last printed digit of one probe pixel off by 2 (another CPU's rounding): same camera.
+  std::string rounded = camera;
+  const size_t last_digit = rounded.size() - 1;
+  rounded[last_digit] = rounded[last_digit] >= '8' ? rounded[last_digit] - 2 : rounded[last_digit] + 2;
+  const std::string refocused = describeCamera(*pinholeCamera(458.7));  // 0.046 px at 20 deg
+  std::cout << "  figure: '" << camera.substr(camera.size() - 16) << "' vs '"
+            << rounded.substr(rounded.size() - 16) << "'" << std::endl;
+  EXPECT_TRUE(sameCamera(camera, camera));
+  EXPECT_TRUE(sameCamera(camera, rounded));
+  EXPECT_FALSE(sameCamera(camera, refocused));
+  EXPECT_FALSE(sameCamera(camera, camera + " 1.000"));  // another number of probes
+  EXPECT_FALSE(sameCamera(camera, "KANNALA_BRANDT" + camera.substr(camera.find(' '))));
+  EXPECT_FALSE(sameCamera(camera, MapIdentity::kNone));
+  EXPECT_TRUE(sameCamera(MapIdentity::kNone, MapIdentity::kNone));
+}
+
 TEST(MapFile, MapWithoutPlaceDataIsRefusedWhenLookingForLoops) {
   const std::string folder = kFolder + "no_place_data/";
   std::filesystem::remove_all(folder);

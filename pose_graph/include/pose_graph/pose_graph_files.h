@@ -44,6 +44,10 @@ std::string describeVocabularyFile(const std::string& path);
 // centre and distortion all enter.
 std::string describeCamera(const camera_model::Camera& camera);
 
+// Whether two describeCamera() texts name the same camera: model and size equal, every probe
+// pixel within 0.01 px (MapIdentity::kNone only equals itself).
+bool sameCamera(const std::string& a, const std::string& b);
+
 struct PoseGraphMap {
   MapIdentity identity;
   std::vector<GraphKeyframe> keyframes;

@@ -337,10 +337,26 @@ PoseGraphMap loadMap(const std::string& folder) {
   return map;
 }
 
+bool sameCamera(const std::string& a, const std::string& b) {
+  // Model and image size must match word for word; the probe pixels within 0.01 px, so a last-
+  // digit rounding difference (another CPU's libm) does not refuse the same calibration.
+  constexpr double kPixelTolerance = 0.01;
+  std::istringstream in_a(a), in_b(b);
+  std::string word_a, word_b;
+  for (int i = 0; i < 3; ++i) {
+    if (!(in_a >> word_a) || !(in_b >> word_b) || word_a != word_b) return a == b;
+  }
+  double u_a = 0.0, u_b = 0.0;
+  while (in_a >> u_a) {
+    if (!(in_b >> u_b) || !(std::abs(u_a - u_b) <= kPixelTolerance)) return false;
+  }
+  return in_a.eof() && !(in_b >> word_b);
+}
+
 void checkMapIdentity(const PoseGraphMap& map, const MapIdentity& session,
                       const std::string& folder) {
   const std::string graph_path = (std::filesystem::path(folder) / kMapGraphFile).string();
-  if (map.identity.camera != session.camera) {
+  if (!sameCamera(map.identity.camera, session.camera)) {
     throw PoseGraphFileError(graph_path + ": the map was built with another camera ('" +
                              map.identity.camera + "'; this session: '" + session.camera + "')");
   }
