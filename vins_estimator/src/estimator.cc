@@ -57,17 +57,6 @@ constexpr double kOutlierReprojectionPx = 3.0;
 constexpr double kMaxInitializationScaleChange = 0.1;
 constexpr double kMaxInitializationGravityChangeDeg = 3.0;
 
-BodyState toBodyState(const FrameState& f) {
-  BodyState s;
-  s.timestamp = f.timestamp;
-  s.p = f.p;
-  s.q = Eigen::Quaterniond(f.R).normalized();
-  s.v = f.v;
-  s.ba = f.ba;
-  s.bg = f.bg;
-  return s;
-}
-
 // How the first window solve changed an initialized window: the relative change of its path
 // length, and the largest change of a frame's tilt (the world's up direction in the body frame).
 struct InitializationChange {
@@ -75,12 +64,12 @@ struct InitializationChange {
   double gravity_deg = 0.0;
 };
 
-InitializationChange initializationChange(const std::vector<FrameState>& aligned,
+InitializationChange initializationChange(const std::vector<BodyState>& aligned,
                                           const SlidingWindow& solved) {
   InitializationChange change;
   double aligned_length = 0.0, solved_length = 0.0;
   for (size_t k = 0; k < aligned.size(); ++k) {
-    const FrameState& after = solved.frame(static_cast<int>(k));
+    const BodyState& after = solved.frame(static_cast<int>(k));
     if (k > 0) {
       aligned_length += (aligned[k].p - aligned[k - 1].p).norm();
       solved_length += (after.p - solved.frame(static_cast<int>(k) - 1).p).norm();
@@ -101,9 +90,9 @@ double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 // Continuity across a reset: the last trusted state, carried forward through the frames that
 // follow until the estimator is initialized again, with the pose it predicts for each frame.
 struct ContinuityAnchor {
-  FrameState state;        // carried forward to state.timestamp
+  BodyState state;        // carried forward to state.timestamp
   double reset_time = 0.0;  // when the carried state was last trusted
-  std::deque<std::pair<double, FrameState>> at_frames;  // (window timestamp, predicted state)
+  std::deque<std::pair<double, BodyState>> at_frames;  // (window timestamp, predicted state)
 };
 
 }  // namespace
@@ -133,7 +122,7 @@ class Estimator::Impl {
   bool initialized_ = false;
   double last_initialization_attempt_ = -std::numeric_limits<double>::infinity();
   // The newest frame's state after the last frame that passed failure detection.
-  std::optional<FrameState> last_trusted_;
+  std::optional<BodyState> last_trusted_;
   std::optional<ContinuityAnchor> anchor_;  // set by a reset of an initialized estimator
 
   std::optional<KeyframeOutput> new_keyframe_;
@@ -241,7 +230,7 @@ void Estimator::Impl::reset() {
 }
 
 Eigen::Vector3d Estimator::Impl::worldPoint(const FeatureTrack& track) const {
-  const FrameState& f = window_.frame(track.start_frame);
+  const BodyState& f = window_.frame(track.start_frame);
   const Eigen::Vector3d in_camera = track.observations.front().point * track.depth;
   return f.R * (R_bc_ * in_camera + t_bc_) + f.p;
 }
@@ -295,7 +284,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
         const InitializationResult init = initializer_.initialize(window_, features_, R_bc_, t_bc_);
         if (init.success) {
           initialized_ = true;
-          const std::vector<FrameState> aligned(&window_.frame(0),
+          const std::vector<BodyState> aligned(&window_.frame(0),
                                                 &window_.frame(0) + window_.newest() + 1);
           const Eigen::Matrix3d R_bc_before = R_bc_;
           const Eigen::Vector3d t_bc_before = t_bc_;
@@ -346,7 +335,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
     report.solve_ms = solve.solve_ms;
     report.solver_iterations = solve.iterations;
     if (solve.relocalization) {
-      const FrameState& f = window_.frame(relocalization->frame);
+      const BodyState& f = window_.frame(relocalization->frame);
       relocalization_result_ = relocalizationResult(
           *pending_relocalization_, f.p, Eigen::Quaterniond(f.R), solve.relocalization->old_p,
           solve.relocalization->old_q, solve.relocalization->matches_used);
@@ -395,7 +384,7 @@ std::optional<RelocalizationTarget> Estimator::Impl::takeRelocalizationTarget() 
 }
 
 void Estimator::Impl::carryAnchor(const SynchronizedMeasurement& m, double t) {
-  FrameState& s = anchor_->state;
+  BodyState& s = anchor_->state;
   if (t < s.timestamp - 1e-6) {
     anchor_.reset();  // time went back: a new stream, nothing to continue
     return;
@@ -428,7 +417,7 @@ std::string Estimator::Impl::applyAnchor() {
   anchor_.reset();
   // Yaw and translation that best map the new window onto the poses the anchor predicts for its
   // frames: the mean yaw difference, then the mean position difference.
-  std::vector<std::pair<const FrameState*, const FrameState*>> pairs;  // (estimated, predicted)
+  std::vector<std::pair<const BodyState*, const BodyState*>> pairs;  // (estimated, predicted)
   for (int i = 0; i <= window_.newest(); ++i) {
     for (const auto& [frame_time, predicted] : anchor.at_frames) {
       if (std::abs(frame_time - window_.frame(i).timestamp) <= 1e-6) {
@@ -450,7 +439,7 @@ std::string Estimator::Impl::applyAnchor() {
   for (const auto& [estimated, predicted] : pairs) translation += predicted->p - Rz * estimated->p;
   translation /= static_cast<double>(pairs.size());
   for (int k = 0; k <= window_.newest(); ++k) {
-    FrameState& f = window_.frame(k);
+    BodyState& f = window_.frame(k);
     f.p = Rz * f.p + translation;
     f.R = Rz * f.R;
     f.v = Rz * f.v;
@@ -463,8 +452,8 @@ std::string Estimator::Impl::applyAnchor() {
 }
 
 std::string Estimator::Impl::detectFailure() const {
-  const FrameState& f = window_.frame(window_.newest());
-  const FrameState& last = *last_trusted_;
+  const BodyState& f = window_.frame(window_.newest());
+  const BodyState& last = *last_trusted_;
   const double widen = std::max(1.0, (f.timestamp - last.timestamp) / kJumpLimitInterval);
   const Eigen::Vector3d& last_p_ = last.p;
   const Eigen::Matrix3d& last_R_ = last.R;
@@ -543,7 +532,7 @@ void Estimator::Impl::collectKeyframe() {
   const int index = window_.newest() - 1;
   if (index < 0) return;
   KeyframeOutput keyframe;
-  keyframe.state = toBodyState(window_.frame(index));
+  keyframe.state = window_.frame(index);
   for (const FeatureTrack& track : features_.tracks()) {
     if (track.depth_status != DepthStatus::kOk || track.start_frame >= index ||
         !track.observedIn(index)) {
@@ -580,13 +569,13 @@ bool Estimator::initialized() const { return impl_->initialized_; }
 
 BodyState Estimator::latestState() const {
   if (impl_->window_.newest() < 0) return BodyState();
-  return toBodyState(impl_->window_.frame(impl_->window_.newest()));
+  return impl_->window_.frame(impl_->window_.newest());
 }
 
 std::vector<BodyState> Estimator::windowStates() const {
   std::vector<BodyState> states;
   for (int i = 0; i <= impl_->window_.newest(); ++i) {
-    states.push_back(toBodyState(impl_->window_.frame(i)));
+    states.push_back(impl_->window_.frame(i));
   }
   return states;
 }

@@ -8,7 +8,7 @@
 
 namespace vins_estimator {
 
-void propagateState(FrameState& state, const ImuSample& from, const ImuSample& to,
+void propagateState(BodyState& state, const ImuSample& from, const ImuSample& to,
                     const Eigen::Vector3d& gravity) {
   const double dt = to.t - from.t;
   if (dt <= 0.0) return;
@@ -31,7 +31,7 @@ SlidingWindow::SlidingWindow(const ImuNoise& noise, double g_norm)
 
 void SlidingWindow::clear() {
   newest_ = -1;
-  for (auto& f : frames_) f = FrameState();
+  for (auto& f : frames_) f = BodyState();
   for (auto& p : preintegrations_) p.reset();
 }
 
@@ -46,7 +46,7 @@ void SlidingWindow::addFrame(double timestamp, const std::vector<ImuSample>& imu
   if (imu.size() < 2) throw std::invalid_argument("SlidingWindow::addFrame: no IMU interval");
   if (full()) throw std::logic_error("SlidingWindow::addFrame on a full window: slide first");
   const int slot = newest_ + 1;
-  FrameState state = frames_[newest_];
+  BodyState state = frames_[newest_];
   auto preintegration = std::make_unique<ImuPreintegration>(imu.front().acc, imu.front().gyr,
                                                             state.ba, state.bg, noise_, gravity_);
   for (size_t k = 1; k < imu.size(); ++k) {
@@ -90,7 +90,7 @@ void SlidingWindow::removeSecondNewest() {
 
 void SlidingWindow::writeParameterBlocks() {
   for (int i = 0; i <= newest_; ++i) {
-    const FrameState& f = frames_[i];
+    const BodyState& f = frames_[i];
     const Eigen::Quaterniond q(f.R);
     double* pose = pose_blocks_[i].data();
     pose[0] = f.p.x(); pose[1] = f.p.y(); pose[2] = f.p.z();
@@ -119,7 +119,7 @@ void SlidingWindow::readParameterBlocks(bool keep_first_frame_gauge) {
   for (int i = 0; i <= newest_; ++i) {
     const double* pose = pose_blocks_[i].data();
     const double* sb = speed_bias_blocks_[i].data();
-    FrameState& f = frames_[i];
+    BodyState& f = frames_[i];
     const Eigen::Matrix3d R =
         Eigen::Quaterniond(pose[6], pose[3], pose[4], pose[5]).normalized().toRotationMatrix();
     f.R = gauge_rotation * R;

@@ -57,7 +57,7 @@ InitializationResult WindowInitializer::initialize(SlidingWindow& window,
   const WorldWindow world = alignWindowToWorld(frames, alignment, t_bc, &features);
 
   for (int k = 0; k < frame_count; ++k) {
-    FrameState& f = window.frame(k);
+    BodyState& f = window.frame(k);
     f.R = world.R_wb[k];
     f.p = world.p_wb[k];
     f.v = world.v_wb[k];

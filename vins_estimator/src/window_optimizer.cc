@@ -238,7 +238,7 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
     }
     window.readParameterBlocks(/*keep_first_frame_gauge=*/true);
     if (relocalizing) {
-      const FrameState& f = window.frame(relocalization->frame);
+      const BodyState& f = window.frame(relocalization->frame);
       Eigen::Isometry3d frame_pose = Eigen::Isometry3d::Identity();
       frame_pose.linear() = f.R;
       frame_pose.translation() = f.p;

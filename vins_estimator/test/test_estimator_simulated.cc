@@ -343,7 +343,7 @@ TEST(EstimatorSimulated, RelocalizationRecoversLoopPoseAndDrift) {
           result->drift_q * estimator.latestState().p + result->drift_t;
       drift_error = (graph_estimate - truth_to_graph * seq.true_positions[f]).norm();
       for (const BodyState& state : estimator.windowStates()) {
-        if (std::abs(state.timestamp - result->timestamp) < 1e-9) q_current_estimate = state.q;
+        if (std::abs(state.timestamp - result->timestamp) < 1e-9) q_current_estimate = state.orientation();
       }
       RelocalizationRequest stale;
       stale.timestamp = 1.0;

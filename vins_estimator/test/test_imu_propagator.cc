@@ -31,7 +31,7 @@ struct AnalyticMotion {
     const double tau = t - t0;
     BodyState s;
     s.timestamp = t;
-    s.q = q0 * expQuaternion(rate * tau);
+    s.R = (q0 * expQuaternion(rate * tau)).toRotationMatrix();
     s.p = p0 + v0 * tau + 0.5 * acc_world * tau * tau;
     s.v = v0 + acc_world * tau;
     s.ba = ba;
@@ -42,7 +42,7 @@ struct AnalyticMotion {
     const BodyState s = stateAt(t);
     ImuSample m;
     m.t = t;
-    m.acc = s.q.conjugate() * (acc_world + kGravity) + ba;
+    m.acc = s.R.transpose() * (acc_world + kGravity) + ba;
     m.gyr = rate + bg;
     return m;
   }
@@ -57,7 +57,7 @@ PoseError compare(const BodyState& a, const BodyState& b) {
   PoseError e;
   e.position = (a.p - b.p).norm();
   e.velocity = (a.v - b.v).norm();
-  e.rotation = logQuaternion(a.q.conjugate() * b.q).norm();
+  e.rotation = logQuaternion(a.orientation().conjugate() * b.orientation()).norm();
   return e;
 }
 
@@ -133,9 +133,9 @@ TEST(ImuPropagator, RestingImuStaysPut) {
   ImuPropagator propagator(kGravity);
   BodyState rest;
   rest.timestamp = 0.0;
-  rest.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()));
+  rest.R = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()).toRotationMatrix();
   ImuSample m;
-  m.acc = rest.q.conjugate() * kGravity;
+  m.acc = rest.R.transpose() * kGravity;
   propagator.addImu(m);
   propagator.rebase(rest);
   for (int k = 1; k <= 200; ++k) {

@@ -25,7 +25,7 @@ BodyState makeState(double px, double py, double pz, const Eigen::Quaterniond& q
                     double vy, double vz) {
   BodyState s;
   s.p = Eigen::Vector3d(px, py, pz);
-  s.q = q;
+  s.R = q.normalized().toRotationMatrix();
   s.v = Eigen::Vector3d(vx, vy, vz);
   return s;
 }
@@ -41,20 +41,20 @@ std::vector<std::string> splitFields(const std::string& line) {
 }
 
 TEST(ResultWriter, LineHasTheOriginalFormat) {
-  const Eigen::Quaterniond q(0.5, -0.5, 0.5, 0.5);
+  const Eigen::Quaterniond q(0.8, -0.36, 0.48, 0.0);
   const BodyState s = makeState(1.234567891, -2.5, 0.000004, q, 0.1, -0.000006, 12.345678);
   const std::string line = ResultWriter::formatLine(1403715273262142976LL, s);
   const std::string expected =
-      "1403715273262142976,1.23457,-2.50000,0.00000,0.50000,-0.50000,0.50000,0.50000,"
+      "1403715273262142976,1.23457,-2.50000,0.00000,0.80000,-0.36000,0.48000,0.00000,"
       "0.10000,-0.00001,12.34568,";
   std::printf("  figure: formatted line matches the reference = %d (threshold 1)\n",
               line == expected ? 1 : 0);
   EXPECT_EQ(line, expected);
 }
 
-TEST(ResultWriter, QuaternionIsWrittenNormalizedWFirst) {
-  // A slightly unnormalized quaternion (w, x, y, z) = 2 * (0.6, 0, 0.8, 0).
-  const BodyState s = makeState(0, 0, 0, Eigen::Quaterniond(1.2, 0.0, 1.6, 0.0), 0, 0, 0);
+TEST(ResultWriter, QuaternionIsWrittenWFirst) {
+  // The orientation (w, x, y, z) = (0.6, 0, 0.8, 0), held as a rotation matrix.
+  const BodyState s = makeState(0, 0, 0, Eigen::Quaterniond(0.6, 0.0, 0.8, 0.0), 0, 0, 0);
   const std::vector<std::string> f = splitFields(ResultWriter::formatLine(7, s));
   ASSERT_EQ(f.size(), 12u);
   EXPECT_EQ(f[4], "0.60000");
@@ -90,8 +90,8 @@ TEST(ResultWriter, WrittenFileParsesBack) {
     EXPECT_TRUE(f[11].empty()) << "a trailing comma ends the line: " << line;
     EXPECT_EQ(std::stoll(f[0]), written[row].first);
     const BodyState& s = written[row].second;
-    const double expected[10] = {s.p.x(), s.p.y(), s.p.z(), s.q.w(), s.q.x(),
-                                 s.q.y(), s.q.z(), s.v.x(), s.v.y(), s.v.z()};
+    const double expected[10] = {s.p.x(), s.p.y(), s.p.z(), s.orientation().w(), s.orientation().x(),
+                                 s.orientation().y(), s.orientation().z(), s.v.x(), s.v.y(), s.v.z()};
     for (int k = 0; k < 10; ++k) {
       max_error = std::max(max_error, std::abs(std::stod(f[k + 1]) - expected[k]));
     }

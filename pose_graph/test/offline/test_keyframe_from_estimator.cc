@@ -16,8 +16,8 @@ vins_estimator::offline::KeyframeWithImage makeKeyframe() {
   keyframe.stamp_ns = 1403715273262142976LL;
   keyframe.keyframe.state.timestamp = 1403715273.262142976 + 0.0021;  // IMU clock: stamp + td
   keyframe.keyframe.state.p = Eigen::Vector3d(1.2345678901234, -2.5, 0.75);
-  keyframe.keyframe.state.q =
-      Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  keyframe.keyframe.state.R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   for (int i = 0; i < 40; ++i) {
     vins_estimator::KeyframePoint point;
     point.feature_id = 1000 + 37 * i;
@@ -42,7 +42,7 @@ TEST(KeyframeFromEstimator, MatchesTheNodeMessagesExactly) {
   EXPECT_NEAR(input.timestamp, 1403715273.262143, 1e-6);
   // Pose: doubles through the Odometry message, unchanged.
   EXPECT_EQ(input.p_vio, keyframe.keyframe.state.p);
-  EXPECT_LT(input.q_vio.angularDistance(keyframe.keyframe.state.q), 1e-12);
+  EXPECT_LT(input.q_vio.angularDistance(keyframe.keyframe.state.orientation()), 1e-12);
 
   ASSERT_EQ(input.points.size(), keyframe.keyframe.points.size());
   bool some_rounded = false;

@@ -7,17 +7,9 @@
 #include <string>
 #include <vector>
 
-namespace vins_estimator {
+#include "vins_estimator/body_state.h"
 
-// Body (IMU) state in the world frame.
-struct BodyState {
-  double timestamp = 0.0;  // s, IMU clock (image stamp + td)
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ba = Eigen::Vector3d::Zero();
-  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
-};
+namespace vins_estimator {
 
 // A 3-D point of a keyframe, with its observation in that keyframe (for the pose graph).
 struct KeyframePoint {

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "vins_estimator/body_state.h"
 #include "vins_estimator/feature_manager.h"
 #include "vins_estimator/imu_preintegration.h"
 #include "vins_estimator/measurements.h"
@@ -16,15 +17,6 @@
 #include "vins_estimator/window_size.h"
 
 namespace vins_estimator {
-
-struct FrameState {
-  double timestamp = 0.0;  // IMU clock
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ba = Eigen::Vector3d::Zero();
-  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
-};
 
 class SlidingWindow {
  public:
@@ -34,8 +26,8 @@ class SlidingWindow {
   int newest() const { return newest_; }
   bool full() const { return newest_ == kWindowSize; }
 
-  FrameState& frame(int i) { return frames_[i]; }
-  const FrameState& frame(int i) const { return frames_[i]; }
+  BodyState& frame(int i) { return frames_[i]; }
+  const BodyState& frame(int i) const { return frames_[i]; }
   // Preintegration from frame i - 1 to frame i (null for i = 0 / before the first IMU).
   ImuPreintegration* preintegration(int i) { return preintegrations_[i].get(); }
   const ImuPreintegration* preintegration(int i) const { return preintegrations_[i].get(); }
@@ -76,7 +68,7 @@ class SlidingWindow {
   ImuNoise noise_;
   Eigen::Vector3d gravity_;
   int newest_ = -1;  // -1: empty
-  std::array<FrameState, kWindowFrames> frames_;
+  std::array<BodyState, kWindowFrames> frames_;
   std::array<std::unique_ptr<ImuPreintegration>, kWindowFrames> preintegrations_;
   std::array<std::array<double, kPoseSize>, kWindowFrames> pose_blocks_{};
   std::array<std::array<double, kSpeedBiasSize>, kWindowFrames> speed_bias_blocks_{};
@@ -84,7 +76,7 @@ class SlidingWindow {
 
 // One mid-point step of the state with the IMU (world frame, gravity g^w pointing up as in the
 // paper: a_world = R (acc - ba) - g).
-void propagateState(FrameState& state, const ImuSample& from, const ImuSample& to,
+void propagateState(BodyState& state, const ImuSample& from, const ImuSample& to,
                     const Eigen::Vector3d& gravity);
 
 }  // namespace vins_estimator

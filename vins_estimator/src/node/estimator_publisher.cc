@@ -76,7 +76,7 @@ void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const Estimat
   if (last_relocalization_) {
     geometry_msgs::PoseStamped corrected = pose;
     corrected.pose = poseMsg(last_relocalization_->drift_q * body.p + last_relocalization_->drift_t,
-                             last_relocalization_->drift_q * body.q);
+                             last_relocalization_->drift_q * body.orientation());
     relocalization_path_.header.stamp = stamp;
     relocalization_path_.poses.push_back(corrected);
     relocalization_path_pub_.publish(relocalization_path_);
@@ -92,7 +92,7 @@ void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const Estimat
 
   BodyState extrinsic;
   extrinsic.p = t_bc;
-  extrinsic.q = Eigen::Quaterniond(R_bc);
+  extrinsic.R = R_bc;
   extrinsic_pub_.publish(odometryMsg(extrinsic, stamp, "body", "camera"));
   publishTransforms(body, R_bc, t_bc, stamp);
 }
@@ -106,13 +106,13 @@ void EstimatorPublisher::publishPropagated(const BodyState& state,
 void EstimatorPublisher::publishCamera(const BodyState& body, const Eigen::Matrix3d& R_bc,
                                        const Eigen::Vector3d& t_bc, const ros::Time& stamp) {
   BodyState camera;
-  camera.p = body.p + body.q * t_bc;
-  camera.q = body.q * Eigen::Quaterniond(R_bc);
+  camera.p = body.p + body.R * t_bc;
+  camera.R = body.R * R_bc;
   camera_pose_pub_.publish(odometryMsg(camera, stamp, "world", "camera"));
   FrustumStyle style;
   style.size = params_.visualize_camera_size;
   style.aspect = static_cast<double>(params_.image_width) / params_.image_height;
-  camera_pose_visual_pub_.publish(cameraFrustumMarkers(camera.p, camera.q, style, stamp));
+  camera_pose_visual_pub_.publish(cameraFrustumMarkers(camera.p, camera.orientation(), style, stamp));
 }
 
 void EstimatorPublisher::publishKeyPoses(const std::vector<BodyState>& window,
@@ -149,7 +149,7 @@ void EstimatorPublisher::publishKeyframe(const KeyframeOutput& keyframe,
 
 void EstimatorPublisher::publishTransforms(const BodyState& body, const Eigen::Matrix3d& R_bc,
                                            const Eigen::Vector3d& t_bc, const ros::Time& stamp) {
-  tf_broadcaster_.sendTransform(transformMsg(body.p, body.q, stamp, "world", "body"));
+  tf_broadcaster_.sendTransform(transformMsg(body.p, body.orientation(), stamp, "world", "body"));
   tf_broadcaster_.sendTransform(
       transformMsg(t_bc, Eigen::Quaterniond(R_bc), stamp, "body", "camera"));
 }

@@ -150,7 +150,7 @@ nav_msgs::Odometry odometryMsg(const BodyState& state, const ros::Time& stamp,
   odometry.header.stamp = stamp;
   odometry.header.frame_id = frame_id;
   odometry.child_frame_id = child_frame_id;
-  odometry.pose.pose = poseMsg(state.p, state.q);
+  odometry.pose.pose = poseMsg(state.p, state.orientation());
   odometry.twist.twist.linear.x = state.v.x();
   odometry.twist.twist.linear.y = state.v.y();
   odometry.twist.twist.linear.z = state.v.z();

@@ -164,9 +164,10 @@ void BagRunner::logInitialization(const ProcessedFrame& frame, const Estimator& 
                accepted ? "accepted" : "refused", report.message.c_str());
   if (!accepted) return;
   for (const BodyState& s : estimator.windowStates()) {
+    const Eigen::Quaterniond q = s.orientation();
     std::fprintf(out, "window,%.3f,%.9f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f,%.6f,%.6f,%.6f\n",
                  frame.stamp - bag_start_, s.timestamp - estimator.timeOffset(), s.p.x(), s.p.y(),
-                 s.p.z(), s.q.w(), s.q.x(), s.q.y(), s.q.z(), s.v.x(), s.v.y(), s.v.z());
+                 s.p.z(), q.w(), q.x(), q.y(), q.z(), s.v.x(), s.v.y(), s.v.z());
   }
 }
 

@@ -36,14 +36,14 @@ bool ImuPropagator::addImu(const ImuSample& sample) {
 
 bool ImuPropagator::rebase(const BodyState& state) {
   if (!std::isfinite(state.timestamp) || !state.p.allFinite() || !state.v.allFinite() ||
-      !state.q.coeffs().allFinite()) {
+      !state.R.allFinite()) {
     return false;
   }
   if (has_base_ && state.timestamp < base_time_) return false;
   has_base_ = true;
   base_time_ = state.timestamp;
   state_ = state;
-  state_.q.normalize();
+  orientation_ = state.orientation();
   has_state_ = true;
   angular_velocity_.setZero();
 
@@ -80,11 +80,12 @@ bool ImuPropagator::integrate(const ImuSample& from, const ImuSample& to) {
     has_state_ = false;
     return false;
   }
-  const Eigen::Quaterniond q0 = state_.q;
+  const Eigen::Quaterniond q0 = orientation_;
   const Eigen::Vector3d acc_world_0 = q0 * (from.acc - state_.ba) - gravity_world_;
   const Eigen::Vector3d mid_rate = 0.5 * (from.gyr + to.gyr) - state_.bg;
-  state_.q = (q0 * expQuaternion(mid_rate * dt)).normalized();
-  const Eigen::Vector3d acc_world_1 = state_.q * (to.acc - state_.ba) - gravity_world_;
+  orientation_ = (q0 * expQuaternion(mid_rate * dt)).normalized();
+  state_.R = orientation_.toRotationMatrix();
+  const Eigen::Vector3d acc_world_1 = orientation_ * (to.acc - state_.ba) - gravity_world_;
   const Eigen::Vector3d acc_world = 0.5 * (acc_world_0 + acc_world_1);
   state_.p += state_.v * dt + 0.5 * acc_world * dt * dt;
   state_.v += acc_world * dt;

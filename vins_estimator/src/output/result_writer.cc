@@ -15,7 +15,7 @@ ResultWriter::ResultWriter(const std::string& path)
 
 std::string ResultWriter::formatLine(int64_t image_stamp_ns, const BodyState& state) {
   // The estimator keeps q normalized up to rounding; normalizing here keeps the file clean anyway.
-  const Eigen::Quaterniond q = state.q.normalized();
+  const Eigen::Quaterniond q = state.orientation();
   const auto print = [&](char* buffer, size_t size) {
     return std::snprintf(buffer, size,
                          "%" PRId64 ",%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,",

@@ -159,7 +159,7 @@ TEST(MessageConversion, NanosecondStampsAreExact) {
 TEST(MessageConversion, OdometryCarriesPoseAndVelocity) {
   BodyState s;
   s.p = Eigen::Vector3d(1, 2, 3);
-  s.q = Eigen::Quaterniond(2.0, 0.0, 0.0, 2.0);  // not normalized on purpose
+  s.R = Eigen::AngleAxisd(M_PI / 2.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   s.v = Eigen::Vector3d(-1, 0.5, 0.25);
   const nav_msgs::Odometry o =
       odometryMsg(s, ros::Time(10.0), "world", "body", Eigen::Vector3d(0.1, 0.2, 0.3));

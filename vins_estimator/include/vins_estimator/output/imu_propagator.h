@@ -59,6 +59,7 @@ class ImuPropagator {
   double base_time_ = 0.0;         // time of the last accepted rebase state
   bool has_state_ = false;
   BodyState state_;
+  Eigen::Quaterniond orientation_ = Eigen::Quaterniond::Identity();  // state_.R, integrated
   std::optional<ImuSample> last_integrated_;  // the measurement at state_.timestamp
   Eigen::Vector3d angular_velocity_ = Eigen::Vector3d::Zero();
 };
