@@ -39,7 +39,7 @@ target_link_libraries(vins_estimator_core PRIVATE Threads::Threads)
 # which pose_graph_offline builds on). No src/ folder is exported.
 add_library(vins_estimator_ros
   src/node/message_conversion.cc
-  src/node/camera_frustum_marker.cc
+  src/node/markers.cc
   src/node/estimator_publisher.cc
 )
 target_include_directories(vins_estimator_ros PRIVATE src)
@@ -102,8 +102,10 @@ if(CATKIN_ENABLE_TESTING)
       LIBRARIES vins_estimator_core)
   endforeach()
 
-  # ROS side (test/node/): message conversion and the offline runner's statistics.
+  # ROS side (test/node/): message conversion, markers and the offline runner's statistics.
   vins_add_gtest(vins_estimator_test_message_conversion test/node/test_message_conversion.cc
+    LIBRARIES vins_estimator_ros)
+  vins_add_gtest(vins_estimator_test_markers test/node/test_markers.cc
     LIBRARIES vins_estimator_ros)
   vins_add_gtest(vins_estimator_test_run_statistics test/node/test_run_statistics.cc
     LIBRARIES vins_estimator_offline)

@@ -188,51 +188,6 @@ visualization_msgs::MarkerArray loopEdgeMarkers(const std::vector<GraphKeyframe>
   return array;
 }
 
-visualization_msgs::MarkerArray cameraMarkers(const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
-                                              double size, const ros::Time& stamp) {
-  // Apex at the camera centre, image-plane corners at z = size (aspect 4:3), and a top edge.
-  const double w = size * 0.5, h = size * 0.375, d = size;
-  const Eigen::Vector3d corners[4] = {{-w, -h, d}, {w, -h, d}, {w, h, d}, {-w, h, d}};
-  visualization_msgs::Marker lines;
-  lines.header.frame_id = "world";
-  lines.header.stamp = stamp;
-  lines.ns = "camera_pose_visual";
-  lines.id = 0;
-  lines.type = visualization_msgs::Marker::LINE_LIST;
-  lines.action = visualization_msgs::Marker::ADD;
-  lines.pose.orientation.w = 1.0;
-  lines.scale.x = 0.02 * std::max(size, 0.05) / 0.4;
-  lines.color.r = 1.0f;
-  lines.color.g = 0.6f;
-  lines.color.a = 1.0f;
-  auto world = [&](const Eigen::Vector3d& c) { return pointMsg(p + q * c); };
-  for (int i = 0; i < 4; ++i) {
-    lines.points.push_back(world(Eigen::Vector3d::Zero()));
-    lines.points.push_back(world(corners[i]));
-    lines.points.push_back(world(corners[i]));
-    lines.points.push_back(world(corners[(i + 1) % 4]));
-  }
-  visualization_msgs::MarkerArray array;
-  array.markers.push_back(lines);
-  return array;
-}
-
-visualization_msgs::Marker keyOdometryMarker(const std::vector<Eigen::Vector3d>& positions,
-                                             const ros::Time& stamp) {
-  visualization_msgs::Marker spheres;
-  spheres.header.frame_id = "world";
-  spheres.header.stamp = stamp;
-  spheres.ns = "key_odometrys";
-  spheres.id = 0;
-  spheres.type = visualization_msgs::Marker::SPHERE_LIST;
-  spheres.action = visualization_msgs::Marker::ADD;
-  spheres.pose.orientation.w = 1.0;
-  spheres.scale.x = spheres.scale.y = spheres.scale.z = 0.1;
-  spheres.color.r = 1.0f;
-  spheres.color.a = 1.0f;
-  for (const Eigen::Vector3d& p : positions) spheres.points.push_back(pointMsg(p));
-  return spheres;
-}
 
 }  // namespace ros_io
 }  // namespace pose_graph

@@ -68,13 +68,5 @@ sensor_msgs::PointCloud matchPointsMsg(const LoopConstraint& loop, const GraphKe
 visualization_msgs::MarkerArray loopEdgeMarkers(const std::vector<GraphKeyframe>& keyframes,
                                                 const Eigen::Vector3d& shift);
 
-// A camera frustum at (p, q) (camera_pose_visual).
-visualization_msgs::MarkerArray cameraMarkers(const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
-                                              double size, const ros::Time& stamp);
-
-// SPHERE_LIST of recent corrected camera positions (key_odometrys).
-visualization_msgs::Marker keyOdometryMarker(const std::vector<Eigen::Vector3d>& positions,
-                                             const ros::Time& stamp);
-
 }  // namespace ros_io
 }  // namespace pose_graph

@@ -28,6 +28,7 @@
 #include "pose_graph/loop_closure.h"
 #include "pose_graph/pose_graph_files.h"
 #include "pose_graph/pose_graph_params.h"
+#include "vins_estimator/ros_io/markers.h"
 
 namespace pose_graph {
 namespace {
@@ -231,15 +232,12 @@ class PoseGraphNode {
     graph_.correct(p_vio, q_vio, &p, &q);
     odometry_pub_.publish(ros_io::correctedOdometry(*msg, p, q, q_vio));
     const auto [p_cam, q_cam] = cameraPose(p, q);
-    if (!params_.visualize_imu_forward) {
-      camera_pub_.publish(ros_io::cameraMarkers(p_cam + shift_, q_cam,
-                                                params_.visualize_camera_size, msg->header.stamp));
-    }
+    if (!params_.visualize_imu_forward) publishCamera(p_cam, q_cam, msg->header.stamp);
     key_odometry_.push_back(p_cam + shift_);
     if (key_odometry_.size() > kKeyOdometryCount) key_odometry_.pop_front();
-    key_odometry_pub_.publish(ros_io::keyOdometryMarker(
-        std::vector<Eigen::Vector3d>(key_odometry_.begin(), key_odometry_.end()),
-        msg->header.stamp));
+    key_odometry_pub_.publish(vins_estimator::ros_io::sphereListMarker(
+        std::vector<Eigen::Vector3d>(key_odometry_.begin(), key_odometry_.end()), "key_odometrys",
+        0.1, msg->header.stamp));
   }
 
   void onPropagated(const nav_msgs::OdometryConstPtr& msg) {
@@ -249,8 +247,21 @@ class PoseGraphNode {
     if (!ros_io::poseFromOdometry(*msg, &p_vio, &q_vio, &error)) return;
     graph_.correct(p_vio, q_vio, &p, &q);
     const auto [p_cam, q_cam] = cameraPose(p, q);
-    camera_pub_.publish(ros_io::cameraMarkers(p_cam + shift_, q_cam, params_.visualize_camera_size,
-                                              msg->header.stamp));
+    publishCamera(p_cam, q_cam, msg->header.stamp);
+  }
+
+  // The loop-corrected camera (camera_pose_visual), orange to tell it from the estimator's.
+  void publishCamera(const Eigen::Vector3d& p_cam, const Eigen::Quaterniond& q_cam,
+                     const ros::Time& stamp) {
+    vins_estimator::ros_io::FrustumStyle style;
+    style.size = params_.visualize_camera_size;
+    if (params_.camera && params_.camera->imageHeight() > 0) {
+      style.aspect = static_cast<double>(params_.camera->imageWidth()) / params_.camera->imageHeight();
+    }
+    style.r = 1.0f;
+    style.g = 0.6f;
+    camera_pub_.publish(
+        vins_estimator::ros_io::cameraFrustumMarkers(p_cam + shift_, q_cam, style, stamp));
   }
 
   void onExtrinsic(const nav_msgs::OdometryConstPtr& msg) {

@@ -6,7 +6,7 @@
 #include <visualization_msgs/Marker.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include "node/camera_frustum_marker.h"
+#include "vins_estimator/ros_io/markers.h"
 #include "vins_estimator/ros_io/message_conversion.h"
 
 namespace vins_estimator {
@@ -117,25 +117,9 @@ void EstimatorPublisher::publishCamera(const BodyState& body, const Eigen::Matri
 
 void EstimatorPublisher::publishKeyPoses(const std::vector<BodyState>& window,
                                          const ros::Time& stamp) {
-  visualization_msgs::Marker spheres;
-  spheres.header.stamp = stamp;
-  spheres.header.frame_id = "world";
-  spheres.ns = "key_poses";
-  spheres.id = 0;
-  spheres.type = visualization_msgs::Marker::SPHERE_LIST;
-  spheres.action = visualization_msgs::Marker::ADD;
-  spheres.pose.orientation.w = 1.0;
-  spheres.scale.x = spheres.scale.y = spheres.scale.z = 0.05;
-  spheres.color.r = 1.0f;
-  spheres.color.a = 1.0f;
-  for (const BodyState& s : window) {
-    geometry_msgs::Point p;
-    p.x = s.p.x();
-    p.y = s.p.y();
-    p.z = s.p.z();
-    spheres.points.push_back(p);
-  }
-  key_poses_pub_.publish(spheres);
+  std::vector<Eigen::Vector3d> positions;
+  for (const BodyState& s : window) positions.push_back(s.p);
+  key_poses_pub_.publish(sphereListMarker(positions, "key_poses", 0.05, stamp));
 }
 
 void EstimatorPublisher::publishKeyframe(const KeyframeOutput& keyframe,

@@ -1,4 +1,4 @@
-#include "node/camera_frustum_marker.h"
+#include "vins_estimator/ros_io/markers.h"
 
 #include <algorithm>
 #include <array>
@@ -59,6 +59,30 @@ visualization_msgs::MarkerArray cameraFrustumMarkers(const Eigen::Vector3d& p_wc
   visualization_msgs::MarkerArray markers;
   markers.markers.push_back(std::move(lines));
   return markers;
+}
+
+visualization_msgs::Marker sphereListMarker(const std::vector<Eigen::Vector3d>& positions,
+                                            const std::string& ns, double diameter,
+                                            const ros::Time& stamp) {
+  visualization_msgs::Marker spheres;
+  spheres.header.stamp = stamp;
+  spheres.header.frame_id = "world";
+  spheres.ns = ns;
+  spheres.id = 0;
+  spheres.type = visualization_msgs::Marker::SPHERE_LIST;
+  spheres.action = visualization_msgs::Marker::ADD;
+  spheres.pose.orientation.w = 1.0;
+  spheres.scale.x = spheres.scale.y = spheres.scale.z = diameter;
+  spheres.color.r = 1.0f;
+  spheres.color.a = 1.0f;
+  for (const Eigen::Vector3d& p : positions) {
+    geometry_msgs::Point point;
+    point.x = p.x();
+    point.y = p.y();
+    point.z = p.z();
+    spheres.points.push_back(point);
+  }
+  return spheres;
 }
 
 }  // namespace ros_io

@@ -1,13 +1,16 @@
-// rviz marker of a camera: a wire-frame frustum (apex at the optical centre, looking along the
-// camera's +z) with a small triangle on the image's top edge so up and down can be told apart.
+// rviz markers both nodes publish: a camera as a wire-frame frustum (apex at the optical centre,
+// looking along the camera's +z) with a small triangle on the image's top edge so up and down
+// can be told apart, and a list of positions as spheres.
 #pragma once
 
 #include <ros/time.h>
+#include <visualization_msgs/Marker.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <string>
+#include <vector>
 
 namespace vins_estimator {
 namespace ros_io {
@@ -25,6 +28,11 @@ visualization_msgs::MarkerArray cameraFrustumMarkers(const Eigen::Vector3d& p_wc
                                                      const FrustumStyle& style,
                                                      const ros::Time& stamp,
                                                      const std::string& frame_id = "world");
+
+// One red SPHERE_LIST marker (id 0, namespace `ns`) in the world frame, spheres of `diameter` m.
+visualization_msgs::Marker sphereListMarker(const std::vector<Eigen::Vector3d>& positions,
+                                            const std::string& ns, double diameter,
+                                            const ros::Time& stamp);
 
 }  // namespace ros_io
 }  // namespace vins_estimator
