@@ -54,7 +54,7 @@ target_compile_definitions(feature_tracker_benchmark PRIVATE
   VINS_SHARED_DATA_DIR="${VINS_SHARED_DATA_DIR}" VINS_REPO_DIR="${VINS_REPO_DIR}")
 # Track statistics over an image folder (features per frame, track length, RANSAC inliers, CPU).
 add_executable(feature_tracker_stats benchmark/feature_tracker_stats.cc)
-target_link_libraries(feature_tracker_stats feature_tracker_core)
+target_link_libraries(feature_tracker_stats feature_tracker_test_utils)  # asl_images.h
 
 install(TARGETS feature_tracker_core feature_tracker_node
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

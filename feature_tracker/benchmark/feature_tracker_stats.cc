@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "asl_images.h"
 #include "feature_tracker/feature_tracker.h"
 
 namespace feature_tracker {
@@ -28,26 +29,8 @@ double threadCpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-struct Image {
-  double timestamp;  // s
-  std::string path;
-};
-
-std::vector<Image> listImages(const std::string& cam0_dir) {
-  std::vector<Image> images;
-  std::ifstream csv(cam0_dir + "/data.csv");
-  std::string line;
-  while (std::getline(csv, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::stringstream ss(line);
-    std::string stamp, file;
-    if (!std::getline(ss, stamp, ',') || !std::getline(ss, file)) continue;
-    file.erase(0, file.find_first_not_of(' '));
-    while (!file.empty() && (file.back() == '\r' || file.back() == ' ')) file.pop_back();
-    images.push_back({std::stod(stamp) * 1e-9, cam0_dir + "/data/" + file});
-  }
-  return images;
-}
+using testing::AslImage;
+using testing::listAslImages;
 
 int run(int argc, char** argv) {
   if (argc < 3) {
@@ -60,7 +43,7 @@ int run(int argc, char** argv) {
   }
   cv::setNumThreads(1);  // as in the node and the offline runner
   const TrackerParams params = loadTrackerParams(argv[1]);
-  const std::vector<Image> images = listImages(argv[2]);
+  const std::vector<AslImage> images = listAslImages(argv[2]);
   if (images.empty()) {
     std::fprintf(stderr, "no images listed in %s/data.csv\n", argv[2]);
     return 2;
@@ -70,7 +53,7 @@ int run(int argc, char** argv) {
   size_t processed = 0, published = 0, features = 0, tracked = 0;
   long long ransac_in = 0, ransac_rejected = 0, lost_in_flow = 0;
   double cpu_ms = 0.0;
-  for (const Image& image : images) {
+  for (const AslImage& image : images) {
     if (processed == max_images) break;
     const cv::Mat grey = cv::imread(image.path, cv::IMREAD_GRAYSCALE);
     const double start = threadCpuMs();
