@@ -23,25 +23,28 @@ import argparse
 import collections
 import csv
 import json
+import os
 import re
 import sys
 
 import numpy as np
+from evo.core.geometry import umeyama_alignment
 from scipy.spatial.transform import Rotation, Slerp
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+from evaluation.trajectory_io import read_trajectory  # noqa: E402
 
 ONSET_DISTANCE_M = 0.05
 ONSET_ANGLE_DEG = 5.0
 
 
-def load_tum(path):
-    rows = [r for r in np.loadtxt(path, comments="#") if np.all(np.isfinite(r))]
-    data = np.array(rows)
-    return data[:, 0], data[:, 1:4], Rotation.from_quat(data[:, 4:8])
-
-
 class GroundTruth:
     def __init__(self, path):
-        self.t, self.p, self.R = load_tum(path)
+        trajectory = read_trajectory(path)
+        self.t = trajectory.timestamps
+        self.p = trajectory.positions_xyz
+        self.R = Rotation.from_quat(trajectory.orientations_quat_wxyz[:, [1, 2, 3, 0]])
         self.slerp = Slerp(self.t, self.R)
 
     def at(self, stamps):
@@ -60,16 +63,9 @@ class GroundTruth:
 
 
 def umeyama_scale(est, gt):
-    """Scale s of the similarity gt ~ s R est + t (least squares)."""
-    mu_e, mu_g = est.mean(axis=0), gt.mean(axis=0)
-    e, g = est - mu_e, gt - mu_g
-    cov = g.T @ e / len(est)
-    U, D, Vt = np.linalg.svd(cov)
-    S = np.eye(3)
-    if np.linalg.det(U) * np.linalg.det(Vt) < 0:
-        S[2, 2] = -1
-    var_e = (e ** 2).sum() / len(est)
-    return float(np.trace(np.diag(D) @ S) / var_e)
+    """Scale s of the similarity gt ~ s R est + t (least squares, evo's Umeyama)."""
+    _, _, scale = umeyama_alignment(np.asarray(est).T, np.asarray(gt).T, with_scale=True)
+    return float(scale)
 
 
 def up_error_deg(R_est, R_gt):
