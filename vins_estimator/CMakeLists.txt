@@ -101,6 +101,8 @@ if(CATKIN_ENABLE_TESTING)
     vins_add_gtest(vins_estimator_test_${test_name} ${test_source}
       LIBRARIES vins_estimator_core)
   endforeach()
+  # WindowProblem (both window solvers behind one interface) is a private header.
+  target_include_directories(vins_estimator_test_schur_dogleg_solver PRIVATE src)
 
   # ROS side (test/node/): message conversion, markers and the offline runner's statistics.
   vins_add_gtest(vins_estimator_test_message_conversion test/node/test_message_conversion.cc

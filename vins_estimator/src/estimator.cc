@@ -293,6 +293,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
           const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_);
           report.solve_ms = solve.solve_ms;
           report.solver_iterations = solve.iterations;
+          report.solve_failure = solve.failure;
           const InitializationChange change = initializationChange(aligned, window_);
           std::ostringstream msg;
           msg.precision(4);
@@ -334,6 +335,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
                                                    relocalization ? &*relocalization : nullptr);
     report.solve_ms = solve.solve_ms;
     report.solver_iterations = solve.iterations;
+    report.solve_failure = solve.failure;
     if (solve.relocalization) {
       const BodyState& f = window_.frame(relocalization->frame);
       relocalization_result_ = relocalizationResult(

@@ -545,6 +545,7 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
       }
       if (!solved) {
         summary.message = "the linearized system is singular";
+        summary.linear_solver_failed = true;
         mu = options.min_mu;
         break;
       }

@@ -223,6 +223,7 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
   result.final_cost = outcome.final_cost;
   result.visual_residuals = visual_residuals;
   result.message = outcome.message;
+  result.failure = outcome.failure;
   if (result.usable) {
     // The old keyframe relative to the matched frame, before the gauge fix moves the window.
     Eigen::Isometry3d old_in_frame = Eigen::Isometry3d::Identity();

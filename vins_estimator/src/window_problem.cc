@@ -49,6 +49,19 @@ class CeresWindowProblem : public WindowProblem {
     outcome.initial_cost = summary.initial_cost;
     outcome.final_cost = summary.final_cost;
     outcome.message = summary.message;
+    // Ceres marks an iteration whose linear solve failed (its "Linear solver failure" warning,
+    // silenced here) as an invalid step; iteration 0 is the initial evaluation.
+    int failed_steps = 0;
+    for (size_t i = 1; i < summary.iterations.size(); ++i) {
+      if (!summary.iterations[i].step_is_valid) ++failed_steps;
+    }
+    if (!outcome.usable) {
+      outcome.failure = "unusable result: " + summary.message;
+    } else if (failed_steps > 0) {
+      outcome.failure = "linear solver failed in " + std::to_string(failed_steps) + " of " +
+                        std::to_string(outcome.iterations) + " iterations (" + summary.message +
+                        ")";
+    }
     return outcome;
   }
 
@@ -92,6 +105,12 @@ class SchurDoglegWindowProblem : public WindowProblem {
     outcome.initial_cost = summary.initial_cost;
     outcome.final_cost = summary.final_cost;
     outcome.message = summary.message;
+    if (!outcome.usable) {
+      outcome.failure = "unusable result: " + summary.message;
+    } else if (summary.linear_solver_failed) {
+      outcome.failure = "linear solver failure: " + summary.message + " after " +
+                        std::to_string(summary.successful_steps) + " successful steps";
+    }
     return outcome;
   }
 

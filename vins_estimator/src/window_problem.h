@@ -23,6 +23,9 @@ struct WindowSolveOutcome {
   double initial_cost = 0.0;
   double final_cost = 0.0;
   std::string message;
+  // Set when the solver could not do its job: its linear solver failed (no step could be
+  // computed) or the result is unusable. Empty for a normal solve, whatever its termination.
+  std::string failure;
 };
 
 class WindowProblem {

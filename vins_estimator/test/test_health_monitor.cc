@@ -105,5 +105,35 @@ TEST(HealthMonitor, ReportsTrackingAndSolver) {
   EXPECT_EQ(find(report, "extrinsic").level, HealthLevel::kOk);
 }
 
+TEST(HealthMonitor, ReportsFailedWindowSolvesWhileRecent) {
+  EstimatorParams params;
+  HealthMonitor monitor(params);
+  Estimator estimator(params);
+  ProcessedFrame frame;
+  frame.report.solve_ms = 5.0;
+  frame.report.solver_iterations = 3;
+  monitor.onProcessedFrame(1.0, frame, estimator);
+  EXPECT_EQ(find(monitor.report(1.0), "solver").level, HealthLevel::kOk);
+
+  frame.report.solve_failure = "linear solver failure: the linearized system is singular";
+  monitor.onProcessedFrame(1.1, frame, estimator);
+  HealthStatus solver = find(monitor.report(1.1), "solver");
+  EXPECT_EQ(solver.level, HealthLevel::kWarn);
+  EXPECT_NE(solver.message.find("1 failed window solves"), std::string::npos) << solver.message;
+  EXPECT_NE(solver.message.find("singular"), std::string::npos) << solver.message;
+
+  // Healthy solves after it: back to OK once the failure is no longer recent; the total stays.
+  frame.report.solve_failure.clear();
+  const double later = 1.1 + HealthMonitor::kRecentWindow + 0.5;
+  monitor.onProcessedFrame(later, frame, estimator);
+  solver = find(monitor.report(later), "solver");
+  EXPECT_EQ(solver.level, HealthLevel::kOk) << solver.message;
+  bool total_shown = false;
+  for (const auto& [key, value] : solver.values) {
+    if (key == "failed window solves (total)") total_shown = value == "1";
+  }
+  EXPECT_TRUE(total_shown);
+}
+
 }  // namespace
 }  // namespace vins_estimator

@@ -5,6 +5,7 @@
 // Both must reach the same minimum; plus the solver's contract (constant blocks, bad input,
 // budgets, failing cost functions).
 #include "vins_estimator/schur_dogleg_solver.h"
+#include "window_problem.h"
 
 #include "vins_estimator/factor/gauss_newton_hessian.h"
 #include "vins_estimator/factor/pose_manifold.h"
@@ -411,6 +412,34 @@ TEST(SchurDoglegSolver, FailingEvaluationsLeaveTheStateUsable) {
   EXPECT_GE(x[0], 0.0);
   EXPECT_LT(summary.final_cost, summary.initial_cost);
   EXPECT_GT(summary.iterations, summary.successful_steps);  // some steps were rejected
+}
+
+// Both window solvers report a solve that could not do its job (WindowSolveOutcome::failure)
+// instead of passing it on silently; a normal solve reports none.
+TEST(WindowProblem, ReportsAFailedSolveWithEitherSolver) {
+  for (const WindowSolver which : {WindowSolver::kSchurDogleg, WindowSolver::kCeresDogleg}) {
+    WindowOptimizerOptions options;
+    options.solver = which;
+    {
+      std::unique_ptr<WindowProblem> problem = makeWindowProblem(options);
+      double x[1] = {-1.0};  // FailingFactor cannot evaluate here
+      FailingFactor factor;
+      problem->addBlock(x, 1, nullptr);
+      problem->addResidual(&factor, nullptr, {x});
+      const WindowSolveOutcome outcome = problem->solve(options);
+      EXPECT_FALSE(outcome.usable);
+      EXPECT_EQ(outcome.failure.rfind("unusable result", 0), 0u) << outcome.failure;
+    }
+    std::unique_ptr<WindowProblem> problem = makeWindowProblem(options);
+    double x[1] = {3.0};
+    FailingFactor factor;
+    problem->addBlock(x, 1, nullptr);
+    problem->addResidual(&factor, nullptr, {x});
+    const WindowSolveOutcome outcome = problem->solve(options);
+    EXPECT_TRUE(outcome.usable);
+    EXPECT_TRUE(outcome.failure.empty()) << outcome.failure;
+    EXPECT_NEAR(x[0], 1.0, 1e-6);
+  }
 }
 
 }  // namespace

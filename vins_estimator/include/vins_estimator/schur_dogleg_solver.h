@@ -63,6 +63,9 @@ struct SchurDoglegSummary {
   int successful_steps = 0;
   double initial_cost = 0.0;  // 1/2 sum of rho(|r|^2), as Ceres
   double final_cost = 0.0;
+  // No damping up to max_mu made the Gauss-Newton system factorizable (non-finite or wildly
+  // scaled Jacobians): the solve stopped without a step from that linearization.
+  bool linear_solver_failed = false;
   std::string message;
 };
 

@@ -74,6 +74,7 @@ struct SolveSummary {
   double final_cost = 0.0;
   int visual_residuals = 0;
   std::string message;
+  std::string failure;  // non-empty: the solver could not do its job (WindowSolveOutcome::failure)
   std::optional<RelocalizationSolve> relocalization;  // set when the target's matches were used
 };
 

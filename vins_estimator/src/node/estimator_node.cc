@@ -324,6 +324,13 @@ class EstimatorNode {
       case FrameOutcome::kTracking:
         break;
     }
+    if (!frame.report.solve_failure.empty()) {
+      ++solve_failures_;
+      ROS_WARN_THROTTLE(1.0,
+                        "vins_estimator: window solve failed at t = %.3f: %s; the window keeps its "
+                        "last good state (%zu failed solves so far)",
+                        frame.stamp, frame.report.solve_failure.c_str(), solve_failures_);
+    }
     if (loop_.writeFailures() > reported_write_failures_) {
       reported_write_failures_ = loop_.writeFailures();
       ROS_ERROR_THROTTLE(5.0, "vins_estimator: writing %s failed (%zu lines lost)",
@@ -365,6 +372,7 @@ class EstimatorNode {
   static constexpr size_t kMaxUnhandledImu = 100;  // 0.5 s at 200 Hz
 
   size_t reported_write_failures_ = 0;   // worker thread
+  size_t solve_failures_ = 0;            // worker thread
   PerKindThrottle warning_throttle_;     // worker thread
   PerKindThrottle spike_throttle_;       // worker thread
 

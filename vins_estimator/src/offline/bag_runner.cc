@@ -137,6 +137,14 @@ void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator)
     ++summary_.initialization_refusals;
   }
   if (initialization_log_) logInitialization(frame, estimator);
+  if (!frame.report.solve_failure.empty()) {
+    ++summary_.solve_failures;
+    char stamp[64];
+    std::snprintf(stamp, sizeof(stamp), "window solve failed at t = %.2f s: ",
+                  frame.stamp - bag_start_);
+    warn("solve failure", stamp + frame.report.solve_failure +
+                              " (the window keeps its last good state)");
+  }
   switch (frame.report.outcome) {
     case FrameOutcome::kInitialized:
       ++summary_.initializations;

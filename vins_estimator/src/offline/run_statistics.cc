@@ -44,8 +44,10 @@ void printSummary(const RunSummary& s, std::FILE* out) {
     std::fprintf(out, "  initialized at: never (%zu attempts refused)\n",
                  s.initialization_refusals);
   }
-  std::fprintf(out, "  failure resets: %zu; input resets (IMU lost > 30 s, new streams): %zu\n",
-               s.failure_resets, s.input_resets);
+  std::fprintf(out,
+               "  failure resets: %zu; input resets (IMU lost > 30 s, new streams): %zu; failed "
+               "window solves: %zu\n",
+               s.failure_resets, s.input_resets, s.solve_failures);
   std::fprintf(out, "  bag: %.2f s; wall: %.2f s; real-time factor: %.2fx; CPU: %.2f s\n",
                s.bag_duration_s, s.wall_s, s.realTimeFactor(), s.cpu_s);
   std::fprintf(out,

@@ -75,6 +75,12 @@ size_t HealthMonitor::recentCount(double now, const std::string& what) const {
   });
 }
 
+size_t HealthMonitor::totalCount(const std::string& what) const {
+  const auto kind = std::find_if(kinds_.begin(), kinds_.end(),
+                                 [&](const EventKind& k) { return k.what == what; });
+  return kind == kinds_.end() ? 0 : kind->total;
+}
+
 void HealthMonitor::onImu(double arrival, const InputOutcome& outcome) {
   if (!initialized_ && !std::isfinite(uninitialized_since_)) uninitialized_since_ = arrival;
   imu_arrivals_.push_back(arrival);
@@ -136,6 +142,10 @@ void HealthMonitor::onProcessedFrame(double arrival, const ProcessedFrame& frame
   features_ = report.features_in_window;
   ++frames_;
   if (report.keyframe) ++keyframes_;
+  if (!report.solve_failure.empty()) {
+    note(arrival, "failed window solves", /*input=*/false);
+    last_solve_failure_ = report.solve_failure;
+  }
   if (report.solver_iterations > 0) {
     solve_ms_ = report.solve_ms;
     solve_ms_max_ = std::max(0.9 * solve_ms_max_, report.solve_ms);  // decays: recent peaks
@@ -231,14 +241,26 @@ std::vector<HealthStatus> HealthMonitor::report(double now) const {
   HealthStatus solver;
   solver.name = "solver";
   const double budget_ms = 1000.0 * params_.max_solver_time;
-  solver.level = solve_ms_max_ > 2.0 * budget_ms ? HealthLevel::kWarn : HealthLevel::kOk;
-  solver.message = solver.level == HealthLevel::kOk
-                       ? "ok"
-                       : "solves take up to " + fixed(solve_ms_max_, 1) + " ms (budget " +
-                             fixed(budget_ms, 0) + " ms)";
+  const size_t recent_failures = recentCount(now, "failed window solves");
+  solver.level = solve_ms_max_ > 2.0 * budget_ms || recent_failures > 0 ? HealthLevel::kWarn
+                                                                        : HealthLevel::kOk;
+  std::vector<std::string> solver_problems;
+  if (recent_failures > 0) {
+    solver_problems.push_back(std::to_string(recent_failures) +
+                              " failed window solves (last: " + last_solve_failure_ + ")");
+  }
+  if (solve_ms_max_ > 2.0 * budget_ms) {
+    solver_problems.push_back("solves take up to " + fixed(solve_ms_max_, 1) + " ms (budget " +
+                              fixed(budget_ms, 0) + " ms)");
+  }
+  solver.message = solver_problems.empty() ? "ok" : "";
+  for (size_t i = 0; i < solver_problems.size(); ++i) {
+    solver.message += (i ? "; " : "") + solver_problems[i];
+  }
   solver.values = {{"last solve (ms)", fixed(solve_ms_, 2)},
                    {"recent max solve (ms)", fixed(solve_ms_max_, 2)},
-                   {"iterations", std::to_string(iterations_)}};
+                   {"iterations", std::to_string(iterations_)},
+                   {"failed window solves (total)", std::to_string(totalCount("failed window solves"))}};
   out.push_back(solver);
 
   // Calibration: how far the estimated extrinsic and td moved from the config.

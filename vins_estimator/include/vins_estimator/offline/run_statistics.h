@@ -31,12 +31,13 @@ struct RunSummary {
   size_t initialization_refusals = 0;  // attempts the initializer refused (too little motion...)
   size_t failure_resets = 0;       // the estimator's failure detection
   size_t input_resets = 0;         // IMU gaps, non-finite IMU, tracker restarts
+  size_t solve_failures = 0;       // window solves whose solver failed (FrameReport::solve_failure)
   double bag_duration_s = 0.0;
   double wall_s = 0.0;
   double cpu_s = 0.0;              // user + system time of the process during the run
   TimingStats tracker;             // FeatureTracker::processImage per image
   TimingStats estimator;           // Estimator::process per frame
-  TimingStats window_solve;        // the Ceres window solve, per tracking frame
+  TimingStats window_solve;        // the window solve (either window_solver), per tracking frame
   TimingStats solver_iterations;   // iterations of that solve (counts, not ms)
 
   double realTimeFactor() const { return wall_s > 0.0 ? bag_duration_s / wall_s : 0.0; }

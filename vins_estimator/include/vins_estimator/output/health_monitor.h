@@ -69,6 +69,7 @@ class HealthMonitor {
   void note(double time, const std::string& what, bool input = true,
             HealthLevel level = HealthLevel::kWarn);
   size_t recentCount(double now, const std::string& what) const;
+  size_t totalCount(const std::string& what) const;  // since the start
 
   EstimatorParams params_;
   std::deque<double> imu_arrivals_, frame_arrivals_;  // the last 2 s
@@ -86,6 +87,7 @@ class HealthMonitor {
   size_t keyframes_ = 0, frames_ = 0;  // for the keyframe ratio
   double solve_ms_ = 0.0, solve_ms_max_ = 0.0;
   int iterations_ = 0;
+  std::string last_solve_failure_;
   double rotation_drift_deg_ = 0.0, translation_drift_ = 0.0, td_ = 0.0;
   Eigen::Vector3d t_bc_ = Eigen::Vector3d::Zero();
 };
