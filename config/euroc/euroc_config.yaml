@@ -81,7 +81,7 @@ pose_graph_save_path: "/tmp/vins_output/pose_graph/" # where the pose graph is s
 #pose_graph_autosave_period: 60   # optional: the pose_graph node also saves the map every N s (0/absent: off)
 
 # --- camera-IMU time offset ---
-estimate_td: 0                      # 1 = estimate the time offset online
+estimate_td: 1                      # 1 = estimate the time offset online (0: keep td fixed)
 td: 0.0                             # initial offset (s): image stamp + td = image time on the IMU clock
 
 # --- rolling shutter ---

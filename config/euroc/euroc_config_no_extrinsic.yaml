@@ -78,7 +78,7 @@ fast_relocalization: 0             # 1 = feed loop matches back to the estimator
 pose_graph_save_path: "/tmp/vins_output/pose_graph/" # where the pose graph is saved and loaded
 
 # --- camera-IMU time offset ---
-estimate_td: 0                      # 1 = estimate the time offset online
+estimate_td: 1                      # 1 = estimate the time offset online (0: keep td fixed)
 td: 0.0                             # initial offset (s): image stamp + td = image time on the IMU clock
 
 # --- rolling shutter ---

@@ -6,7 +6,7 @@ whether the estimator kept up: odometry messages received vs feature frames publ
 lag of the last odometry behind the last feature frame when the bag ends.
 
     .venv/bin/python support_files/scripts/measure_node_cpu.py --bag data/MH_01_easy/MH_01_easy.bag
-        [--config config/euroc/euroc_config.yaml] [--rate 1.0] [--no-pose-graph]
+        [--config config/euroc/euroc_config.yaml] [--rate 1.0] [--no-pose-graph] [--output-dir D]
 
 Run it on an otherwise idle machine: CPU time inflates when the cores are shared.
 """
@@ -98,9 +98,16 @@ def main():
     parser.add_argument("--rate", type=float, default=1.0)
     parser.add_argument("--no-pose-graph", action="store_true",
                         help="tracker + estimator only (the original's VIO pipeline)")
+    parser.add_argument("--output-dir",
+                        help="where the nodes write their results (vins_result_no_loop.csv, ...; "
+                             "default: a new temporary folder); printed at the end")
     args = parser.parse_args()
 
-    output_dir = tempfile.mkdtemp(prefix="vins_cpu_")
+    if args.output_dir:
+        output_dir = os.path.abspath(args.output_dir)
+        os.makedirs(output_dir, exist_ok=True)
+    else:
+        output_dir = tempfile.mkdtemp(prefix="vins_cpu_")
     config = redirected_config(os.path.abspath(args.config), output_dir)
     env = dict(os.environ, ROS_HOME=os.path.join(output_dir, "ros_home"))
     launch = subprocess.Popen(
@@ -152,6 +159,7 @@ def main():
                                                                    counter.features))
     if lag is not None:
         print("  figure: last odometry behind the last feature frame at bag end = %.3f s" % lag)
+    print("results written to %s" % output_dir)
 
 
 if __name__ == "__main__":

@@ -270,6 +270,7 @@ RunSummary BagRunner::run() {
   summary_.estimator = summarizeTimes(estimator_ms_);
   summary_.window_solve = summarizeTimes(solve_ms_);
   summary_.solver_iterations = summarizeTimes(solver_iterations_);
+  summary_.final_td = loop_->estimator().timeOffset();
   if (loop_->writeFailures() > 0) {
     warn("write", std::to_string(loop_->writeFailures()) + " lines could not be written to " +
                       estimator_params_.result_csv);

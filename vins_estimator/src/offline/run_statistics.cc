@@ -48,6 +48,7 @@ void printSummary(const RunSummary& s, std::FILE* out) {
                "  failure resets: %zu; input resets (IMU lost > 30 s, new streams): %zu; failed "
                "window solves: %zu\n",
                s.failure_resets, s.input_resets, s.solve_failures);
+  std::fprintf(out, "  camera-IMU time offset td at the end: %.2f ms\n", 1000.0 * s.final_td);
   std::fprintf(out, "  bag: %.2f s; wall: %.2f s; real-time factor: %.2fx; CPU: %.2f s\n",
                s.bag_duration_s, s.wall_s, s.realTimeFactor(), s.cpu_s);
   std::fprintf(out,
