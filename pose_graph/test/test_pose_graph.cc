@@ -271,5 +271,34 @@ TEST(PoseGraph, NewSessionIsMergedIntoBaseMap) {
   EXPECT_LT((p - kfs[last].p).norm(), 1e-9);
 }
 
+// Once the second session is joined to the loaded map, a loop into the map that disagrees with
+// the graph by metres (a look-alike place of the map) is refused like one within a session; the
+// first loop, which joins the sessions, and the true loops after it are taken.
+TEST(PoseGraph, RefusesLoopsIntoTheMapBeyondTheDriftAllowance) {
+  TrajectorySettings settings;
+  const DriftingTrajectory t = testing::makeDriftingTrajectory(settings);
+  const int n = settings.keyframes_per_lap;
+  PoseGraph first_session;
+  for (int k = 0; k < n; ++k) first_session.addKeyframe(k, t.truth[k].p, t.truth[k].q);
+  PoseGraph graph;
+  graph.loadBaseMap(first_session.keyframes());
+  YawShift to_session;
+  to_session.yaw = -0.7;
+  to_session.t = Eigen::Vector3d(-2.0, 1.0, 0.3);
+  for (int k = n; k < 2 * n; ++k) {
+    graph.addKeyframe(k, to_session.apply(t.vio[k].p), to_session.apply(t.vio[k].q));
+  }
+  std::string why;
+  // Before the sessions are joined, any plausible loop can join them.
+  ASSERT_TRUE(graph.addLoop(testing::trueLoop(t, n + 10, 10), &why)) << why;
+  LoopConstraint aliased = testing::trueLoop(t, n + 40, 40);
+  aliased.relative_t += Eigen::Vector3d(3.0, -4.0, 0.0);  // 5 m off
+  EXPECT_FALSE(graph.addLoop(aliased, &why));
+  EXPECT_NE(why.find("into session 0"), std::string::npos) << why;
+  EXPECT_NE(why.find("disagrees with the graph"), std::string::npos) << why;
+  std::printf("  figure: 5 m off loop into the map refused: %s\n", why.c_str());
+  EXPECT_TRUE(graph.addLoop(testing::trueLoop(t, n + 40, 40), &why)) << why;
+}
+
 }  // namespace
 }  // namespace pose_graph

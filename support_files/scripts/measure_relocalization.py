@@ -13,6 +13,11 @@ the bag start), loops into the map and wrong loops (> 0.3 m or > 3 deg against t
         --session1 /work/bags/reloc/V1_01_easy --session2 /work/bags/reloc/V1_02_medium \
         --work /tmp/reloc_run [--fast-relocalization] [--max-ratio 1.5]
 
+With --live, session 2 runs the way a user meets it: `roslaunch vins_estimator euroc.launch` with
+`load_previous_pose_graph: 1` and `rosbag play` at 1x (through measure_node_cpu.py); the map is
+session 1's, copied into session 2's pose_graph_save_path. Loops into the map then come from the
+map the node saves at shutdown.
+
 Session folders hold one .bag and groundtruth.tum, rendered in one shared scene
 (simulate_euroc.py --scene-from, support_files/vins_sim/README.md) and in one world frame. Exit
 code 0 when session 2 relocalized and map-frame ATE <= max-ratio x its own ATE, 1 otherwise,
@@ -23,6 +28,8 @@ import glob
 import json
 import os
 import re
+import shutil
+import subprocess
 import sys
 
 from evo.core.trajectory import PoseTrajectory3D
@@ -55,6 +62,34 @@ def config_with_fast_relocalization(config, work):
     return path
 
 
+def config_loading_previous_graph(config, work):
+    """A copy of the config with load_previous_pose_graph: 1 (for the live session 2)."""
+    with open(config) as stream:
+        text = stream.read()
+    text, count = re.subn(r"(?m)^load_previous_pose_graph:\s*\d+", "load_previous_pose_graph: 1",
+                          text)
+    if count != 1:
+        raise PoseGraphRunError(f"{config}: no 'load_previous_pose_graph:' key to set")
+    path = os.path.join(work, "config_load_previous.yaml")
+    with open(path, "w") as stream:
+        stream.write(text)
+    return path
+
+
+def run_session_live(config, bag, output_dir, map_folder):
+    """Session 2 through euroc.launch at 1x, starting from a copy of `map_folder`."""
+    shutil.copytree(map_folder, os.path.join(output_dir, "pose_graph"), dirs_exist_ok=True)
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "measure_node_cpu.py")
+    result = subprocess.run([sys.executable, script, "--bag", bag, "--config", config,
+                             "--output-dir", output_dir], capture_output=True, text=True)
+    with open(os.path.join(output_dir, "live.log"), "w") as log:
+        log.write(result.stdout + result.stderr)
+    if result.returncode != 0:
+        raise PoseGraphRunError(f"live session failed ({result.returncode}): "
+                                f"{result.stderr.strip()[-500:]}")
+    return result.stdout
+
+
 def within(trajectory, ground_truth):
     """The poses of `trajectory` inside the ground truth's time span (one session's keyframes)."""
     stamps = trajectory.timestamps
@@ -83,10 +118,18 @@ def measure(args):
     extra = ["--progress", "0"] + (["--vins-folder", args.vins_folder] if args.vins_folder
                                    else [])
     run_pose_graph_offline(args.runner, config, bag1, out1, save_map=map_folder, extra=extra)
-    stdout2, stderr2 = run_pose_graph_offline(args.runner, config, bag2, out2,
-                                              load_map=map_folder,
-                                              save_map=os.path.join(out2, "map"), extra=extra)
     map_size = len(read_map_keyframes(map_folder))
+    if args.live:
+        run_session_live(config_loading_previous_graph(config, args.work), bag2, out2, map_folder)
+        saved2 = os.path.join(out2, "pose_graph")  # saved by the node at shutdown
+        # Loops into the map, from the saved graph: session 2's keyframes follow the map's.
+        reloc_keyframes = [kf for kf in read_map_keyframes(saved2)
+                           if kf.index >= map_size and kf.has_loop and kf.old_index < map_size]
+    else:
+        stdout2, stderr2 = run_pose_graph_offline(args.runner, config, bag2, out2,
+                                                  load_map=map_folder,
+                                                  save_map=os.path.join(out2, "map"), extra=extra)
+        saved2 = os.path.join(out2, "map")
 
     est1 = read_trajectory(os.path.join(out1, "vins_result_loop.csv"))
     rotation, translation = se3_alignment(gt1, est1)
@@ -97,22 +140,26 @@ def measure(args):
     own_se3, own_4dof, matched = ate(gt2, est2)
     map_frame_ate, _ = ate_with_fixed_alignment(gt2, est2, rotation, translation)
 
-    reloc = loops_into_map(stdout2 + stderr2, map_size)
-    report = {"session1_loop_ate_se3": session1_se3, "session2_poses": matched,
+    if args.live:
+        reloc = [(kf.index, kf.old_index) for kf in reloc_keyframes]
+    else:
+        reloc = loops_into_map(stdout2 + stderr2, map_size)
+    report = {"mode": "live (euroc.launch, 1x)" if args.live else "offline","session1_loop_ate_se3": session1_se3, "session2_poses": matched,
               "session2_own_ate_se3": own_se3, "session2_own_ate_4dof": own_4dof,
               "map_frame_ate": map_frame_ate, "ratio": map_frame_ate / own_se3,
               "map_keyframes": map_size, "loops_into_map": len(reloc),
               "relocalized": bool(reloc)}
-    if reloc:
-        first_index = reloc[0][0]
-        all_stamps = everything2.timestamps
+    if reloc and args.live:
+        relocalized_at = reloc_keyframes[0].stamp_ns * 1e-9
+    elif reloc:
         # Graph index = line of the loop CSV (map keyframes first, then session 2's).
-        report["relocalized_at_s"] = float(all_stamps[first_index])
+        relocalized_at = float(everything2.timestamps[reloc[0][0]])
+    if reloc:
+        report["relocalized_at_s"] = float(relocalized_at)
         report["time_to_relocalize_from_first_keyframe_s"] = float(
-            all_stamps[first_index] - est2.timestamps[0])
-        report["time_to_relocalize_from_bag_start_s"] = float(
-            all_stamps[first_index] - gt2.timestamps[0])
-    checks = check_loops(read_map_keyframes(os.path.join(out2, "map")), [gt1, gt2])
+            relocalized_at - est2.timestamps[0])
+        report["time_to_relocalize_from_bag_start_s"] = float(relocalized_at - gt2.timestamps[0])
+    checks = check_loops(read_map_keyframes(saved2), [gt1, gt2])
     report["loops_session2"] = len([c for c in checks if c.current_index >= map_size])
     report["wrong_loops_session2"] = sum(c.wrong for c in checks if c.current_index >= map_size)
     report["passed"] = bool(reloc) and report["ratio"] <= args.max_ratio
@@ -129,6 +176,8 @@ def main():
     parser.add_argument("--vins-folder", help="passed to pose_graph_offline (vocabulary)")
     parser.add_argument("--fast-relocalization", action="store_true",
                         help="run both sessions with fast_relocalization: 1")
+    parser.add_argument("--live", action="store_true",
+                        help="session 2 through euroc.launch and rosbag play at 1x")
     parser.add_argument("--max-ratio", type=float, default=1.5,
                         help="map-frame ATE / own ATE that passes (default: %(default)s)")
     args = parser.parse_args()

@@ -77,7 +77,9 @@ struct PoseGraphOptions {
   // VIO can have gathered since the old keyframe: refused when the current keyframe's position
   // it implies is further from the estimate than base + per_metre * the VIO path travelled, or
   // its yaw further than base + per_metre (deg). Catches perceptual aliasing (a matching place
-  // elsewhere) that passes the image checks. <= 0 base: no check.
+  // elsewhere) that passes the image checks. A loop into another session (a loaded map) is
+  // checked the same way once the current session is joined to it, with the VIO path since the
+  // session's previous loop into it. <= 0 base: no check.
   double max_loop_gap_base = 0.5;            // m
   double max_loop_gap_per_metre = 0.02;      // m per m travelled
   double max_loop_yaw_gap_base_deg = 10.0;   // deg
@@ -150,10 +152,14 @@ class PoseGraph {
   void installBaseMapLocked(const std::vector<GraphKeyframe>& keyframes);
   void alignSequenceLocked(int sequence, const GraphKeyframe& current, const GraphKeyframe& old,
                            const LoopEdge& loop);
-  // Why a loop within one sequence disagrees with the graph beyond the drift allowance (empty
-  // when it agrees).
+  // Why a loop disagrees with the graph beyond the drift the VIO can have gathered over its path
+  // since keyframe `path_start` (empty when it agrees).
   std::string loopGapLocked(const GraphKeyframe& current, const GraphKeyframe& old,
-                            const LoopEdge& loop) const;
+                            const LoopEdge& loop, int path_start) const;
+  // The newest keyframe of the current keyframe's session before it with a loop into `sequence`
+  // (-1: none): until then the two sessions are not joined and a loop between them cannot be
+  // checked against the graph.
+  int previousLoopIntoLocked(const GraphKeyframe& current, int sequence) const;
 
   PoseGraphOptions options_;
   mutable std::mutex mutex_;

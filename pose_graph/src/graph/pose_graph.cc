@@ -72,8 +72,11 @@ bool PoseGraph::addLoop(const LoopConstraint& loop, std::string* why) {
   edge.relative_yaw = wrapAngle(loop.relative_yaw);
   edge.inliers = loop.inliers;
   if (old.sequence == current.sequence) {
-    const std::string gap = loopGapLocked(current, old, edge);
+    const std::string gap = loopGapLocked(current, old, edge, old.index);
     if (!gap.empty()) return refuse(gap);
+  } else if (const int joined = previousLoopIntoLocked(current, old.sequence); joined >= 0) {
+    const std::string gap = loopGapLocked(current, old, edge, joined);
+    if (!gap.empty()) return refuse("into session " + std::to_string(old.sequence) + ": " + gap);
   }
   current.has_loop = true;
   current.loop = edge;
@@ -90,11 +93,19 @@ bool PoseGraph::addLoop(const LoopConstraint& loop, std::string* why) {
   return true;
 }
 
+int PoseGraph::previousLoopIntoLocked(const GraphKeyframe& current, int sequence) const {
+  for (int k = current.index - 1; k >= 0 && keyframes_[k].sequence == current.sequence; --k) {
+    const GraphKeyframe& kf = keyframes_[k];
+    if (kf.has_loop && keyframes_[kf.loop.old_index].sequence == sequence) return k;
+  }
+  return -1;
+}
+
 std::string PoseGraph::loopGapLocked(const GraphKeyframe& current, const GraphKeyframe& old,
-                                     const LoopEdge& loop) const {
+                                     const LoopEdge& loop, int path_start) const {
   if (options_.max_loop_gap_base <= 0.0) return std::string();
-  double travelled = 0.0;  // VIO path from the old keyframe to the current one
-  for (int k = current.index; k > old.index; --k) {
+  double travelled = 0.0;  // VIO path from keyframe path_start to the current one
+  for (int k = current.index; k > path_start; --k) {
     travelled += (keyframes_[k].p_vio - keyframes_[k - 1].p_vio).norm();
   }
   const Eigen::Vector3d p_implied = old.p + old.q * loop.relative_t;
