@@ -41,6 +41,13 @@ void loopInconsistency(const PoseGraph& graph, double* max_position, double* max
   }
 }
 
+// The first `n` keyframes at their true poses, as a saved first session (the base map).
+std::vector<GraphKeyframe> firstLapAsMap(const DriftingTrajectory& t, int n) {
+  PoseGraph first_session;
+  for (int k = 0; k < n; ++k) first_session.addKeyframe(k, t.truth[k].p, t.truth[k].q);
+  return first_session.keyframes();
+}
+
 TEST(PoseGraph, SequentialOnlyGraphKeepsVioPoses) {
   const DriftingTrajectory t = testing::makeDriftingTrajectory(TrajectorySettings());
   PoseGraph graph;
@@ -235,11 +242,8 @@ TEST(PoseGraph, NewSessionIsMergedIntoBaseMap) {
   TrajectorySettings settings;
   const DriftingTrajectory t = testing::makeDriftingTrajectory(settings);
   const int n = settings.keyframes_per_lap;
-  PoseGraph first_session;
-  for (int k = 0; k < n; ++k) first_session.addKeyframe(k, t.truth[k].p, t.truth[k].q);
-
   PoseGraph graph;
-  graph.loadBaseMap(first_session.keyframes());
+  graph.loadBaseMap(firstLapAsMap(t, n));
   EXPECT_EQ(graph.currentSequence(), 1);
   // The second lap's VIO, seen in a frame rotated by 1 rad and moved by (3, -2, 0.5).
   YawShift session_frame;
@@ -278,10 +282,8 @@ TEST(PoseGraph, RefusesLoopsIntoTheMapBeyondTheDriftAllowance) {
   TrajectorySettings settings;
   const DriftingTrajectory t = testing::makeDriftingTrajectory(settings);
   const int n = settings.keyframes_per_lap;
-  PoseGraph first_session;
-  for (int k = 0; k < n; ++k) first_session.addKeyframe(k, t.truth[k].p, t.truth[k].q);
   PoseGraph graph;
-  graph.loadBaseMap(first_session.keyframes());
+  graph.loadBaseMap(firstLapAsMap(t, n));
   YawShift to_session;
   to_session.yaw = -0.7;
   to_session.t = Eigen::Vector3d(-2.0, 1.0, 0.3);

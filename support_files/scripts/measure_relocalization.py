@@ -49,28 +49,14 @@ def session_paths(folder):
     return bags[0], os.path.join(folder, "groundtruth.tum")
 
 
-def config_with_fast_relocalization(config, work):
-    """A copy of the config with fast_relocalization: 1 (the estimator takes the loops)."""
+def config_with_switch_on(config, work, key):
+    """A copy of the config (in `work`) with `key: 1`; the key must be there."""
     with open(config) as stream:
         text = stream.read()
-    text, count = re.subn(r"(?m)^fast_relocalization:\s*\d+", "fast_relocalization: 1", text)
+    text, count = re.subn(rf"(?m)^{key}:\s*\d+", f"{key}: 1", text)
     if count != 1:
-        raise PoseGraphRunError(f"{config}: no 'fast_relocalization:' key to set")
-    path = os.path.join(work, "config_fast_relocalization.yaml")
-    with open(path, "w") as stream:
-        stream.write(text)
-    return path
-
-
-def config_loading_previous_graph(config, work):
-    """A copy of the config with load_previous_pose_graph: 1 (for the live session 2)."""
-    with open(config) as stream:
-        text = stream.read()
-    text, count = re.subn(r"(?m)^load_previous_pose_graph:\s*\d+", "load_previous_pose_graph: 1",
-                          text)
-    if count != 1:
-        raise PoseGraphRunError(f"{config}: no 'load_previous_pose_graph:' key to set")
-    path = os.path.join(work, "config_load_previous.yaml")
+        raise PoseGraphRunError(f"{config}: no '{key}:' key to set")
+    path = os.path.join(work, f"config_{key}.yaml")
     with open(path, "w") as stream:
         stream.write(text)
     return path
@@ -103,8 +89,9 @@ def within(trajectory, ground_truth):
 
 def measure(args):
     os.makedirs(args.work, exist_ok=True)
-    config = (config_with_fast_relocalization(args.config, args.work) if args.fast_relocalization
-              else args.config)
+    # fast_relocalization: 1 lets the estimator take the loops.
+    config = (config_with_switch_on(args.config, args.work, "fast_relocalization")
+              if args.fast_relocalization else args.config)
     bag1, gt1_path = session_paths(args.session1)
     bag2, gt2_path = session_paths(args.session2)
     gt1, gt2 = read_trajectory(gt1_path), read_trajectory(gt2_path)
@@ -120,7 +107,8 @@ def measure(args):
     run_pose_graph_offline(args.runner, config, bag1, out1, save_map=map_folder, extra=extra)
     map_size = len(read_map_keyframes(map_folder))
     if args.live:
-        run_session_live(config_loading_previous_graph(config, args.work), bag2, out2, map_folder)
+        live_config = config_with_switch_on(config, args.work, "load_previous_pose_graph")
+        run_session_live(live_config, bag2, out2, map_folder)
         saved2 = os.path.join(out2, "pose_graph")  # saved by the node at shutdown
         # Loops into the map, from the saved graph: session 2's keyframes follow the map's.
         reloc_keyframes = [kf for kf in read_map_keyframes(saved2)
