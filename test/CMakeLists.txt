@@ -19,6 +19,10 @@ vins_add_pytest(count_test_results python/test_count_test_results.py)
 # synthetic log with a known answer.
 vins_add_pytest(score_initialization python/test_score_initialization.py)
 
+# imu_vs_ground_truth.py (dead reckoning of a real IMU from its ground truth's state) on streams
+# with a known answer.
+vins_add_pytest(imu_vs_ground_truth python/test_imu_vs_ground_truth.py)
+
 # The install space: the copy step of `catkin_make install` into a folder of the build tree, then
 # euroc.launch + vins_rviz.launch from there (clean environment, private roscore, Xvfb) on the
 # short simulated bag of the estimator's rostests (same folder, so it is simulated once).
