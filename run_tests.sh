@@ -26,9 +26,15 @@ rm -rf "$WS/build/test_results"
 # Tests may write logs; keep ROS_HOME inside the workspace so a clean checkout stays clean.
 export ROS_HOME="$WS/ros_home"
 export ROS_LOG_DIR="$ROS_HOME/log"
+# Build every test in parallel, then run them one at a time: the rostests play bags at 1x through
+# the nodes, and a test running beside them on the two cores starves them (a concurrent pytest
+# once delayed the fault suite's images by 1-3 s and made its estimator diverge).
 # -k: one test that fails to build must not stop the others; the build failure is counted below.
-catkin_make -C "$WS" run_tests -j"$JOBS" -k > "$WS/run_tests.log" 2>&1
+catkin_make -C "$WS" tests -j"$JOBS" -k > "$WS/run_tests.log" 2>&1
+build_status=$?
+catkin_make -C "$WS" run_tests -j1 -k >> "$WS/run_tests.log" 2>&1
 make_status=$?
+[ "$build_status" -ne 0 ] && make_status=$build_status
 grep -E "^\[ +(OK|FAILED|PASSED) +\]|^  (figure|error):|error:|SUMMARY|FAILURE" "$WS/run_tests.log" || true
 catkin_test_results "$WS/build/test_results" --verbose > "$WS/test_summary.txt" 2>&1 || true
 grep -E "^Summary|Failure|Error" "$WS/test_summary.txt" | head -40 || true

@@ -42,7 +42,8 @@ struct FrameReport {
   double solve_ms = 0.0;         // window solve time of this frame (either window_solver)
   int solver_iterations = 0;     // iterations of that solve (0: no solve)
   // Non-empty when that solve failed (linear solver failure, unusable result): the window then
-  // keeps the state it had before the solve (an unusable result is never read back).
+  // keeps its last good state (an unusable result is never read back; a linear solver failure
+  // keeps the steps taken before it).
   std::string solve_failure;
   double total_ms = 0.0;         // everything the estimator did for this frame
   int features_in_window = 0;    // features with a depth estimate

@@ -260,7 +260,8 @@ std::vector<HealthStatus> HealthMonitor::report(double now) const {
   solver.values = {{"last solve (ms)", fixed(solve_ms_, 2)},
                    {"recent max solve (ms)", fixed(solve_ms_max_, 2)},
                    {"iterations", std::to_string(iterations_)},
-                   {"failed window solves (total)", std::to_string(totalCount("failed window solves"))}};
+                   {"failed window solves (total)",
+                    std::to_string(totalCount("failed window solves"))}};
   out.push_back(solver);
 
   // Calibration: how far the estimated extrinsic and td moved from the config.
