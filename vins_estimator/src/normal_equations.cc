@@ -51,6 +51,13 @@ void addTransposedProduct(const double* A, int na, const double* B, int nb, int 
                           int ld) {
   if (m == 2 && na == 6 && nb == 6) return addTransposedProductFixed<2, 6, 6>(A, B, H, ld);
   if (m == 2 && na == 6 && nb == 1) return addTransposedProductFixed<2, 6, 1>(A, B, H, ld);
+  // The time offset's one column against a pose, itself and the inverse depth.
+  if (m == 2 && na == 1) {
+    // A single column: one row of H, its entries a column stride apart.
+    const double a0 = A[0], a1 = A[1];
+    for (int j = 0; j < nb; ++j) H[j * ld] += a0 * B[j] + a1 * B[nb + j];
+    return;
+  }
   for (int k = 0; k < m; ++k) {
     const double* a = A + k * na;
     const double* b = B + k * nb;

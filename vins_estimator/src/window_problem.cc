@@ -49,8 +49,10 @@ class CeresWindowProblem : public WindowProblem {
     outcome.initial_cost = summary.initial_cost;
     outcome.final_cost = summary.final_cost;
     outcome.message = summary.message;
-    // Ceres marks an iteration whose linear solve failed (its "Linear solver failure" warning,
-    // silenced here) as an invalid step; iteration 0 is the initial evaluation.
+    // Ceres marks an iteration as an invalid step when its linear solve failed (the "Linear
+    // solver failure" warning, silenced here) or gave a step that is not finite or does not
+    // reduce the linearized cost (IterationSummary::step_is_valid); iteration 0 is the initial
+    // evaluation. The summary cannot tell those causes apart, so the message names both.
     int failed_steps = 0;
     for (size_t i = 1; i < summary.iterations.size(); ++i) {
       if (!summary.iterations[i].step_is_valid) ++failed_steps;
@@ -58,7 +60,8 @@ class CeresWindowProblem : public WindowProblem {
     if (!outcome.usable) {
       outcome.failure = "unusable result: " + summary.message;
     } else if (failed_steps > 0) {
-      outcome.failure = "linear solver failed in " + std::to_string(failed_steps) + " of " +
+      outcome.failure = "no valid step (linear solver failure or a non-finite step) in " +
+                        std::to_string(failed_steps) + " of " +
                         std::to_string(outcome.iterations) + " iterations (" + summary.message +
                         ")";
     }
