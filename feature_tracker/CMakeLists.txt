@@ -18,7 +18,6 @@ add_library(feature_tracker_core
   src/tracker_params.cc
   src/field_of_view_mask.cc
   src/publish_rate_limiter.cc
-  src/binomial_blur.cc
   src/clahe_equalizer.cc
   src/masked_corner_detector.cc
   src/fundamental_outlier_rejector.cc
@@ -31,10 +30,9 @@ target_include_directories(feature_tracker_core PUBLIC
   include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_include_directories(feature_tracker_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(feature_tracker_core PUBLIC camera_model ${OpenCV_LIBS})
-# The per-pixel loops (corner response, CLAHE blending, the blur) need full auto-vectorization (and sqrt
+# The per-pixel loops (corner response, CLAHE blending) need full auto-vectorization (and sqrt
 # without errno).
-set_source_files_properties(src/masked_corner_detector.cc src/clahe_equalizer.cc
-  src/binomial_blur.cc PROPERTIES
+set_source_files_properties(src/masked_corner_detector.cc src/clahe_equalizer.cc PROPERTIES
   COMPILE_OPTIONS "-O3;-fno-math-errno")
 
 # Thin ROS node: converts messages, calls the core.
@@ -77,8 +75,6 @@ if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(feature_tracker_test_corner_detector test/test_masked_corner_detector.cc
     LIBRARIES feature_tracker_core)
   vins_add_gtest(feature_tracker_test_clahe test/test_clahe_equalizer.cc
-    LIBRARIES feature_tracker_core)
-  vins_add_gtest(feature_tracker_test_binomial_blur test/test_binomial_blur.cc
     LIBRARIES feature_tracker_core)
   vins_add_gtest(feature_tracker_test_outlier_rejector test/test_fundamental_outlier_rejector.cc
     LIBRARIES feature_tracker_core)

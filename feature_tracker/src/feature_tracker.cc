@@ -234,7 +234,7 @@ void FeatureTracker::equalize(const cv::Mat& image) {
   // in dim light and by CLAHE in low-contrast areas, otherwise makes corners of noise and pulls
   // the optical flow; corners and edges survive it. On the rendered hard images the ATE of a
   // 30 s MH_01 cut halved, clean bags unchanged (docs/benchmarks.md, "Feature tracker").
-  blur_.apply(image, smoothed_);
+  cv::GaussianBlur(image, smoothed_, cv::Size(3, 3), 0, 0, cv::BORDER_REFLECT_101);
   if (params_.equalize) {
     clahe_.apply(smoothed_, equalized_);
     working_image_ = equalized_;

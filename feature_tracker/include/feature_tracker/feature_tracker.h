@@ -8,7 +8,6 @@
 #include <limits>
 #include <vector>
 
-#include "feature_tracker/binomial_blur.h"
 #include "feature_tracker/clahe_equalizer.h"
 #include "feature_tracker/frame_result.h"
 #include "feature_tracker/fundamental_outlier_rejector.h"
@@ -78,7 +77,6 @@ class FeatureTracker {
   bool insideImage(const cv::Point2f& p) const;
 
   TrackerParams params_;
-  BinomialBlur blur_;
   ClaheEqualizer clahe_;
   PublishRateLimiter rate_limiter_;
   MaskedCornerDetector detector_;
