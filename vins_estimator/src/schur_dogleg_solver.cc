@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "vins_estimator/normal_equations.h"
 
@@ -80,23 +81,29 @@ void SchurDoglegSolver::addResidualBlock(const ceres::CostFunction* cost,
   r.num_residuals = cost->num_residuals();
   r.first_slot = static_cast<int>(slot_block_.size());
   r.num_blocks = static_cast<int>(blocks.size());
-  std::vector<int> indices;
+  // Slots are appended in place (a vector per residual cost one allocation per block in every
+  // window solve) and taken back if a block is refused.
+  const auto refuse = [this, &r](const char* why) {
+    slot_block_.resize(static_cast<size_t>(r.first_slot));
+    throw std::invalid_argument(why);
+  };
   for (size_t k = 0; k < blocks.size(); ++k) {
-    const int b = blockIndex(blocks[k]);
+    const auto found = index_.find(blocks[k]);
+    if (found == index_.end()) {
+      refuse("SchurDoglegSolver: a residual uses a parameter block never added");
+    }
+    const int b = found->second;
     if (blocks_[b].size != sizes[k]) {
-      throw std::invalid_argument(
-          "SchurDoglegSolver: a block's size differs from the cost function's");
+      refuse("SchurDoglegSolver: a block's size differs from the cost function's");
     }
     if (blocks_[b].eliminated) {
       if (r.landmark_slot >= 0) {
-        throw std::invalid_argument(
-            "SchurDoglegSolver: a residual touches two eliminated blocks");
+        refuse("SchurDoglegSolver: a residual touches two eliminated blocks");
       }
       r.landmark_slot = r.first_slot + static_cast<int>(k);
     }
-    indices.push_back(b);
+    slot_block_.push_back(b);
   }
-  slot_block_.insert(slot_block_.end(), indices.begin(), indices.end());
   residuals_.push_back(r);
   prepared_ = false;
 }
@@ -166,8 +173,9 @@ void SchurDoglegSolver::prepare() {
   int coupling_size = 0;
   for (int l = 0; l < num_landmarks_; ++l) {
     Landmark& lm = landmarks_[l];
-    lm.camera_blocks = landmark_blocks[l];
+    lm.camera_blocks = std::move(landmark_blocks[l]);
     lm.coupling_offset = coupling_size;
+    lm.row_offsets.reserve(lm.camera_blocks.size());
     for (int b : lm.camera_blocks) {
       lm.row_offsets.push_back(coupling_size - lm.coupling_offset);
       coupling_size += blocks_[b].tangent_size;

@@ -165,6 +165,7 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
 
   int visual_residuals = 0;
   int feature_index = -1;
+  std::vector<double*> visual_blocks;
   for (const FeatureTrack& track : features.tracks()) {
     if (!FeatureManager::isOptimizable(track)) continue;
     ++feature_index;
@@ -177,15 +178,11 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
       if (k == 1) problem->addInverseDepth(inverse_depth);
       auto factor = makeVisualFactor(obs_i, track.observations[k]);
       factors.push_back(factor);
-      if (usesTimeOffsetFactor()) {
-        problem->addResidual(factor.get(), visual_loss_shared_.get(),
-                             {pose_blocks_[track.start_frame], pose_blocks_[j], extrinsic_block_,
-                              inverse_depth, td_block_});
-      } else {
-        problem->addResidual(factor.get(), visual_loss_shared_.get(),
-                             {pose_blocks_[track.start_frame], pose_blocks_[j], extrinsic_block_,
-                              inverse_depth});
-      }
+      // One list refilled per residual (a braced list would allocate a vector for each).
+      visual_blocks.assign({pose_blocks_[track.start_frame], pose_blocks_[j], extrinsic_block_,
+                            inverse_depth});
+      if (usesTimeOffsetFactor()) visual_blocks.push_back(td_block_);
+      problem->addResidual(factor.get(), visual_loss_shared_.get(), visual_blocks);
       ++visual_residuals;
     }
     if (!relocalization_matches.empty() && track.start_frame <= relocalization->frame &&

@@ -376,6 +376,18 @@ TEST(SchurDoglegSolver, RejectsInconsistentProblems) {
   EXPECT_THROW(solver.addResidualBlock(&difference, nullptr, {a, unknown}), std::invalid_argument);
   solver.addParameterBlock(c, 3);
   EXPECT_THROW(solver.addResidualBlock(&difference, nullptr, {a, c}), std::invalid_argument);
+
+  // The refused residuals left nothing behind: a valid one on the same solver still solves.
+  double anchor[1] = {5.0};
+  solver.addParameterBlock(anchor, 1);
+  solver.setParameterBlockConstant(anchor);
+  solver.setParameterBlockConstant(c);
+  solver.addResidualBlock(&difference, nullptr, {a, anchor});
+  solver.addResidualBlock(&difference, nullptr, {b, anchor});
+  const SchurDoglegSummary summary = solver.solve(SchurDoglegOptions());
+  EXPECT_TRUE(summary.usable) << summary.message;
+  EXPECT_NEAR(a[0], 5.0, 1e-6);
+  EXPECT_NEAR(b[0], 5.0, 1e-6);
 }
 
 TEST(SchurDoglegSolver, FailingEvaluationsLeaveTheStateUsable) {
