@@ -80,19 +80,6 @@ Eigen::Vector2d ObservationFunction::operator()(const Eigen::Vector3d& x,
   return Eigen::Vector2d(x.x() * inv_z, x.y() * inv_z);
 }
 
-Eigen::Vector2d ObservationFunction::derivativeAlong(const Eigen::Vector3d& x,
-                                                    const Eigen::Vector3d& direction) const {
-  if (type_ == ProjectionResidual::kUnitSphere) {
-    // B (I - u u^T) d / |x|.
-    const double norm = x.norm();
-    const Eigen::Vector3d unit = x / norm;
-    return tangent_basis_ * ((direction - unit * unit.dot(direction)) / norm);
-  }
-  const double inv_z = 1.0 / x.z();
-  return Eigen::Vector2d((direction.x() - x.x() * inv_z * direction.z()) * inv_z,
-                         (direction.y() - x.y() * inv_z * direction.z()) * inv_z);
-}
-
 void validateRay(ProjectionResidual type, const Eigen::Vector3d& ray, const char* what) {
   if (!ray.allFinite() || !(ray.norm() > 0.0)) {
     throw std::invalid_argument(std::string("projection factor: ") + what +

@@ -53,8 +53,6 @@ class ObservationFunction {
   // Returns f(x); when `jacobian` is set, also df/dx (2x3). Non-finite when x is degenerate
   // (zero vector, or z = 0 on the plane).
   Eigen::Vector2d operator()(const Eigen::Vector3d& x, Matrix23* jacobian) const;
-  // df/dx * direction, without forming df/dx (the time offset's column needs only this).
-  Eigen::Vector2d derivativeAlong(const Eigen::Vector3d& x, const Eigen::Vector3d& direction) const;
   const Matrix23& tangentBasis() const { return tangent_basis_; }
 
  private:

@@ -49,10 +49,11 @@ bool ProjectionTdFactor::Evaluate(double const* const* parameters, double* resid
       pg::transferFactorPoint(parameters, jacobians, point_camera_i, &transfer);
 
   const pg::ObservationFunction f(options_.residual, tangent_basis_);
-  pg::Matrix23 df_point;
+  pg::Matrix23 df_point, df_observed;
   const double sqrt_info = options_.sqrtInformation();
   Eigen::Map<Eigen::Vector2d> r(residuals);
-  r = sqrt_info * (f(point_camera_j, need_jacobians ? &df_point : nullptr) - f(ray_j, nullptr));
+  r = sqrt_info * (f(point_camera_j, need_jacobians ? &df_point : nullptr) -
+                   f(ray_j, need_jacobians ? &df_observed : nullptr));
   if (!r.allFinite()) return false;
   if (!need_jacobians) return true;
 
@@ -67,8 +68,8 @@ bool ProjectionTdFactor::Evaluate(double const* const* parameters, double* resid
   if (jacobians[4] != nullptr) {
     // d ray_i / d td = -v_i (scaled by 1/lambda into the point), d ray_j / d td = -v_j.
     Eigen::Map<Eigen::Vector2d> J(jacobians[4]);
-    J = reduce_point_i * (-oi.velocity / inverse_depth) +
-        sqrt_info * f.derivativeAlong(ray_j, oj.velocity);
+    J =
+        reduce_point_i * (-oi.velocity / inverse_depth) + sqrt_info * df_observed * oj.velocity;
   }
   return true;
 }
