@@ -83,26 +83,25 @@ void SchurDoglegSolver::addResidualBlock(const ceres::CostFunction* cost,
   r.num_blocks = static_cast<int>(blocks.size());
   // Slots are appended in place (a vector per residual cost one allocation per block in every
   // window solve) and taken back if a block is refused.
-  const auto refuse = [this, &r](const char* why) {
-    slot_block_.resize(static_cast<size_t>(r.first_slot));
-    throw std::invalid_argument(why);
-  };
-  for (size_t k = 0; k < blocks.size(); ++k) {
-    const auto found = index_.find(blocks[k]);
-    if (found == index_.end()) {
-      refuse("SchurDoglegSolver: a residual uses a parameter block never added");
-    }
-    const int b = found->second;
-    if (blocks_[b].size != sizes[k]) {
-      refuse("SchurDoglegSolver: a block's size differs from the cost function's");
-    }
-    if (blocks_[b].eliminated) {
-      if (r.landmark_slot >= 0) {
-        refuse("SchurDoglegSolver: a residual touches two eliminated blocks");
+  try {
+    for (size_t k = 0; k < blocks.size(); ++k) {
+      const int b = blockIndex(blocks[k]);
+      if (blocks_[b].size != sizes[k]) {
+        throw std::invalid_argument(
+            "SchurDoglegSolver: a block's size differs from the cost function's");
       }
-      r.landmark_slot = r.first_slot + static_cast<int>(k);
+      if (blocks_[b].eliminated) {
+        if (r.landmark_slot >= 0) {
+          throw std::invalid_argument(
+              "SchurDoglegSolver: a residual touches two eliminated blocks");
+        }
+        r.landmark_slot = r.first_slot + static_cast<int>(k);
+      }
+      slot_block_.push_back(b);
     }
-    slot_block_.push_back(b);
+  } catch (...) {
+    slot_block_.resize(static_cast<size_t>(r.first_slot));
+    throw;
   }
   residuals_.push_back(r);
   prepared_ = false;
