@@ -100,6 +100,24 @@ def cpu_seconds(pids):
     return total
 
 
+def group_alive(pgid):
+    """Whether a process of the process group is still running (zombies, which an init that does
+    not reap would leave, do not count)."""
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open("/proc/%s/stat" % entry) as stream:
+                stat = stream.read()
+        except OSError:
+            continue
+        # After the parenthesized command name: state, parent id, process group id.
+        state, _, group = stat[stat.rindex(")") + 2:].split()[:3]
+        if int(group) == pgid and state != "Z":
+            return True
+    return False
+
+
 def longest_run(mask):
     """(start, end) of the longest run of True in a 1-D boolean array."""
     best, start = (0, 0), None
@@ -319,8 +337,12 @@ class Session:
                            if pid not in running)
         self.alive_after_bag = {name: process.poll() is None for name, process in self.processes}
 
-        os.killpg(recorder.pid, signal.SIGINT)  # rosbag closes the bag on SIGINT (Ctrl-C)
+        # rosbag closes the bag on SIGINT (Ctrl-C). `rosbag record` is a Python wrapper that exits
+        # at once on SIGINT, while its `record` child is still writing the index and renaming
+        # odometry.bag.active: wait for the whole process group, not the wrapper.
+        os.killpg(recorder.pid, signal.SIGINT)
         recorder.wait(timeout=20)
+        self.wait_for(lambda: not group_alive(recorder.pid), 30, "rosbag record to close the bag")
         with rosbag.Bag(odometry_bag) as bag:
             self.odometry = [msg for _, msg, _ in bag.read_messages("/vins_estimator/odometry")]
 
