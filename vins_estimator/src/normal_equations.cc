@@ -22,7 +22,11 @@ void addTransposedProductFixed(const double* A, const double* B, double* H, int 
   using MatB = Eigen::Matrix<double, M, NB, NB == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
   Eigen::Map<Eigen::Matrix<double, NA, NB>, 0, Eigen::OuterStride<>> block(H, NA, NB,
                                                                           Eigen::OuterStride<>(ld));
-  block.noalias() += Eigen::Map<const MatA>(A).transpose() * Eigen::Map<const MatB>(B);
+  // Local copies: the compiler then knows the stores into H do not change A and B, and keeps
+  // them in registers instead of reloading them for every two entries of H.
+  const MatA a = Eigen::Map<const MatA>(A);
+  const MatB b = Eigen::Map<const MatB>(B);
+  block.noalias() += a.transpose().lazyProduct(b);
 }
 
 }  // namespace
@@ -39,12 +43,14 @@ RobustCorrection::RobustCorrection(const double rho[3], double squared_norm) {
 
 void RobustCorrection::correctJacobian(const Eigen::Ref<const Eigen::VectorXd>& r, double* J,
                                        int cols) const {
-  Eigen::Map<RowMatrix> jacobian(J, r.size(), cols);
   if (alpha_sq_norm_ != 0.0) {
+    Eigen::Map<RowMatrix> jacobian(J, r.size(), cols);
     const Eigen::RowVectorXd rT_J = r.transpose() * jacobian;
     jacobian -= alpha_sq_norm_ * r * rT_J;
   }
-  jacobian *= sqrt_rho1_;
+  // A plain loop: the block is small, Eigen's dynamic-size expression costs more than the work.
+  const int size = static_cast<int>(r.size()) * cols;
+  for (int k = 0; k < size; ++k) J[k] *= sqrt_rho1_;
 }
 
 void addTransposedProduct(const double* A, int na, const double* B, int nb, int m, double* H,
@@ -65,6 +71,35 @@ void addTransposedProduct(const double* A, int na, const double* B, int nb, int 
       const double bj = b[j];
       double* column = H + j * ld;
       for (int i = 0; i < na; ++i) column[i] += a[i] * bj;
+    }
+  }
+}
+
+void subtractScaledOuterProduct(const double* w, const std::vector<CouplingBlock>& blocks,
+                                double s, double* H, int ld) {
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  for (size_t a = 0; a < blocks.size(); ++a) {
+    const CouplingBlock& row = blocks[a];
+    const double* wa = w + row.row_offset;
+    double* H_row = H + row.offset;
+    if (row.size == 6) {
+      // A pose's six rows: whole columns as fixed-size vectors.
+      const Vector6 scaled = s * Eigen::Map<const Vector6>(wa);
+      for (size_t b = a; b < blocks.size(); ++b) {
+        const double* wb = w + blocks[b].row_offset;
+        double* column = H_row + blocks[b].offset * ld;
+        for (int j = 0; j < blocks[b].size; ++j, column += ld) {
+          Eigen::Map<Vector6>(column) -= scaled * wb[j];
+        }
+      }
+      continue;
+    }
+    for (size_t b = a; b < blocks.size(); ++b) {
+      const double* wb = w + blocks[b].row_offset;
+      double* column = H_row + blocks[b].offset * ld;
+      for (int j = 0; j < blocks[b].size; ++j, column += ld) {
+        for (int i = 0; i < row.size; ++i) column[i] -= (s * wa[i]) * wb[j];
+      }
     }
   }
 }

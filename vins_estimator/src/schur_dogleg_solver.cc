@@ -137,7 +137,6 @@ void SchurDoglegSolver::prepare() {
   current_pointers_.resize(slots);
   candidate_pointers_.resize(slots);
   std::vector<std::vector<int>> landmark_blocks(num_landmarks_);
-  std::vector<int> slot_row_position(slots, -1);  // position of the block in its landmark's row
   int residual_size = 0, jacobian_size = 0, ambient_size = 0, max_blocks = 0;
   for (ResidualBlock& r : residuals_) {
     r.hessian_provider =
@@ -163,20 +162,25 @@ void SchurDoglegSolver::prepare() {
     for (int slot = r.first_slot; slot < r.first_slot + r.num_blocks; ++slot) {
       const Block& b = blocks_[slot_block_[slot]];
       if (b.constant || b.eliminated) continue;
-      const auto found = std::find(row.begin(), row.end(), slot_block_[slot]);
-      slot_row_position[slot] = static_cast<int>(found - row.begin());
-      if (found == row.end()) row.push_back(slot_block_[slot]);
+      if (std::find(row.begin(), row.end(), slot_block_[slot]) == row.end()) {
+        row.push_back(slot_block_[slot]);
+      }
     }
   }
+  // Each landmark's coupling row in the order of the reduced system's columns: its Schur
+  // complement term is then an upper triangle block by block.
   landmarks_.assign(num_landmarks_, Landmark());
   int coupling_size = 0;
   for (int l = 0; l < num_landmarks_; ++l) {
+    std::vector<int>& row = landmark_blocks[l];
+    std::sort(row.begin(), row.end(),
+              [this](int a, int b) { return blocks_[a].offset < blocks_[b].offset; });
     Landmark& lm = landmarks_[l];
-    lm.camera_blocks = std::move(landmark_blocks[l]);
     lm.coupling_offset = coupling_size;
-    lm.row_offsets.reserve(lm.camera_blocks.size());
-    for (int b : lm.camera_blocks) {
-      lm.row_offsets.push_back(coupling_size - lm.coupling_offset);
+    lm.blocks.reserve(row.size());
+    for (int b : row) {
+      lm.blocks.push_back({blocks_[b].offset, blocks_[b].tangent_size,
+                           coupling_size - lm.coupling_offset});
       coupling_size += blocks_[b].tangent_size;
     }
   }
@@ -184,8 +188,12 @@ void SchurDoglegSolver::prepare() {
     if (r.landmark < 0) continue;
     const Landmark& lm = landmarks_[r.landmark];
     for (int slot = r.first_slot; slot < r.first_slot + r.num_blocks; ++slot) {
-      if (slot_row_position[slot] < 0) continue;
-      slot_coupling_offset_[slot] = lm.coupling_offset + lm.row_offsets[slot_row_position[slot]];
+      const Block& b = blocks_[slot_block_[slot]];
+      if (b.constant || b.eliminated) continue;
+      const auto found = std::find_if(
+          lm.blocks.begin(), lm.blocks.end(),
+          [&b](const normal_equations::CouplingBlock& c) { return c.offset == b.offset; });
+      slot_coupling_offset_[slot] = lm.coupling_offset + found->row_offset;
     }
   }
   for (Linearization& lin : linearizations_) {
@@ -270,6 +278,7 @@ bool SchurDoglegSolver::evaluate(bool at_candidate, Linearization* lin, double* 
     }
     if (!rb.loss) continue;
     const normal_equations::RobustCorrection correction(rho, squared_norm);
+    if (correction.isIdentity()) continue;
     for (int k = 0; k < rb.num_blocks; ++k) {
       const int slot = rb.first_slot + k;
       if (slot_jacobian_offset_[slot] < 0) continue;
@@ -375,31 +384,12 @@ bool SchurDoglegSolver::solveGaussNewton(double mu, const SchurDoglegOptions& op
     landmark_inverse_(l) = inverse;
     const Landmark& lm = landmarks_[l];
     const double* w = coupling_buffer_.data() + lm.coupling_offset;
-    const int nb = static_cast<int>(lm.camera_blocks.size());
-    for (int a = 0; a < nb; ++a) {
-      const Block& ba = blocks_[lm.camera_blocks[a]];
-      const double* wa = w + lm.row_offsets[a];
-      const double rhs_weight = g_l_(l) * inverse;
-      for (int i = 0; i < ba.tangent_size; ++i) reduced_rhs_(ba.offset + i) += rhs_weight * wa[i];
-      for (int b = 0; b < nb; ++b) {
-        const Block& bb = blocks_[lm.camera_blocks[b]];
-        if (ba.offset > bb.offset) continue;  // upper triangle
-        const double* wb = w + lm.row_offsets[b];
-        double* H = reduced_.data() + ba.offset + bb.offset * ld;
-        if (ba.tangent_size == 6 && bb.tangent_size == 6) {
-          Eigen::Map<Eigen::Matrix<double, 6, 6>, 0, Eigen::OuterStride<>> block(
-              H, 6, 6, Eigen::OuterStride<>(ld));
-          block.noalias() -= (inverse * Eigen::Map<const Eigen::Matrix<double, 6, 1>>(wa)) *
-                             Eigen::Map<const Eigen::Matrix<double, 6, 1>>(wb).transpose();
-          continue;
-        }
-        for (int j = 0; j < bb.tangent_size; ++j) {
-          const double scaled = inverse * wb[j];
-          double* column = H + j * ld;
-          for (int i = 0; i < ba.tangent_size; ++i) column[i] -= wa[i] * scaled;
-        }
-      }
+    const double rhs_weight = g_l_(l) * inverse;
+    for (const normal_equations::CouplingBlock& block : lm.blocks) {
+      const double* wa = w + block.row_offset;
+      for (int i = 0; i < block.size; ++i) reduced_rhs_(block.offset + i) += rhs_weight * wa[i];
     }
+    normal_equations::subtractScaledOuterProduct(w, lm.blocks, inverse, reduced_.data(), ld);
   }
   const Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt(reduced_);
   if (llt.info() != Eigen::Success) return false;
@@ -416,10 +406,9 @@ double SchurDoglegSolver::couplingTimes(int l, const Eigen::VectorXd& v_c) const
   const Landmark& lm = landmarks_[l];
   const double* w = coupling_buffer_.data() + lm.coupling_offset;
   double sum = 0.0;
-  for (size_t a = 0; a < lm.camera_blocks.size(); ++a) {
-    const Block& ba = blocks_[lm.camera_blocks[a]];
-    const double* wa = w + lm.row_offsets[a];
-    for (int i = 0; i < ba.tangent_size; ++i) sum += wa[i] * v_c(ba.offset + i);
+  for (const normal_equations::CouplingBlock& block : lm.blocks) {
+    const double* wa = w + block.row_offset;
+    for (int i = 0; i < block.size; ++i) sum += wa[i] * v_c(block.offset + i);
   }
   return sum;
 }
@@ -433,10 +422,9 @@ void SchurDoglegSolver::multiplyHessian(const Eigen::VectorXd& v_c, const Eigen:
     // out_c += W_l v_l
     const Landmark& lm = landmarks_[l];
     const double* w = coupling_buffer_.data() + lm.coupling_offset;
-    for (size_t a = 0; a < lm.camera_blocks.size(); ++a) {
-      const Block& ba = blocks_[lm.camera_blocks[a]];
-      Eigen::Map<const Eigen::VectorXd> wa(w + lm.row_offsets[a], ba.tangent_size);
-      out_c->segment(ba.offset, ba.tangent_size) += v_l(l) * wa;
+    for (const normal_equations::CouplingBlock& block : lm.blocks) {
+      Eigen::Map<const Eigen::VectorXd> wa(w + block.row_offset, block.size);
+      out_c->segment(block.offset, block.size) += v_l(l) * wa;
     }
   }
 }

@@ -1,13 +1,17 @@
 // The normal-equation kernels against plain Eigen products: every shape of addTransposedProduct
 // (the fixed-size paths of the visual factors, the time offset's single column, the generic
 // loop) writes A^T B into its block of a larger column-major H and nothing else; Accumulator::add
-// gives the upper triangle of J^T J and J^T r for short and tall residuals.
+// gives the upper triangle of J^T J and J^T r for short and tall residuals; the Schur complement's
+// scaled outer products land in their block; the robust-loss correction gives the loss's gradient
+// and Gauss-Newton Hessian.
 #include "vins_estimator/normal_equations.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace vins_estimator {
@@ -29,6 +33,38 @@ TEST(NormalEquations, TransposedProductOfEveryShapeLandsInItsBlockOnly) {
                                            H.data() + row + column * ld, ld);
     EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-12)
         << "m " << m << ", na " << na << ", nb " << nb;
+  }
+}
+
+TEST(NormalEquations, ScaledOuterProductGivesTheUpperTriangleOfItsBlocks) {
+  // A landmark's coupling row: poses (the six-row path), a speed-bias-sized block, the time
+  // offset's single column, with gaps between the blocks' columns.
+  const std::vector<std::vector<int>> rows = {{6, 6, 1}, {1, 6, 9, 6}, {6}, {1}};
+  const int ld = 40;
+  const double scale = 0.37;
+  for (const std::vector<int>& sizes : rows) {
+    std::vector<normal_equations::CouplingBlock> blocks;
+    int offset = 2, row_size = 0;
+    for (int size : sizes) {
+      blocks.push_back({offset, size, row_size});
+      offset += size + 3;
+      row_size += size;
+    }
+    const Eigen::VectorXd w = Eigen::VectorXd::Random(row_size);
+    Eigen::VectorXd dense = Eigen::VectorXd::Zero(ld);  // w at the blocks' columns
+    for (const auto& block : blocks) dense.segment(block.offset, block.size) =
+        w.segment(block.row_offset, block.size);
+    Eigen::MatrixXd H = Eigen::MatrixXd::Random(ld, ld);
+    Eigen::MatrixXd expected = H;
+    expected.triangularView<Eigen::Upper>() -= scale * dense * dense.transpose();
+    normal_equations::subtractScaledOuterProduct(w.data(), blocks, scale, H.data(), ld);
+    // The solver reads the upper triangle; below it only the diagonal blocks may change.
+    for (const auto& block : blocks) {
+      auto diagonal_block = H.block(block.offset, block.offset, block.size, block.size);
+      diagonal_block.triangularView<Eigen::StrictlyLower>() =
+          expected.block(block.offset, block.offset, block.size, block.size);
+    }
+    EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-12) << "blocks " << sizes.size();
   }
 }
 
@@ -70,6 +106,37 @@ TEST(NormalEquations, AccumulatorGivesTheUpperTriangleOfJtJAndJtr) {
     EXPECT_LT((g - J.transpose() * r).cwiseAbs().maxCoeff(), 1e-12) << "rows " << rows;
     normal_equations::mirrorUpperTriangle(H);
     EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-12) << "rows " << rows;
+  }
+}
+
+// Triggs' correction must give 1/2 rho(|r|^2)'s gradient rho' J^T r and Gauss-Newton Hessian
+// J^T (rho' I + 2 rho'' r r^T) J through r' and J' alone, for rho'' <= 0 (the plain sqrt(rho')
+// scaling) and rho'' > 0; a locally quadratic loss leaves both untouched.
+TEST(NormalEquations, RobustCorrectionMatchesTheLossGradientAndHessian) {
+  const int rows = 2, cols = 6;
+  const RowMatrix J = RowMatrix::Random(rows, cols);
+  const Eigen::VectorXd r = Eigen::VectorXd::Random(rows);
+  const double s = r.squaredNorm();
+  // rho: Huber's outer region (rho'' < 0), a loss with rho'' > 0, Huber's inner region.
+  const double norm = std::sqrt(s);
+  const double losses[][3] = {{2.0 * norm - 1.0, 1.0 / norm, -0.5 / (s * norm)},
+                              {s + 0.3 * s * s, 1.0 + 0.6 * s, 0.6},
+                              {s, 1.0, 0.0}};
+  for (const auto& rho : losses) {
+    const normal_equations::RobustCorrection correction(rho, s);
+    RowMatrix J_corrected = J;
+    Eigen::VectorXd r_corrected = r;
+    correction.correctJacobian(r, J_corrected.data(), cols);
+    correction.correctResidual(r_corrected);
+    const Eigen::VectorXd gradient = rho[1] * J.transpose() * r;
+    const Eigen::MatrixXd hessian =
+        J.transpose() * (rho[1] * Eigen::MatrixXd::Identity(rows, rows) +
+                         2.0 * std::max(rho[2], 0.0) * r * r.transpose()) * J;
+    EXPECT_LT((J_corrected.transpose() * r_corrected - gradient).cwiseAbs().maxCoeff(), 1e-12)
+        << "rho'' " << rho[2];
+    EXPECT_LT((J_corrected.transpose() * J_corrected - hessian).cwiseAbs().maxCoeff(), 1e-12)
+        << "rho'' " << rho[2];
+    EXPECT_EQ(correction.isIdentity(), rho[1] == 1.0 && rho[2] == 0.0) << "rho'' " << rho[2];
   }
 }
 

@@ -23,6 +23,10 @@ class RobustCorrection {
   // J (row-major, r.size() x cols) in place; call for every block before correctResidual().
   void correctJacobian(const Eigen::Ref<const Eigen::VectorXd>& r, double* J, int cols) const;
   void correctResidual(Eigen::Ref<Eigen::VectorXd> r) const { r *= residual_scaling_; }
+  // True where the loss is locally quadratic (Huber's inner region): r and J stay as they are.
+  bool isIdentity() const {
+    return sqrt_rho1_ == 1.0 && residual_scaling_ == 1.0 && alpha_sq_norm_ == 0.0;
+  }
 
  private:
   double sqrt_rho1_ = 1.0;
@@ -56,6 +60,19 @@ class Accumulator {
 // and B (m x nb).
 void addTransposedProduct(const double* A, int na, const double* B, int nb, int m, double* H,
                           int ld);
+
+// One camera-side block of an eliminated variable's coupling row w: the block's first column in
+// the normal equations, its size, and where it starts in w.
+struct CouplingBlock {
+  int offset = 0;
+  int size = 0;
+  int row_offset = 0;
+};
+
+// H (upper triangle, column-major, leading dimension ld) -= s w w^T over the blocks of one
+// coupling row, sorted by offset: one eliminated variable's term of a Schur complement.
+void subtractScaledOuterProduct(const double* w, const std::vector<CouplingBlock>& blocks,
+                                double s, double* H, int ld);
 
 // Copies the upper triangle of a square column-major matrix onto its lower triangle.
 void mirrorUpperTriangle(Eigen::MatrixXd& H);

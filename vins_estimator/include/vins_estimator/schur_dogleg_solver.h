@@ -118,9 +118,8 @@ class SchurDoglegSolver {
   };
   // Coupling W of one eliminated variable with the camera-side blocks of its residuals.
   struct Landmark {
-    std::vector<int> camera_blocks;  // block indices, the order of the coupling row
-    std::vector<int> row_offsets;    // start of each block in the row
-    int coupling_offset = 0;         // into coupling_buffer_
+    std::vector<normal_equations::CouplingBlock> blocks;  // sorted by offset, as in the row
+    int coupling_offset = 0;                               // into coupling_buffer_
   };
   // Residuals (robust-corrected) and tangent Jacobians at one state.
   struct Linearization {
