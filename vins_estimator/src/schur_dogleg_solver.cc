@@ -152,7 +152,7 @@ void SchurDoglegSolver::prepare() {
       if (b.constant) continue;
       slot_jacobian_offset_[slot] = jacobian_size;
       jacobian_size += r.num_residuals * b.tangent_size;
-      ambient += r.num_residuals * b.size;
+      if (b.manifold) ambient += r.num_residuals * b.size;  // the others are written in place
       if (b.eliminated) r.landmark = b.offset;
     }
     ambient_size = std::max(ambient_size, ambient);
@@ -247,8 +247,14 @@ bool SchurDoglegSolver::evaluate(bool at_candidate, Linearization* lin, double* 
       const int slot = rb.first_slot + k;
       jacobians[k] = nullptr;
       if (slot_jacobian_offset_[slot] < 0) continue;
+      const Block& b = blocks_[slot_block_[slot]];
+      if (!b.manifold) {
+        // Ambient and tangent Jacobian are the same: written in place.
+        jacobians[k] = lin->jacobians.data() + slot_jacobian_offset_[slot];
+        continue;
+      }
       jacobians[k] = ambient;
-      ambient += m * blocks_[slot_block_[slot]].size;
+      ambient += m * b.size;
     }
     if (!rb.cost->Evaluate(pointers.data() + rb.first_slot, residual, jacobians)) return false;
     Eigen::Map<Eigen::VectorXd> r(residual, m);
@@ -258,22 +264,25 @@ bool SchurDoglegSolver::evaluate(bool at_candidate, Linearization* lin, double* 
     if (rb.loss) rb.loss->Evaluate(squared_norm, rho);
     total += 0.5 * rho[0];
 
-    // Tangent Jacobians: ambient Jacobian times the manifold's plus-Jacobian.
+    // Tangent Jacobians of the manifold blocks: ambient Jacobian times the plus-Jacobian.
     for (int k = 0; k < rb.num_blocks; ++k) {
       const int slot = rb.first_slot + k;
       if (slot_jacobian_offset_[slot] < 0) continue;
       const int index = slot_block_[slot];
       const Block& b = blocks_[index];
-      ConstRowMap ambient(jacobians[k], m, b.size);
-      RowMap tangent(lin->jacobians.data() + slot_jacobian_offset_[slot], m, b.tangent_size);
-      if (b.manifold && lin->plus_is_selection[index]) {
-        tangent = ambient.leftCols(b.tangent_size);
-      } else if (b.manifold) {
-        tangent.noalias() =
-            ambient * ConstRowMap(lin->plus_jacobians.data() + b.plus_jacobian_offset, b.size,
-                                  b.tangent_size);
+      if (!b.manifold) continue;
+      double* tangent = lin->jacobians.data() + slot_jacobian_offset_[slot];
+      if (lin->plus_is_selection[index]) {
+        // The leading columns of each row (plain copies: the blocks are tiny).
+        for (int row = 0; row < m; ++row) {
+          std::copy_n(jacobians[k] + row * b.size, b.tangent_size,
+                      tangent + row * b.tangent_size);
+        }
       } else {
-        tangent = ambient;
+        RowMap(tangent, m, b.tangent_size).noalias() =
+            ConstRowMap(jacobians[k], m, b.size) *
+            ConstRowMap(lin->plus_jacobians.data() + b.plus_jacobian_offset, b.size,
+                        b.tangent_size);
       }
     }
     if (!rb.loss) continue;
@@ -391,7 +400,8 @@ bool SchurDoglegSolver::solveGaussNewton(double mu, const SchurDoglegOptions& op
     }
     normal_equations::subtractScaledOuterProduct(w, lm.blocks, inverse, reduced_.data(), ld);
   }
-  const Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt(reduced_);
+  // Factorized in place: reduced_ is rebuilt for every solve.
+  const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Upper> llt(reduced_);
   if (llt.info() != Eigen::Success) return false;
   gauss_newton_c_ = llt.solve(reduced_rhs_);
   if (!gauss_newton_c_.allFinite()) return false;

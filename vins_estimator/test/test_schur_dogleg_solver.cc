@@ -2,7 +2,8 @@
 // pose manifold, inverse depths eliminated, visual factors with a robust loss, Euclidean
 // "velocity" blocks tied to the poses, and a dense prior wider than the dense-product threshold
 // that gives its Hessian itself (GaussNewtonHessianProvider, which Ceres does not use).
-// Both must reach the same minimum; plus the solver's contract (constant blocks, bad input,
+// Both must reach the same minimum, also on a manifold whose plus-Jacobian is not a column
+// selection (Ceres' quaternion); plus the solver's contract (constant blocks, bad input,
 // budgets, failing cost functions).
 #include "vins_estimator/schur_dogleg_solver.h"
 #include "window_problem.h"
@@ -13,6 +14,7 @@
 
 #include "random_state.h"
 
+#include <Eigen/Geometry>
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
@@ -317,6 +319,80 @@ TEST_P(SchurDoglegAgainstCeres, ReachesTheSameMinimum) {
 }
 
 INSTANTIATE_TEST_SUITE_P(HuberCauchyNone, SchurDoglegAgainstCeres, testing::Values(0, 1, 2));
+
+// r = R(q) (d a) - b: a rotation on Ceres' quaternion manifold, whose plus-Jacobian is not a
+// column selection (the pose manifold's is), and an eliminated scale d per observation.
+struct RotatedScaledPoint {
+  RotatedScaledPoint(const Eigen::Vector3d& a, const Eigen::Vector3d& b) : a(a), b(b) {}
+  template <typename T>
+  bool operator()(const T* q, const T* d, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> rotation(q);
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
+    r = rotation * (a.cast<T>() * d[0]) - b.cast<T>();
+    return true;
+  }
+  Eigen::Vector3d a, b;
+};
+
+TEST(SchurDoglegSolver, ReachesCeresMinimumOnAManifoldThatIsNotASelection) {
+  const Eigen::Quaterniond truth(
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()));
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  std::srand(7);
+  for (int k = 0; k < 12; ++k) {
+    const Eigen::Vector3d a = Eigen::Vector3d::Random();
+    const Eigen::Vector3d b =
+        truth * (a * (1.0 + 0.5 * k / 12.0)) + 0.01 * Eigen::Vector3d::Random();
+    costs.emplace_back(new ceres::AutoDiffCostFunction<RotatedScaledPoint, 3, 4, 1>(
+        new RotatedScaledPoint(a, b)));
+  }
+  ceres::EigenQuaternionManifold manifold;
+  auto start = [](std::vector<double>* q, std::vector<double>* d) {
+    const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()));
+    *q = {q0.x(), q0.y(), q0.z(), q0.w()};
+    d->assign(12, 1.0);
+  };
+  std::vector<double> q_ours, d_ours, q_ceres, d_ceres;
+  start(&q_ours, &d_ours);
+  start(&q_ceres, &d_ceres);
+
+  SchurDoglegSolver solver;
+  solver.addParameterBlock(q_ours.data(), 4, &manifold);
+  for (double& d : d_ours) solver.addEliminatedBlock(&d);
+  for (int k = 0; k < 12; ++k) {
+    solver.addResidualBlock(costs[k].get(), nullptr, {q_ours.data(), &d_ours[k]});
+  }
+  SchurDoglegOptions options;
+  options.max_iterations = 100;
+  options.function_tolerance = options.gradient_tolerance = options.parameter_tolerance =
+      kTightTolerance;
+  const SchurDoglegSummary summary = solver.solve(options);
+
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  problem.AddParameterBlock(q_ceres.data(), 4, &manifold);
+  for (int k = 0; k < 12; ++k) {
+    problem.AddResidualBlock(costs[k].get(), nullptr, q_ceres.data(), &d_ceres[k]);
+  }
+  ceres::Solver::Options ceres_options;
+  ceres_options.linear_solver_type = ceres::DENSE_QR;
+  ceres_options.max_num_iterations = 100;
+  ceres_options.function_tolerance = ceres_options.gradient_tolerance =
+      ceres_options.parameter_tolerance = kTightTolerance;
+  ceres_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary ceres_summary;
+  ceres::Solve(ceres_options, &problem, &ceres_summary);
+
+  ASSERT_TRUE(summary.usable) << summary.message;
+  std::printf("  figure: quaternion manifold: final cost %.9g vs Ceres %.9g (rel. threshold "
+              "1e-7)\n", summary.final_cost, ceres_summary.final_cost);
+  EXPECT_LT(summary.final_cost, 1e-3 * summary.initial_cost);
+  EXPECT_NEAR(summary.final_cost, ceres_summary.final_cost, 1e-7 * ceres_summary.final_cost);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(q_ours[i], q_ceres[i], 1e-6);
+  for (int k = 0; k < 12; ++k) EXPECT_NEAR(d_ours[k], d_ceres[k], 1e-6);
+}
 
 TEST(SchurDoglegSolver, SpendsAtMostItsIterationBudget) {
   ProjectionOptions projection;
