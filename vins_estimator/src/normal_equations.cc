@@ -88,6 +88,10 @@ void subtractScaledOuterProduct(const double* w, const std::vector<CouplingBlock
       for (size_t b = a; b < blocks.size(); ++b) {
         const double* wb = w + blocks[b].row_offset;
         double* column = H_row + blocks[b].offset * ld;
+        if (blocks[b].size == 6) {  // pose x pose, the bulk: a loop of fixed length
+          for (int j = 0; j < 6; ++j) Eigen::Map<Vector6>(column + j * ld) -= scaled * wb[j];
+          continue;
+        }
         for (int j = 0; j < blocks[b].size; ++j, column += ld) {
           Eigen::Map<Vector6>(column) -= scaled * wb[j];
         }
