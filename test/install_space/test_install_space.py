@@ -70,9 +70,9 @@ def free_port():
         return probe.getsockname()[1]
 
 
-def children(pid):
-    """Process ids whose parent is pid."""
-    found = []
+def process_stats():
+    """(pid, the fields of /proc/<pid>/stat after the parenthesized command name) of every process:
+    state, parent id, process group id, ..."""
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
             continue
@@ -81,10 +81,12 @@ def children(pid):
                 stat = stream.read()
         except OSError:
             continue
-        # Field 4 (after the parenthesized command name) is the parent's id.
-        if int(stat[stat.rindex(")") + 2:].split()[1]) == pid:
-            found.append(int(entry))
-    return found
+        yield int(entry), stat[stat.rindex(")") + 2:].split()
+
+
+def children(pid):
+    """Process ids whose parent is pid."""
+    return [child for child, fields in process_stats() if int(fields[1]) == pid]
 
 
 def cpu_seconds(pids):
@@ -103,19 +105,7 @@ def cpu_seconds(pids):
 def group_alive(pgid):
     """Whether a process of the process group is still running (zombies, which an init that does
     not reap would leave, do not count)."""
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open("/proc/%s/stat" % entry) as stream:
-                stat = stream.read()
-        except OSError:
-            continue
-        # After the parenthesized command name: state, parent id, process group id.
-        state, _, group = stat[stat.rindex(")") + 2:].split()[:3]
-        if int(group) == pgid and state != "Z":
-            return True
-    return False
+    return any(int(fields[2]) == pgid and fields[0] != "Z" for _, fields in process_stats())
 
 
 def longest_run(mask):
