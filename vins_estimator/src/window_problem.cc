@@ -52,7 +52,7 @@ class CeresWindowProblem : public WindowProblem {
     // Ceres marks an iteration as an invalid step when its linear solve failed (the "Linear
     // solver failure" warning, silenced here) or gave a step that is not finite or does not
     // reduce the linearized cost (IterationSummary::step_is_valid); iteration 0 is the initial
-    // evaluation. The summary cannot tell those causes apart, so the message names both.
+    // evaluation. The summary cannot tell those causes apart, so the message names all three.
     int failed_steps = 0;
     for (size_t i = 1; i < summary.iterations.size(); ++i) {
       if (!summary.iterations[i].step_is_valid) ++failed_steps;
@@ -60,7 +60,8 @@ class CeresWindowProblem : public WindowProblem {
     if (!outcome.usable) {
       outcome.failure = "unusable result: " + summary.message;
     } else if (failed_steps > 0) {
-      outcome.failure = "no valid step (linear solver failure or a non-finite step) in " +
+      outcome.failure = "no valid step (linear solver failure, or a step not finite or not "
+                        "reducing the linearized cost) in " +
                         std::to_string(failed_steps) + " of " +
                         std::to_string(outcome.iterations) + " iterations (" + summary.message +
                         ")";
