@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace vins_estimator {
@@ -64,7 +65,10 @@ TEST(NormalEquations, ScaledOuterProductGivesTheUpperTriangleOfItsBlocks) {
       diagonal_block.triangularView<Eigen::StrictlyLower>() =
           expected.block(block.offset, block.offset, block.size, block.size);
     }
-    EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-12) << "blocks " << sizes.size();
+    const double error = (H - expected).cwiseAbs().maxCoeff();
+    std::printf("  figure: Schur kernel, %zu blocks: max error %.2e (threshold 1e-12)\n",
+                sizes.size(), error);
+    EXPECT_LT(error, 1e-12) << "blocks " << sizes.size();
   }
 }
 
@@ -132,10 +136,14 @@ TEST(NormalEquations, RobustCorrectionMatchesTheLossGradientAndHessian) {
     const Eigen::MatrixXd hessian =
         J.transpose() * (rho[1] * Eigen::MatrixXd::Identity(rows, rows) +
                          2.0 * std::max(rho[2], 0.0) * r * r.transpose()) * J;
-    EXPECT_LT((J_corrected.transpose() * r_corrected - gradient).cwiseAbs().maxCoeff(), 1e-12)
-        << "rho'' " << rho[2];
-    EXPECT_LT((J_corrected.transpose() * J_corrected - hessian).cwiseAbs().maxCoeff(), 1e-12)
-        << "rho'' " << rho[2];
+    const double gradient_error =
+        (J_corrected.transpose() * r_corrected - gradient).cwiseAbs().maxCoeff();
+    const double hessian_error =
+        (J_corrected.transpose() * J_corrected - hessian).cwiseAbs().maxCoeff();
+    std::printf("  figure: robust correction, rho'' %+.3f: gradient error %.2e, Hessian error "
+                "%.2e (threshold 1e-12)\n", rho[2], gradient_error, hessian_error);
+    EXPECT_LT(gradient_error, 1e-12) << "rho'' " << rho[2];
+    EXPECT_LT(hessian_error, 1e-12) << "rho'' " << rho[2];
     EXPECT_EQ(correction.isIdentity(), rho[1] == 1.0 && rho[2] == 0.0) << "rho'' " << rho[2];
   }
 }
