@@ -23,6 +23,10 @@ vins_add_pytest(score_initialization python/test_score_initialization.py)
 # with a known answer.
 vins_add_pytest(imu_vs_ground_truth python/test_imu_vs_ground_truth.py)
 
+# measure_latency.py's statistics (image -> odometry, IMU -> imu_propagate, matched by stamp) on
+# arrivals with a known answer, and pipeline_launch.py's config redirection.
+vins_add_pytest(measure_latency python/test_measure_latency.py)
+
 # The install space: the copy step of `catkin_make install` into a folder of the build tree, then
 # euroc.launch + vins_rviz.launch from there (clean environment, private roscore, Xvfb) on the
 # short simulated bag of the estimator's rostests (same folder, so it is simulated once).

@@ -1,6 +1,8 @@
 // ROS node: camera images in, /feature_tracker/feature (sensor_msgs/PointCloud),
 // /feature_tracker/feature_img and /feature_tracker/restart out. Only converts messages;
-// the tracking is feature_tracker::FeatureTracker.
+// the tracking is feature_tracker::FeatureTracker, on a worker thread fed through a one-image
+// mailbox: when tracking cannot keep up, the newest image wins and the stale one is dropped
+// (counted on /diagnostics) instead of queueing up latency.
 #include <camera_model/config_file.h>
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -12,8 +14,11 @@
 #include <sensor_msgs/image_encodings.h>
 #include <std_msgs/Bool.h>
 
+#include <condition_variable>
+#include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 
 #include "feature_tracker/feature_tracker.h"
 #include "feature_tracker/image_stream_health.h"
@@ -49,14 +54,18 @@ class TrackerNode {
     feature_pub_ = private_nh.advertise<sensor_msgs::PointCloud>("feature", 1000);
     restart_pub_ = private_nh.advertise<std_msgs::Bool>("restart", 1000);
     track_image_pub_ = private_transport_.advertise("feature_img", 1000);
-    image_sub_ = image_transport_.subscribe(params.image_topic, 100, &TrackerNode::onImage, this);
+    image_sub_ = image_transport_.subscribe(params.image_topic, 10, &TrackerNode::onImage, this);
     ROS_INFO("feature_tracker: listening on %s (max_cnt %d, min_dist %d, freq %.1f Hz)",
              params.image_topic.c_str(), params.max_cnt, params.min_dist, params.freq);
     if (params.fisheye) ROS_INFO("feature_tracker: %s", params.fisheye_mask_origin.c_str());
     // /diagnostics "feature_tracker: image stream", once a second (same thread as onImage).
     diagnostics_.setHardwareID("feature_tracker");
     diagnostics_.add("image stream", [this](diagnostic_updater::DiagnosticStatusWrapper& stat) {
-      const ImageStreamHealth::Report r = health_.report(ros::Time::now().toSec());
+      ImageStreamHealth::Report r;
+      {
+        std::lock_guard<std::mutex> lock(health_mutex_);
+        r = health_.report(ros::Time::now().toSec());
+      }
       stat.summary(r.level == ImageStreamHealth::Level::kOk     ? stat.OK
                    : r.level == ImageStreamHealth::Level::kWarn ? stat.WARN
                                                                 : stat.ERROR,
@@ -65,18 +74,69 @@ class TrackerNode {
     });
     diagnostics_timer_ = nh.createTimer(
         ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_.force_update(); });
+    worker_ = std::thread(&TrackerNode::work, this);
+  }
+
+  ~TrackerNode() {
+    {
+      std::lock_guard<std::mutex> lock(mailbox_mutex_);
+      stopping_ = true;
+    }
+    mailbox_cv_.notify_one();
+    worker_.join();
   }
 
  private:
+  struct Mail {
+    sensor_msgs::ImageConstPtr image;
+    double arrival = 0.0;
+  };
+
+  // Spinner thread: only posts the image; an image still waiting is stale and is replaced.
   void onImage(const sensor_msgs::ImageConstPtr& msg) {
-    const double arrival = ros::Time::now().toSec();
+    Mail stale;
+    {
+      std::lock_guard<std::mutex> lock(mailbox_mutex_);
+      if (mailbox_.image) stale = mailbox_;
+      mailbox_ = Mail{msg, ros::Time::now().toSec()};
+    }
+    mailbox_cv_.notify_one();
+    if (stale.image) {
+      ++stale_images_dropped_;
+      {
+        std::lock_guard<std::mutex> lock(health_mutex_);
+        health_.onInputEvent(stale.arrival, "stale images dropped (tracking behind)");
+      }
+      ROS_WARN_THROTTLE(5.0, "feature_tracker: falling behind: image at t = %.3f dropped, a newer "
+                             "one arrived (%zu dropped so far)",
+                        stale.image->header.stamp.toSec(), stale_images_dropped_);
+    }
+  }
+
+  void work() {
+    for (;;) {
+      Mail mail;
+      {
+        std::unique_lock<std::mutex> lock(mailbox_mutex_);
+        mailbox_cv_.wait(lock, [this] { return stopping_ || mailbox_.image; });
+        if (stopping_) return;
+        std::swap(mail, mailbox_);
+      }
+      track(mail.image, mail.arrival);
+    }
+  }
+
+  // Worker thread.
+  void track(const sensor_msgs::ImageConstPtr& msg, double arrival) {
     cv_bridge::CvImageConstPtr grey;
     std::string refused;
     if (!toGrey(msg, grey, &refused)) {
+      std::lock_guard<std::mutex> lock(health_mutex_);
       health_.onInputEvent(arrival, "images refused (" + refused + ")");
       return;
     }
     if (msg->encoding != enc::MONO8 && msg->encoding != enc::TYPE_8UC1) {
+      std::lock_guard<std::mutex> lock(health_mutex_);
       health_.onInputEvent(arrival, "images converted from " + msg->encoding + " to grey");
     }
     FrameResult result;
@@ -86,7 +146,10 @@ class TrackerNode {
       ROS_ERROR_THROTTLE(1.0, "feature_tracker: image skipped, tracking failed: %s", e.what());
       return;
     }
-    health_.onImage(arrival, result);
+    {
+      std::lock_guard<std::mutex> lock(health_mutex_);
+      health_.onImage(arrival, result);
+    }
     if (result.tracks_reset) ROS_WARN("feature_tracker: %s", result.message.c_str());
     if (result.restarted) {
       ROS_WARN("feature_tracker: %s", result.message.c_str());
@@ -177,10 +240,18 @@ class TrackerNode {
   image_transport::Publisher track_image_pub_;
   ros::Publisher feature_pub_;
   ros::Publisher restart_pub_;
-  std::set<std::string> reported_encodings_;
-  ImageStreamHealth health_;  // spinner thread only (image callback and diagnostics timer)
+  std::set<std::string> reported_encodings_;  // worker thread
+  std::mutex health_mutex_;
+  ImageStreamHealth health_;  // worker (images) and spinner (mailbox drops, diagnostics timer)
   diagnostic_updater::Updater diagnostics_;
   ros::Timer diagnostics_timer_;
+
+  std::mutex mailbox_mutex_;
+  std::condition_variable mailbox_cv_;
+  Mail mailbox_;  // the newest image not yet taken by the worker
+  bool stopping_ = false;
+  size_t stale_images_dropped_ = 0;  // spinner thread
+  std::thread worker_;  // last: started once everything above exists
 };
 
 }  // namespace

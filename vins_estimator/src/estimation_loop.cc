@@ -13,12 +13,21 @@ constexpr size_t kRecentStamps = 64;
 constexpr double kStampMatchTolerance = 1e-3;  // s
 }  // namespace
 
-EstimationLoop::EstimationLoop(const EstimatorParams& params, FrameCallback on_frame)
+EstimationLoop::EstimationLoop(const EstimatorParams& params, FrameCallback on_frame,
+                               SolvedCallback on_solved)
     : params_(params),
       on_frame_(std::move(on_frame)),
+      on_solved_(std::move(on_solved)),
       estimator_(std::make_unique<Estimator>(params)),
       buffer_(params.imu_limits),
-      result_writer_(params.result_csv) {}
+      result_writer_(params.result_csv) {
+  if (on_solved_) {
+    estimator_->setSolvedCallback(
+        [this](const BodyState& newest, const std::optional<StateCovariance>& covariance) {
+          on_solved_(processing_stamp_ns_, newest, covariance);
+        });
+  }
+}
 
 EstimationLoop::~EstimationLoop() = default;
 
@@ -176,6 +185,7 @@ void EstimationLoop::processReadyFrames() {
     ProcessedFrame out;
     out.stamp = m->frame.timestamp;
     out.stamp_ns = takePendingStamp(out.stamp);
+    processing_stamp_ns_ = out.stamp_ns;
     const auto start = std::chrono::steady_clock::now();
     out.report = estimator_->process(*m);
     out.process_ms =

@@ -87,6 +87,15 @@ double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle() * 180.0 / M_PI;
 }
 
+// `covariance` (error-state order) after the world frame turned by R: the position and velocity
+// parts turn; the rotation (body frame) and the biases do not.
+StateCovariance withWorldRotated(const StateCovariance& covariance, const Eigen::Matrix3d& R) {
+  StateCovariance J = StateCovariance::Identity();
+  J.block<3, 3>(kOffsetP, kOffsetP) = R;
+  J.block<3, 3>(kOffsetV, kOffsetV) = R;
+  return J * covariance * J.transpose();
+}
+
 // Continuity across a reset: the last trusted state, carried forward through the frames that
 // follow until the estimator is initialized again, with the pose it predicts for each frame.
 struct ContinuityAnchor {
@@ -129,6 +138,8 @@ class Estimator::Impl {
   std::vector<Eigen::Vector3d> marginalized_points_;
   std::optional<RelocalizationRequest> pending_relocalization_;
   std::optional<RelocalizationResult> relocalization_result_;
+  std::optional<StateCovariance> latest_covariance_;
+  SolvedCallback on_solved_;
 
  private:
   // The solve's relocalization target for the pending request (consumed), if its keyframe is in
@@ -226,6 +237,7 @@ void Estimator::Impl::reset() {
   marginalized_points_.clear();
   pending_relocalization_.reset();
   relocalization_result_.reset();
+  latest_covariance_.reset();
   if (!extrinsic_rotation_known_) extrinsic_calibration_.reset();
 }
 
@@ -314,9 +326,18 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
             report.message = "refused after the first window solve: " + msg.str();
           } else {
             report.outcome = FrameOutcome::kInitialized;
+            const Eigen::Matrix3d R_before_anchor = window_.frame(window_.newest()).R;
             const std::string anchored = applyAnchor();
             if (!anchored.empty()) msg << "; " << anchored;
             report.message = "initialized: " + msg.str();
+            latest_covariance_ = solve.newest_covariance;
+            if (latest_covariance_) {
+              // applyAnchor turned the window by a yaw: the world-frame parts turn with it.
+              *latest_covariance_ = withWorldRotated(
+                  *latest_covariance_,
+                  window_.frame(window_.newest()).R * R_before_anchor.transpose());
+            }
+            if (on_solved_) on_solved_(window_.frame(window_.newest()), latest_covariance_);
           }
         } else {
           report.message = init.reason;
@@ -350,6 +371,8 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
       report.message = "failure detected (" + failure + "): estimator reset";
     } else {
       report.outcome = FrameOutcome::kTracking;
+      latest_covariance_ = solve.newest_covariance;
+      if (on_solved_) on_solved_(window_.frame(window_.newest()), latest_covariance_);
       rejectOutliers();
       slideWindow(keyframe);
       features_.removeFailures();
@@ -557,6 +580,9 @@ Estimator::Estimator(const EstimatorParams& params) : impl_(std::make_unique<Imp
 Estimator::~Estimator() = default;
 
 FrameReport Estimator::process(const SynchronizedMeasurement& m) { return impl_->process(m); }
+void Estimator::setSolvedCallback(SolvedCallback callback) {
+  impl_->on_solved_ = std::move(callback);
+}
 void Estimator::reset() { impl_->reset(); }
 
 void Estimator::restartTracks() {
@@ -572,6 +598,10 @@ bool Estimator::initialized() const { return impl_->initialized_; }
 BodyState Estimator::latestState() const {
   if (impl_->window_.newest() < 0) return BodyState();
   return impl_->window_.frame(impl_->window_.newest());
+}
+
+std::optional<StateCovariance> Estimator::latestCovariance() const {
+  return impl_->initialized_ ? impl_->latest_covariance_ : std::nullopt;
 }
 
 std::vector<BodyState> Estimator::windowStates() const {

@@ -378,7 +378,7 @@ void SchurDoglegSolver::addProvidedHessian(const ResidualBlock& rb) {
   }
 }
 
-bool SchurDoglegSolver::solveGaussNewton(double mu, const SchurDoglegOptions& options) {
+bool SchurDoglegSolver::factorizeReducedSystem(double mu, const SchurDoglegOptions& options) {
   // [H_cc + mu D_c, W; W^T, H_ll + mu D_l] [dc; dl] = -[g_c; g_l]; the inverse depths are
   // eliminated: (H_cc + mu D_c - W diag(d)^-1 W^T) dc = -g_c + W diag(d)^-1 g_l.
   reduced_ = H_cc_;
@@ -390,6 +390,7 @@ bool SchurDoglegSolver::solveGaussNewton(double mu, const SchurDoglegOptions& op
   const int ld = camera_size_;
   for (int l = 0; l < num_landmarks_; ++l) {
     const double inverse = 1.0 / (H_ll_(l) + mu * clampDiagonal(H_ll_(l), options));
+    if (!std::isfinite(inverse)) return false;
     landmark_inverse_(l) = inverse;
     const Landmark& lm = landmarks_[l];
     const double* w = coupling_buffer_.data() + lm.coupling_offset;
@@ -400,10 +401,17 @@ bool SchurDoglegSolver::solveGaussNewton(double mu, const SchurDoglegOptions& op
     }
     normal_equations::subtractScaledOuterProduct(w, lm.blocks, inverse, reduced_.data(), ld);
   }
-  // Factorized in place: reduced_ is rebuilt for every solve.
+  // Factorized in place (upper factor U, reduced = U^T U): reduced_ is rebuilt for every solve.
   const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Upper> llt(reduced_);
-  if (llt.info() != Eigen::Success) return false;
-  gauss_newton_c_ = llt.solve(reduced_rhs_);
+  return llt.info() == Eigen::Success;
+}
+
+bool SchurDoglegSolver::solveGaussNewton(double mu, const SchurDoglegOptions& options) {
+  if (!factorizeReducedSystem(mu, options)) return false;
+  // U^T U dc = rhs, as Eigen's LLT solves it.
+  gauss_newton_c_ = reduced_rhs_;
+  reduced_.transpose().triangularView<Eigen::Lower>().solveInPlace(gauss_newton_c_);
+  reduced_.triangularView<Eigen::Upper>().solveInPlace(gauss_newton_c_);
   if (!gauss_newton_c_.allFinite()) return false;
   gauss_newton_l_.resize(num_landmarks_);
   for (int l = 0; l < num_landmarks_; ++l) {
@@ -515,6 +523,7 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
   const Clock::time_point start = Clock::now();
   SchurDoglegSummary summary;
   if (!prepared_) prepare();
+  has_solution_linearization_ = false;
 
   current_ = 0;
   double cost = 0.0;
@@ -523,6 +532,7 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
     return summary;
   }
   summary.usable = true;
+  has_solution_linearization_ = true;  // current_ follows every accepted step
   summary.initial_cost = summary.final_cost = cost;
   if (camera_size_ + num_landmarks_ == 0) {
     summary.message = "no free parameter";
@@ -622,6 +632,36 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
   }
   if (summary.message.empty()) summary.message = "iteration limit reached";
   return summary;
+}
+
+bool SchurDoglegSolver::marginalCovariance(const std::vector<const double*>& blocks,
+                                           Eigen::MatrixXd* covariance) {
+  if (!has_solution_linearization_ || camera_size_ == 0) return false;
+  int size = 0;
+  for (const double* x : blocks) {
+    const auto it = index_.find(x);
+    if (it == index_.end() || blocks_[it->second].eliminated || blocks_[it->second].constant) {
+      return false;
+    }
+    size += blocks_[it->second].tangent_size;
+  }
+  // At the solution's own linearization and without the solver's damping: mu D is tiny next to
+  // the largest curvatures, but not next to the weakest (the nearly unobservable directions,
+  // whose variance is the point here).
+  buildNormalEquations();
+  if (!factorizeReducedSystem(0.0, SchurDoglegOptions())) return false;
+  // S = U^T U is the information of the camera side with the landmarks eliminated (the Schur
+  // complement is exactly their marginalization), so the wanted block of S^-1 is
+  // E^T U^-1 U^-T E = X^T X with U^T X = E, E selecting the blocks' columns.
+  Eigen::MatrixXd selection = Eigen::MatrixXd::Zero(camera_size_, size);
+  int column = 0;
+  for (const double* x : blocks) {
+    const Block& b = blocks_[index_.at(x)];
+    for (int k = 0; k < b.tangent_size; ++k) selection(b.offset + k, column++) = 1.0;
+  }
+  reduced_.transpose().triangularView<Eigen::Lower>().solveInPlace(selection);
+  *covariance = selection.transpose() * selection;
+  return covariance->allFinite();
 }
 
 }  // namespace vins_estimator

@@ -222,6 +222,12 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
   result.message = outcome.message;
   result.failure = outcome.failure;
   if (result.usable) {
+    Eigen::MatrixXd covariance;
+    if (problem->marginalCovariance({pose_blocks_[newest], speed_bias_blocks_[newest]},
+                                    &covariance) &&
+        covariance.rows() == kImuStateSize) {
+      result.newest_covariance = covariance;
+    }
     // The old keyframe relative to the matched frame, before the gauge fix moves the window.
     Eigen::Isometry3d old_in_frame = Eigen::Isometry3d::Identity();
     if (relocalizing) {

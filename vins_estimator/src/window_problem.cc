@@ -69,6 +69,29 @@ class CeresWindowProblem : public WindowProblem {
     return outcome;
   }
 
+  bool marginalCovariance(const std::vector<const double*>& blocks,
+                          Eigen::MatrixXd* covariance) override {
+    // Ceres' own estimate (sparse QR of the whole Jacobian): costly, but this solver is the
+    // comparison path, not the default.
+    ceres::Covariance::Options options;
+    options.apply_loss_function = true;
+    ceres::Covariance estimator(options);
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (const double* a : blocks) {
+      for (const double* b : blocks) {
+        if (a <= b) pairs.emplace_back(a, b);
+      }
+    }
+    if (!estimator.Compute(pairs, &problem_)) return false;
+    std::vector<const double*> ordered(blocks.begin(), blocks.end());
+    int size = 0;
+    for (const double* x : blocks) size += problem_.ParameterBlockTangentSize(x);
+    covariance->resize(size, size);
+    if (!estimator.GetCovarianceMatrixInTangentSpace(ordered, covariance->data())) return false;
+    // Row-major from Ceres; symmetric, so the column-major copy reads the same.
+    return covariance->allFinite();
+  }
+
  private:
   static ceres::Problem::Options problemOptions() {
     ceres::Problem::Options options;
@@ -95,6 +118,10 @@ class SchurDoglegWindowProblem : public WindowProblem {
   void addResidual(ceres::CostFunction* cost, ceres::LossFunction* loss,
                    const std::vector<double*>& blocks) override {
     solver_.addResidualBlock(cost, loss, blocks);
+  }
+  bool marginalCovariance(const std::vector<const double*>& blocks,
+                          Eigen::MatrixXd* covariance) override {
+    return solver_.marginalCovariance(blocks, covariance);
   }
 
   WindowSolveOutcome solve(const WindowOptimizerOptions& o) override {

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "vins_estimator/window_optimizer.h"
 
 namespace ceres {
@@ -42,6 +44,11 @@ class WindowProblem {
   virtual void addResidual(ceres::CostFunction* cost, ceres::LossFunction* loss,
                            const std::vector<double*>& blocks) = 0;
   virtual WindowSolveOutcome solve(const WindowOptimizerOptions& options) = 0;
+  // After solve(): the marginal covariance of the tangent-space variables of `blocks`
+  // (non-constant states, in this order), everything else marginalized out. False when it cannot
+  // be computed (no factorized system, a rank-deficient problem).
+  virtual bool marginalCovariance(const std::vector<const double*>& blocks,
+                                  Eigen::MatrixXd* covariance) = 0;
 };
 
 std::unique_ptr<WindowProblem> makeWindowProblem(const WindowOptimizerOptions& options);

@@ -44,6 +44,9 @@ MAX_RELOCALIZATION_TRANSLATION_M = 0.05
 MAX_RELOCALIZATION_ROTATION_DEG = 1.0
 
 
+UNKNOWN_VARIANCE = 1e6  # vins_estimator/output/odometry_covariance.h: kUnknownVariance
+
+
 class EurocLaunch(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -56,6 +59,7 @@ class EurocLaunch(unittest.TestCase):
         cls.node_output_dir = private_param("node_output_dir")
         cls.lock = threading.Lock()
         cls.odometry, cls.propagated, cls.keyframe_points = [], 0, []
+        cls.attitude_only = []
         cls.keyframe_poses, cls.relocalization_sent, cls.relocalization_results = {}, None, []
         cls.match_points_pub = rospy.Publisher("/pose_graph/match_points", PointCloud,
                                                queue_size=10)
@@ -83,8 +87,13 @@ class EurocLaunch(unittest.TestCase):
 
     @classmethod
     def on_propagated(cls, msg):
+        # Before the first initialization imu_propagate carries the IMU-only attitude, its
+        # position marked unknown (variance 1e6).
         with cls.lock:
-            cls.propagated += 1
+            if msg.pose.covariance[0] >= UNKNOWN_VARIANCE:
+                cls.attitude_only.append(msg)
+            else:
+                cls.propagated += 1
 
     @classmethod
     def on_keyframe_pose(cls, msg):
@@ -137,6 +146,34 @@ class EurocLaunch(unittest.TestCase):
         rate = self.propagated / (self.bag_end - stamps[0])  # per second of bag time
         figure("imu_propagate rate, Hz", "%.0f" % rate, 100)
         self.assertGreaterEqual(rate, 100.0)
+
+    def test_2b_covariance_and_attitude_before_initialization(self):
+        with self.lock:
+            odometry, attitude_only = list(self.odometry), list(self.attitude_only)
+        self.assertTrue(attitude_only, "no IMU-only attitude on imu_propagate before initialization")
+        first_odometry = odometry[0].header.stamp.to_sec()
+        figure("IMU-only attitude messages before the first odometry",
+               sum(m.header.stamp.to_sec() < first_odometry for m in attitude_only), "> 0")
+        for m in attitude_only[-5:]:
+            q = m.pose.pose.orientation
+            # Roll and pitch from gravity: the bag starts at rest, near level (EuRoC's IMU z is
+            # not vertical: check only that the attitude is a unit quaternion with finite tilt).
+            self.assertAlmostEqual(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w, 1.0, places=6)
+            cov = m.pose.covariance
+            self.assertGreaterEqual(cov[0], UNKNOWN_VARIANCE)    # x
+            self.assertGreaterEqual(cov[35], UNKNOWN_VARIANCE)   # yaw
+            self.assertLess(cov[21], 0.1)                        # roll known
+        # The odometry's covariance is filled after initialization: positive, symmetric.
+        filled = [m for m in odometry if m.pose.covariance[0] > 0.0]
+        figure("odometry messages with a covariance", "%d of %d" % (len(filled), len(odometry)),
+               "all but the first")
+        self.assertGreaterEqual(len(filled), len(odometry) - 2)
+        for m in filled[-10:]:
+            for cov in (m.pose.covariance, m.twist.covariance):
+                for i in range(6):
+                    self.assertGreater(cov[7 * i], 0.0)
+                    for j in range(6):
+                        self.assertAlmostEqual(cov[6 * i + j], cov[6 * j + i], delta=1e-9)
 
     def test_3_keyframe_point_layout(self):
         with self.lock:

@@ -102,5 +102,37 @@ TEST(EstimatorParams, UnwritableOutputPathIsNamed) {
                  "output_path");
 }
 
+// The output frame names are optional: the original's names by default, the user's when given,
+// and a name tf2 would refuse is an error naming its key.
+TEST(EstimatorParams, OutputFramesDefaultToTheOriginalsAndCanBeRenamed) {
+  const EstimatorParams defaults = loadEstimatorParams(variantConfig("frames_default", "", ""));
+  EXPECT_EQ(defaults.frames.world, "world");
+  EXPECT_EQ(defaults.frames.body, "body");
+  EXPECT_EQ(defaults.frames.camera, "camera");
+  EXPECT_EQ(defaults.frames.odometry_child, "body");
+  EXPECT_FALSE(defaults.frames.twist_in_child_frame);
+
+  const EstimatorParams renamed = loadEstimatorParams(variantConfig(
+      "frames_renamed", "acc_n: ",
+      "world_frame_id: odom\nbody_frame_id: imu_link\ncamera_frame_id: cam0\n"
+      "odometry_twist_in_child_frame: 1\nacc_n: "));
+  EXPECT_EQ(renamed.frames.world, "odom");
+  EXPECT_EQ(renamed.frames.body, "imu_link");
+  EXPECT_EQ(renamed.frames.camera, "cam0");
+  EXPECT_EQ(renamed.frames.odometry_child, "imu_link");  // follows body_frame_id
+  EXPECT_TRUE(renamed.frames.twist_in_child_frame);
+}
+
+TEST(EstimatorParams, BadFrameNamesAreNamed) {
+  expectKeyError(variantConfig("frame_slash", "acc_n: ", "world_frame_id: /odom\nacc_n: "),
+                 "world_frame_id");
+  expectKeyError(variantConfig("frame_space", "acc_n: ", "body_frame_id: \"imu link\"\nacc_n: "),
+                 "body_frame_id");
+  expectKeyError(variantConfig("frame_empty", "acc_n: ", "camera_frame_id: \"\"\nacc_n: "),
+                 "camera_frame_id");
+  expectKeyError(variantConfig("frame_same", "acc_n: ", "world_frame_id: body\nacc_n: "),
+                 "world_frame_id");
+}
+
 }  // namespace
 }  // namespace vins_estimator

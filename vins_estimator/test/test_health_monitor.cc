@@ -135,5 +135,34 @@ TEST(HealthMonitor, ReportsFailedWindowSolvesWhileRecent) {
   EXPECT_TRUE(total_shown);
 }
 
+// Frames the estimator skipped because it fell behind show on the input status (they arrived:
+// no gap in the stream); the attitude-only output before initialization is named.
+TEST(HealthMonitor, ReportsStaleFramesAndTheAttitudeOnlyOutput) {
+  HealthMonitor monitor{EstimatorParams()};
+  monitor.setAttitudeOnly(true);
+  feedHealthy(monitor, 0.0, 2.0);
+  monitor.onStaleFrameDropped(2.0);
+  monitor.onStaleFrameDropped(2.05);
+  feedHealthy(monitor, 2.1, 0.5);
+  const std::vector<HealthStatus> report = monitor.report(2.6);
+  const HealthStatus input = find(report, "input");
+  EXPECT_EQ(input.level, HealthLevel::kWarn) << input.message;
+  EXPECT_NE(input.message.find("stale frames dropped"), std::string::npos) << input.message;
+  EXPECT_EQ(input.message.find("no features"), std::string::npos) << input.message;
+  const HealthStatus init = find(report, "initialization");
+  EXPECT_NE(init.message.find("attitude only"), std::string::npos) << init.message;
+  bool output_named = false;
+  for (const auto& [key, value] : init.values) {
+    if (key == "output") output_named = value.find("attitude only") != std::string::npos;
+  }
+  EXPECT_TRUE(output_named);
+
+  // Long after: the drops are no longer recent.
+  const double later = 2.6 + HealthMonitor::kRecentWindow + 1.0;
+  feedHealthy(monitor, 2.6, later - 2.6);
+  EXPECT_EQ(find(monitor.report(later), "input").level, HealthLevel::kOk)
+      << find(monitor.report(later), "input").message;
+}
+
 }  // namespace
 }  // namespace vins_estimator

@@ -208,10 +208,8 @@ struct WindowLikeProblem {
 
 constexpr double kTightTolerance = 1e-14;
 
-SchurDoglegSummary solveWithSchurDogleg(WindowLikeProblem& problem, const ceres::LossFunction* loss,
-                                        PoseManifold* manifold, int max_iterations,
-                                        double min_model_decrease = 0.0) {
-  SchurDoglegSolver solver;
+void addToSchurDogleg(WindowLikeProblem& problem, const ceres::LossFunction* loss,
+                      PoseManifold* manifold, SchurDoglegSolver& solver) {
   for (auto& pose : problem.poses) solver.addParameterBlock(pose.data(), 7, manifold);
   for (auto& v : problem.velocities) solver.addParameterBlock(v.data(), 3);
   solver.addParameterBlock(problem.extrinsic.data(), 7, manifold);
@@ -221,21 +219,38 @@ SchurDoglegSummary solveWithSchurDogleg(WindowLikeProblem& problem, const ceres:
     solver.addResidualBlock(problem.costs[k].get(), problem.robust[k] ? loss : nullptr,
                             problem.cost_blocks[k]);
   }
+}
+
+SchurDoglegOptions tightOptions(int max_iterations, double min_model_decrease = 0.0) {
   SchurDoglegOptions options;
   options.max_iterations = max_iterations;
   options.function_tolerance = options.gradient_tolerance = options.parameter_tolerance =
       kTightTolerance;
   options.min_model_decrease = min_model_decrease;
-  return solver.solve(options);
+  return options;
 }
 
-ceres::Solver::Summary solveWithCeres(WindowLikeProblem& problem, ceres::LossFunction* loss,
-                                      PoseManifold* manifold) {
+SchurDoglegSummary solveWithSchurDogleg(WindowLikeProblem& problem, const ceres::LossFunction* loss,
+                                        PoseManifold* manifold, int max_iterations,
+                                        double min_model_decrease = 0.0) {
+  SchurDoglegSolver solver;
+  addToSchurDogleg(problem, loss, manifold, solver);
+  return solver.solve(tightOptions(max_iterations, min_model_decrease));
+}
+
+ceres::Problem::Options sharedProblemOptions() {
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem ceres_problem(problem_options);
+  return problem_options;
+}
+
+// The problem's blocks and residuals in `ceres_problem`; returns the Schur ordering (depths first).
+std::shared_ptr<ceres::ParameterBlockOrdering> addToCeres(WindowLikeProblem& problem,
+                                                          ceres::LossFunction* loss,
+                                                          PoseManifold* manifold,
+                                                          ceres::Problem& ceres_problem) {
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (auto& pose : problem.poses) {
     ceres_problem.AddParameterBlock(pose.data(), 7, manifold);
@@ -256,6 +271,13 @@ ceres::Solver::Summary solveWithCeres(WindowLikeProblem& problem, ceres::LossFun
     ceres_problem.AddResidualBlock(problem.costs[k].get(), problem.robust[k] ? loss : nullptr,
                                    problem.cost_blocks[k]);
   }
+  return ordering;
+}
+
+ceres::Solver::Summary solveWithCeres(WindowLikeProblem& problem, ceres::LossFunction* loss,
+                                      PoseManifold* manifold) {
+  ceres::Problem ceres_problem(sharedProblemOptions());
+  const auto ordering = addToCeres(problem, loss, manifold, ceres_problem);
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_SCHUR;
   options.trust_region_strategy_type = ceres::DOGLEG;
@@ -500,6 +522,67 @@ TEST(SchurDoglegSolver, FailingEvaluationsLeaveTheStateUsable) {
   EXPECT_GE(x[0], 0.0);
   EXPECT_LT(summary.final_cost, summary.initial_cost);
   EXPECT_GT(summary.iterations, summary.successful_steps);  // some steps were rejected
+}
+
+// The marginal covariance at the solution (the landmarks and the other states marginalized out)
+// equals Ceres' covariance estimate. The window is ill-conditioned (curvatures from 0.02 to 1e7),
+// so the solver's damping, though tiny next to the largest, would shrink the weakest variances by
+// 40 %: the covariance must come from an undamped factorization.
+TEST(SchurDoglegSolver, MarginalCovarianceMatchesCeres) {
+  ProjectionOptions projection;
+  PoseManifold manifold;
+  WindowLikeProblem problem(42);
+  problem.bind(projection);
+  SchurDoglegSolver solver;
+  addToSchurDogleg(problem, nullptr, &manifold, solver);
+  // The last velocity has no residual: its information is zero, so no covariance exists
+  // (checked below); held constant, it is out of the system.
+  solver.setParameterBlockConstant(problem.velocities.back().data());
+  const int newest = WindowLikeProblem::kPoses - 1;
+  const std::vector<const double*> blocks = {problem.poses[newest].data(),
+                                             problem.velocities[newest - 1].data(),
+                                             problem.poses[2].data()};
+  Eigen::MatrixXd ours;
+  EXPECT_FALSE(solver.marginalCovariance(blocks, &ours));  // no solution yet
+  ASSERT_TRUE(solver.solve(tightOptions(200)).usable);
+  ASSERT_TRUE(solver.marginalCovariance(blocks, &ours));
+  ASSERT_EQ(ours.rows(), 15);
+  ASSERT_EQ(ours.cols(), 15);
+  Eigen::MatrixXd unused;
+  EXPECT_FALSE(solver.marginalCovariance({problem.extrinsic.data()}, &unused));  // constant
+  EXPECT_FALSE(solver.marginalCovariance({&problem.inverse_depths[0]}, &unused));  // eliminated
+
+  ceres::Problem ceres_problem(sharedProblemOptions());
+  addToCeres(problem, nullptr, &manifold, ceres_problem);
+  ceres::Covariance::Options options;
+  options.algorithm_type = ceres::DENSE_SVD;
+  ceres::Covariance covariance(options);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (const double* a : blocks) {
+    for (const double* b : blocks) pairs.emplace_back(a, b);
+  }
+  ASSERT_TRUE(covariance.Compute(pairs, &ceres_problem));
+  Eigen::Matrix<double, 15, 15, Eigen::RowMajor> theirs;
+  ASSERT_TRUE(covariance.GetCovarianceMatrixInTangentSpace(blocks, theirs.data()));
+
+  const double relative = (ours - theirs).norm() / theirs.norm();
+  double worst_diagonal = 0.0;
+  for (int i = 0; i < 15; ++i) {
+    worst_diagonal = std::max(worst_diagonal, std::abs(ours(i, i) / theirs(i, i) - 1.0));
+  }
+  std::printf("  figure: marginal covariance vs Ceres: relative difference %.2e, worst diagonal "
+              "ratio - 1 %.2e (thresholds 1e-5)\n", relative, worst_diagonal);
+  EXPECT_LT(relative, 1e-5);
+  EXPECT_LT(worst_diagonal, 1e-5);
+  EXPECT_TRUE(ours.isApprox(ours.transpose(), 1e-12));
+
+  // With the residual-free velocity free, the information is singular: no covariance.
+  WindowLikeProblem singular(42);
+  singular.bind(projection);
+  SchurDoglegSolver singular_solver;
+  addToSchurDogleg(singular, nullptr, &manifold, singular_solver);
+  ASSERT_TRUE(singular_solver.solve(tightOptions(200)).usable);
+  EXPECT_FALSE(singular_solver.marginalCovariance({singular.poses[newest].data()}, &unused));
 }
 
 // Both window solvers report a solve that could not do its job (WindowSolveOutcome::failure)

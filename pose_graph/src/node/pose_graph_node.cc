@@ -28,6 +28,7 @@
 #include "pose_graph/loop_closure.h"
 #include "pose_graph/pose_graph_files.h"
 #include "pose_graph/pose_graph_params.h"
+#include "vins_estimator/output/odometry_covariance.h"
 #include "vins_estimator/ros_io/markers.h"
 
 namespace pose_graph {
@@ -241,6 +242,8 @@ class PoseGraphNode {
   }
 
   void onPropagated(const nav_msgs::OdometryConstPtr& msg) {
+    // Before initialization imu_propagate is attitude only: no position to draw.
+    if (msg->pose.covariance[0] >= vins_estimator::kUnknownVariance) return;
     Eigen::Vector3d p_vio, p;
     Eigen::Quaterniond q_vio, q;
     std::string error;

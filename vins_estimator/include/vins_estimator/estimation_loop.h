@@ -64,9 +64,14 @@ struct InputStatistics {
 class EstimationLoop {
  public:
   using FrameCallback = std::function<void(const ProcessedFrame&, const Estimator&)>;
+  // The newest state as soon as a frame's window solve ends (Estimator::SolvedCallback), with
+  // the frame's stamp as given to addFrame: for output that must not wait for the bookkeeping.
+  using SolvedCallback = std::function<void(int64_t stamp_ns, const BodyState& newest,
+                                            const std::optional<StateCovariance>& covariance)>;
 
   // Truncates params.result_csv. Throws std::runtime_error when it cannot be opened.
-  explicit EstimationLoop(const EstimatorParams& params, FrameCallback on_frame = {});
+  explicit EstimationLoop(const EstimatorParams& params, FrameCallback on_frame = {},
+                          SolvedCallback on_solved = {});
   ~EstimationLoop();
 
   // Bad samples are dropped and short gaps bridged (MeasurementBuffer); a gap over the bridging
@@ -123,7 +128,9 @@ class EstimationLoop {
 
   EstimatorParams params_;
   FrameCallback on_frame_;
+  SolvedCallback on_solved_;
   std::unique_ptr<Estimator> estimator_;
+  int64_t processing_stamp_ns_ = 0;  // the frame inside Estimator::process, for on_solved_
   MeasurementBuffer buffer_;
   ClockJumpDetector clock_;
   std::deque<HeldInput> held_;  // inputs held while a clock jump is being decided

@@ -4,6 +4,7 @@
 // (MeasurementBuffer), read its state and outputs.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -12,11 +13,22 @@
 #include "vins_estimator/estimator_params.h"
 #include "vins_estimator/measurements.h"
 #include "vins_estimator/relocalization.h"
+#include "vins_estimator/state_layout.h"
 
 namespace vins_estimator {
 
+// Covariance of one frame's state in the IMU error-state order [dp, dtheta, dv, dba, dbg]
+// (state_layout.h): dtheta right-multiplied (body frame), the rest in the world frame.
+using StateCovariance = Eigen::Matrix<double, kImuStateSize, kImuStateSize>;
+
 class Estimator {
  public:
+  // Sees the newest frame's state as soon as its window solve passed failure detection, before
+  // outlier rejection, marginalization and the other bookkeeping of process() (which do not
+  // change that state): a caller that publishes it here does not wait for them.
+  using SolvedCallback =
+      std::function<void(const BodyState& newest, const std::optional<StateCovariance>&)>;
+
   explicit Estimator(const EstimatorParams& params);
   ~Estimator();
   Estimator(const Estimator&) = delete;
@@ -24,6 +36,7 @@ class Estimator {
 
   // Integrates the IMU samples of `m` (which end at the frame's time + td) and processes its frame.
   FrameReport process(const SynchronizedMeasurement& m);
+  void setSolvedCallback(SolvedCallback callback);
 
   // A loop the pose graph found for one of the published keyframes: used by the next solve if
   // that keyframe is still in the window (dropped otherwise); replaces an earlier pending one.
@@ -43,6 +56,9 @@ class Estimator {
   bool initialized() const;
   // The newest frame's state (valid when initialized()).
   BodyState latestState() const;
+  // Its marginal covariance from the last window solve (unset before the first solve, after a
+  // reset, or when the solve could not give one).
+  std::optional<StateCovariance> latestCovariance() const;
   // States of all frames currently in the window, oldest first.
   std::vector<BodyState> windowStates() const;
   // Triangulated features of the window in the world frame (the original's point_cloud).

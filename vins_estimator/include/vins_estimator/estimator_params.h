@@ -23,6 +23,20 @@ enum class ExtrinsicMode {
   kCalibrate = 2,  // estimate_extrinsic: 2 — calibrate R_bc from rotations at start, t_bc = 0 guess
 };
 
+// Frame names of the outputs (optional keys, not in the original; the defaults are its names, so
+// today's users see no change). With world_frame_id "odom" and a static body -> base_link
+// transform the estimator is the odom -> base_link source of a REP 105 tf tree
+// (vins_estimator/launch/euroc_rep105.launch).
+struct OutputFrames {
+  std::string world = "world";    // world_frame_id: header of every world-frame output, tf parent
+  std::string body = "body";      // body_frame_id: the IMU, tf child of world
+  std::string camera = "camera";  // camera_frame_id: tf child of body
+  std::string odometry_child = "body";  // odometry_child_frame_id (default: body_frame_id)
+  // odometry_twist_in_child_frame: 0 (default, the original's) gives the odometry's linear
+  // velocity in the world frame; 1 in the child frame, as nav_msgs/Odometry defines the twist.
+  bool twist_in_child_frame = false;
+};
+
 struct EstimatorParams {
   std::string config_file;  // where these came from (for messages)
 
@@ -61,6 +75,8 @@ struct EstimatorParams {
   double td = 0.0;                 // s: image stamp + td = image time on the IMU clock
   bool rolling_shutter = false;
   double rolling_shutter_tr = 0.0;  // s, read-out time of a frame
+
+  OutputFrames frames;
 
   // Visualization.
   bool visualize_imu_forward = false;

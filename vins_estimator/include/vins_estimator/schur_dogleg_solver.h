@@ -90,6 +90,15 @@ class SchurDoglegSolver {
   // Minimizes in place, writing the final state into the blocks.
   SchurDoglegSummary solve(const SchurDoglegOptions& options);
 
+  // Marginal covariance of the tangent-space variables of `blocks` (non-constant camera-side
+  // blocks, in this order; rows and columns follow it), the landmarks and every other variable
+  // marginalized out: the inverse of the Gauss-Newton information J^T J, from the reduced system
+  // at the last solve()'s solution (one more build and factorization of the reduced system, without
+  // damping). Residuals are whitened, so this is the covariance in the problem's own units. False
+  // when there is no solution to linearize at, the information is singular (an unobservable
+  // direction with no prior), or a block is constant or eliminated.
+  bool marginalCovariance(const std::vector<const double*>& blocks, Eigen::MatrixXd* covariance);
+
  private:
   struct Block {
     double* x = nullptr;
@@ -141,6 +150,9 @@ class SchurDoglegSolver {
   // (H + mu D) step = -g with the landmarks eliminated; false when the reduced system is not
   // positive definite.
   bool solveGaussNewton(double mu, const SchurDoglegOptions& options);
+  // The reduced system with damping mu into reduced_rhs_, landmark_inverse_ and reduced_, which
+  // then holds its upper Cholesky factor. False when it is not positive definite.
+  bool factorizeReducedSystem(double mu, const SchurDoglegOptions& options);
   // W_l^T v_c: landmark l's coupling row times a camera-side vector.
   double couplingTimes(int l, const Eigen::VectorXd& v_c) const;
   // H v (undamped), v and result split as camera side / landmarks.
@@ -180,7 +192,8 @@ class SchurDoglegSolver {
   Eigen::MatrixXd H_cc_;
   Eigen::VectorXd g_c_, H_ll_, g_l_;
   Eigen::VectorXd scale_c_, scale_l_;  // Jacobi scaling: 1 + Jacobian column norm
-  Eigen::MatrixXd reduced_;
+  Eigen::MatrixXd reduced_;  // after factorizeReducedSystem: its upper Cholesky factor U (U^T U)
+  bool has_solution_linearization_ = false;  // linearizations_[current_] is the last solution's
   Eigen::VectorXd reduced_rhs_, landmark_inverse_;
   // The two steps of the current linearization, and the dogleg step built from them.
   Eigen::VectorXd gauss_newton_c_, gauss_newton_l_, cauchy_c_, cauchy_l_;

@@ -20,6 +20,7 @@
 #include "vins_estimator/marginalization.h"
 #include "vins_estimator/relocalization.h"
 #include "vins_estimator/sliding_window.h"
+#include "vins_estimator/state_layout.h"
 
 namespace ceres {
 class CostFunction;
@@ -76,6 +77,11 @@ struct SolveSummary {
   std::string message;
   std::string failure;  // non-empty: the solver could not do its job (WindowSolveOutcome::failure)
   std::optional<RelocalizationSolve> relocalization;  // set when the target's matches were used
+  // Marginal covariance of the newest frame's state at the solution, in the IMU error-state
+  // order [dp, dtheta, dv, dba, dbg] (dtheta right-multiplied, in the body frame; the rest in the
+  // world frame), everything else in the window marginalized out. Unset when it could not be
+  // computed. Taken before the gauge fix, which turns the window by a tiny yaw at most.
+  std::optional<Eigen::Matrix<double, kImuStateSize, kImuStateSize>> newest_covariance;
 };
 
 class WindowOptimizer {

@@ -1,8 +1,12 @@
 // ROS node `vins_estimator`: IMU and tracked features in, the estimator's state out.
 // Callbacks only convert messages and queue them; one worker thread feeds the queue, in arrival
 // order, to an EstimationLoop (the same loop the offline runner uses) and publishes after each
-// frame. The IMU callback also advances the IMU-rate propagation (imu_propagate), so that output
-// does not wait for the optimization.
+// frame. A frame's odometry goes out as soon as its window solve ends, before the bookkeeping.
+// When the worker falls behind, a queued feature frame with a newer one behind it is dropped
+// (the newest frame wins; IMU samples are never dropped), and the drops show on /diagnostics.
+// The IMU callback also advances the IMU-rate propagation (imu_propagate), so that output does
+// not wait for the optimization; before the first initialization it carries the IMU-only
+// attitude (ImuAttitudeFilter), its position and yaw marked unknown.
 #include <camera_model/config_file.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
@@ -28,6 +32,7 @@
 #include "vins_estimator/heap_retention.h"
 #include "vins_estimator/estimation_loop.h"
 #include "vins_estimator/output/health_monitor.h"
+#include "vins_estimator/output/imu_attitude_filter.h"
 #include "vins_estimator/output/imu_propagator.h"
 
 namespace vins_estimator {
@@ -70,9 +75,15 @@ class EstimatorNode {
   EstimatorNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const EstimatorParams& params)
       : params_(params),
         publisher_(private_nh, params),
-        loop_(params, [this](const ProcessedFrame& frame, const Estimator&) { onFrame(frame); }),
+        loop_(params, [this](const ProcessedFrame& frame, const Estimator&) { onFrame(frame); },
+              [this](int64_t stamp_ns, const BodyState& newest,
+                     const std::optional<StateCovariance>& covariance) {
+                onSolved(stamp_ns, newest, covariance);
+              }),
         propagator_(Eigen::Vector3d(0.0, 0.0, params.g_norm)),
+        attitude_filter_(params.g_norm),
         health_(params) {
+    health_.setAttitudeOnly(true);  // until the first initialization
     setUpDiagnostics(nh);
     const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
     imu_sub_ = nh.subscribe(params.imu_topic, 2000, &EstimatorNode::onImu, this, hints);
@@ -134,7 +145,17 @@ class EstimatorNode {
     if (propagator_.addImu(on_estimator_clock)) {
       BodyState state = propagator_.state();
       state.timestamp += shift;  // published with the input's stamps
-      publisher_.publishPropagated(state, propagator_.angularVelocity());
+      publisher_.publishPropagated(state, propagator_.angularVelocity(), propagated_covariance_);
+      return;
+    }
+    // No visual-inertial state to propagate: the IMU-only attitude, marked as such.
+    if (propagator_.hasState() || !attitude_filter_.addImu(sample)) return;
+    publisher_.publishAttitudeOnly(sample.t, attitude_filter_.orientation(),
+                                   attitude_filter_.angularVelocity(),
+                                   attitude_filter_.tiltSigma());
+    if (!attitude_only_published_.exchange(true)) {
+      ROS_INFO("vins_estimator: not initialized yet: imu_propagate carries the IMU-only attitude "
+               "(roll and pitch from gravity, yaw from the gyro; position and yaw unknown)");
     }
   }
 
@@ -172,6 +193,7 @@ class EstimatorNode {
     bool wake = always_wake;
     {
       std::lock_guard<std::mutex> lock(queue_mutex_);
+      if (std::holds_alternative<FrameInput>(input)) queued_frames_ += 1;
       queue_.push_back(std::move(input));
       wake = wake || worker_waits_for_imu_ || queue_.size() >= kMaxUnhandledImu;
     }
@@ -182,6 +204,7 @@ class EstimatorNode {
   void work() {
     for (;;) {
       Input input;
+      bool stale = false;
       const bool waits_for_imu = loop_.waitingForImu();
       {
         std::unique_lock<std::mutex> lock(queue_mutex_);
@@ -190,6 +213,14 @@ class EstimatorNode {
         if (stopping_) return;
         input = std::move(queue_.front());
         queue_.pop_front();
+        if (std::holds_alternative<FrameInput>(input)) {
+          queued_frames_ -= 1;
+          stale = queued_frames_ > 0;
+        }
+      }
+      if (stale) {
+        dropStaleFrame(std::get<FrameInput>(input));
+        continue;
       }
       try {
         std::visit([this](auto& value) { handle(value); }, input);
@@ -277,6 +308,20 @@ class EstimatorNode {
     if (outcome.estimator_reset) resetPropagator();
   }
 
+  // A newer frame is queued behind this one: processing this one would only make every later
+  // output later. Its IMU samples stay (they are queued separately), so the next frame's
+  // preintegration spans the gap.
+  void dropStaleFrame(const FrameInput& input) {
+    ++stale_frames_dropped_;
+    {
+      std::lock_guard<std::mutex> lock(health_mutex_);
+      health_.onStaleFrameDropped(input.arrival);
+    }
+    ROS_WARN_THROTTLE(5.0, "vins_estimator: falling behind: feature frame at t = %.3f dropped, a "
+                           "newer one is queued (%zu dropped so far)",
+                      input.frame.timestamp, stale_frames_dropped_);
+  }
+
   void reportClockJump(const InputOutcome& outcome, double stamp) {
     if (outcome.clock_jump <= 0.0) return;
     clock_shift_.store(loop_.clockShift());
@@ -299,6 +344,14 @@ class EstimatorNode {
                  : "estimator reset");
     loop_.restart();
     resetPropagator();
+  }
+
+  // Called by the loop as soon as a frame's window solve ends (inside Estimator::process).
+  void onSolved(int64_t stamp_ns, const BodyState& newest,
+                const std::optional<StateCovariance>& covariance) {
+    const Estimator& estimator = loop_.estimator();
+    publisher_.publishOdometry(stamp_ns, newest, covariance, estimator.extrinsicRotation(),
+                               estimator.extrinsicTranslation());
   }
 
   // Called by the loop right after each processed frame.
@@ -341,13 +394,24 @@ class EstimatorNode {
       return;
     }
     publisher_.publishFrame(frame, loop_);
+    {
+      std::lock_guard<std::mutex> lock(health_mutex_);
+      health_.setAttitudeOnly(false);
+    }
     std::lock_guard<std::mutex> lock(propagator_mutex_);
     propagator_.rebase(estimator.latestState());
+    propagated_covariance_ = estimator.latestCovariance();
   }
 
+  // Without a state to propagate, imu_propagate falls back to the IMU-only attitude.
   void resetPropagator() {
-    std::lock_guard<std::mutex> lock(propagator_mutex_);
-    propagator_.reset();
+    {
+      std::lock_guard<std::mutex> lock(propagator_mutex_);
+      propagator_.reset();
+      propagated_covariance_.reset();
+    }
+    std::lock_guard<std::mutex> lock(health_mutex_);
+    health_.setAttitudeOnly(true);
   }
 
   EstimatorParams params_;
@@ -356,6 +420,9 @@ class EstimatorNode {
 
   std::mutex propagator_mutex_;
   ImuPropagator propagator_;
+  std::optional<StateCovariance> propagated_covariance_;  // of the state propagated from
+  ImuAttitudeFilter attitude_filter_;   // IMU callback only
+  std::atomic<bool> attitude_only_published_{false};
   std::atomic<double> clock_shift_{0.0};  // the loop's clockShift(), for the IMU callback
 
   std::mutex health_mutex_;
@@ -369,10 +436,12 @@ class EstimatorNode {
   std::deque<Input> queue_;
   bool stopping_ = false;
   bool worker_waits_for_imu_ = false;  // set by the worker, under queue_mutex_
+  size_t queued_frames_ = 0;           // FrameInputs in queue_, under queue_mutex_
   static constexpr size_t kMaxUnhandledImu = 100;  // 0.5 s at 200 Hz
 
   size_t reported_write_failures_ = 0;   // worker thread
   size_t solve_failures_ = 0;            // worker thread
+  size_t stale_frames_dropped_ = 0;      // worker thread
   PerKindThrottle warning_throttle_;     // worker thread
   PerKindThrottle spike_throttle_;       // worker thread
 

@@ -47,8 +47,31 @@ EstimatorPublisher::EstimatorPublisher(ros::NodeHandle& private_nh, const Estima
   key_poses_pub_ = private_nh.advertise<visualization_msgs::Marker>("key_poses", kQueue);
   relocalization_path_pub_ = private_nh.advertise<nav_msgs::Path>("relocalization_path", kQueue);
   relo_relative_pose_pub_ = private_nh.advertise<nav_msgs::Odometry>("relo_relative_pose", kQueue);
-  path_.header.frame_id = "world";
-  relocalization_path_.header.frame_id = "world";
+  path_.header.frame_id = params_.frames.world;
+  relocalization_path_.header.frame_id = params_.frames.world;
+}
+
+TwistConvention EstimatorPublisher::twistConvention(bool has_angular_rate) const {
+  TwistConvention twist;
+  twist.linear_in_body_frame = params_.frames.twist_in_child_frame;
+  twist.has_angular_rate = has_angular_rate;
+  twist.gyro_noise_sigma = params_.gyr_n;
+  return twist;
+}
+
+void EstimatorPublisher::publishOdometry(int64_t stamp_ns, const BodyState& body,
+                                         const std::optional<StateCovariance>& covariance,
+                                         const Eigen::Matrix3d& R_bc,
+                                         const Eigen::Vector3d& t_bc) {
+  const ros::Time stamp = fromNanoseconds(stamp_ns);
+  nav_msgs::Odometry odometry =
+      odometryMsg(body, stamp, params_.frames.world, params_.frames.odometry_child,
+                  Eigen::Vector3d::Zero(), params_.frames.twist_in_child_frame);
+  if (covariance) {
+    setCovariance(odometryCovariance(body, *covariance, twistConvention(false)), &odometry);
+  }
+  odometry_pub_.publish(odometry);
+  publishTransforms(body, R_bc, t_bc, stamp);
 }
 
 void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const EstimationLoop& loop) {
@@ -59,12 +82,10 @@ void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const Estimat
   const Eigen::Matrix3d R_bc = estimator.extrinsicRotation();
   const Eigen::Vector3d t_bc = estimator.extrinsicTranslation();
 
-  const nav_msgs::Odometry odometry = odometryMsg(body, stamp, "world", "body");
-  odometry_pub_.publish(odometry);
-
   geometry_msgs::PoseStamped pose;
-  pose.header = odometry.header;
-  pose.pose = odometry.pose.pose;
+  pose.header.stamp = stamp;
+  pose.header.frame_id = params_.frames.world;
+  pose.pose = poseMsg(body.p, body.orientation());
   path_.header.stamp = stamp;
   path_.poses.push_back(pose);
   path_pub_.publish(path_);
@@ -84,8 +105,9 @@ void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const Estimat
 
   publishCamera(body, R_bc, t_bc, stamp);
   publishKeyPoses(estimator.windowStates(), stamp);
-  point_cloud_pub_.publish(worldPointCloud(estimator.windowPoints(), stamp));
-  history_cloud_pub_.publish(worldPointCloud(estimator.marginalizedPoints(), stamp));
+  point_cloud_pub_.publish(worldPointCloud(estimator.windowPoints(), stamp, params_.frames.world));
+  history_cloud_pub_.publish(
+      worldPointCloud(estimator.marginalizedPoints(), stamp, params_.frames.world));
   if (const std::optional<KeyframeOutput> keyframe = estimator.newKeyframe()) {
     publishKeyframe(*keyframe, loop);
   }
@@ -93,14 +115,31 @@ void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const Estimat
   BodyState extrinsic;
   extrinsic.p = t_bc;
   extrinsic.R = R_bc;
-  extrinsic_pub_.publish(odometryMsg(extrinsic, stamp, "body", "camera"));
-  publishTransforms(body, R_bc, t_bc, stamp);
+  extrinsic_pub_.publish(
+      odometryMsg(extrinsic, stamp, params_.frames.body, params_.frames.camera));
 }
 
 void EstimatorPublisher::publishPropagated(const BodyState& state,
-                                           const Eigen::Vector3d& angular_velocity) {
-  imu_propagate_pub_.publish(
-      odometryMsg(state, fromSeconds(state.timestamp), "world", "body", angular_velocity));
+                                           const Eigen::Vector3d& angular_velocity,
+                                           const std::optional<StateCovariance>& covariance) {
+  nav_msgs::Odometry msg =
+      odometryMsg(state, fromSeconds(state.timestamp), params_.frames.world,
+                  params_.frames.odometry_child, angular_velocity,
+                  params_.frames.twist_in_child_frame);
+  if (covariance) setCovariance(odometryCovariance(state, *covariance, twistConvention(true)), &msg);
+  imu_propagate_pub_.publish(msg);
+}
+
+void EstimatorPublisher::publishAttitudeOnly(double stamp, const Eigen::Quaterniond& orientation,
+                                             const Eigen::Vector3d& angular_velocity,
+                                             double tilt_sigma) {
+  BodyState state;
+  state.R = orientation.toRotationMatrix();
+  nav_msgs::Odometry msg = odometryMsg(state, fromSeconds(stamp), params_.frames.world,
+                                       params_.frames.odometry_child, angular_velocity,
+                                       params_.frames.twist_in_child_frame);
+  setCovariance(attitudeOnlyCovariance(tilt_sigma, twistConvention(true)), &msg);
+  imu_propagate_pub_.publish(msg);
 }
 
 void EstimatorPublisher::publishCamera(const BodyState& body, const Eigen::Matrix3d& R_bc,
@@ -108,18 +147,20 @@ void EstimatorPublisher::publishCamera(const BodyState& body, const Eigen::Matri
   BodyState camera;
   camera.p = body.p + body.R * t_bc;
   camera.R = body.R * R_bc;
-  camera_pose_pub_.publish(odometryMsg(camera, stamp, "world", "camera"));
+  camera_pose_pub_.publish(odometryMsg(camera, stamp, params_.frames.world, params_.frames.camera));
   FrustumStyle style;
   style.size = params_.visualize_camera_size;
   style.aspect = static_cast<double>(params_.image_width) / params_.image_height;
-  camera_pose_visual_pub_.publish(cameraFrustumMarkers(camera.p, camera.orientation(), style, stamp));
+  camera_pose_visual_pub_.publish(
+      cameraFrustumMarkers(camera.p, camera.orientation(), style, stamp, params_.frames.world));
 }
 
 void EstimatorPublisher::publishKeyPoses(const std::vector<BodyState>& window,
                                          const ros::Time& stamp) {
   std::vector<Eigen::Vector3d> positions;
   for (const BodyState& s : window) positions.push_back(s.p);
-  key_poses_pub_.publish(sphereListMarker(positions, "key_poses", 0.05, stamp));
+  key_poses_pub_.publish(
+      sphereListMarker(positions, "key_poses", 0.05, stamp, params_.frames.world));
 }
 
 void EstimatorPublisher::publishKeyframe(const KeyframeOutput& keyframe,
@@ -127,15 +168,17 @@ void EstimatorPublisher::publishKeyframe(const KeyframeOutput& keyframe,
   // The keyframe's state is on the IMU clock; its message carries the image stamp.
   const double image_time = keyframe.state.timestamp - loop.estimator().timeOffset();
   const ros::Time stamp = fromNanoseconds(loop.stampNsOf(image_time));
-  keyframe_pose_pub_.publish(odometryMsg(keyframe.state, stamp, "world", "body"));
-  keyframe_point_pub_.publish(keyframePointCloud(keyframe, stamp));
+  keyframe_pose_pub_.publish(
+      odometryMsg(keyframe.state, stamp, params_.frames.world, params_.frames.body));
+  keyframe_point_pub_.publish(keyframePointCloud(keyframe, stamp, params_.frames.world));
 }
 
 void EstimatorPublisher::publishTransforms(const BodyState& body, const Eigen::Matrix3d& R_bc,
                                            const Eigen::Vector3d& t_bc, const ros::Time& stamp) {
-  tf_broadcaster_.sendTransform(transformMsg(body.p, body.orientation(), stamp, "world", "body"));
-  tf_broadcaster_.sendTransform(
-      transformMsg(t_bc, Eigen::Quaterniond(R_bc), stamp, "body", "camera"));
+  tf_broadcaster_.sendTransform(transformMsg(body.p, body.orientation(), stamp,
+                                             params_.frames.world, params_.frames.body));
+  tf_broadcaster_.sendTransform(transformMsg(t_bc, Eigen::Quaterniond(R_bc), stamp,
+                                             params_.frames.body, params_.frames.camera));
 }
 
 }  // namespace ros_io

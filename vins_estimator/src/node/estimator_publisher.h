@@ -1,6 +1,7 @@
 // Publishes what the estimator knows after a frame on the original's topics (under the node's
-// private namespace, i.e. /vins_estimator/...), plus tf world -> body -> camera. State topics are
-// only published once the estimator is initialized.
+// private namespace, i.e. /vins_estimator/...), plus tf world -> body -> camera (frame names from
+// the config, OutputFrames). State topics are only published once the estimator is initialized;
+// before that imu_propagate carries the IMU-only attitude, its position and yaw marked unknown.
 #pragma once
 
 #include <nav_msgs/Path.h>
@@ -8,6 +9,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include "vins_estimator/estimation_loop.h"
+#include "vins_estimator/output/odometry_covariance.h"
 
 namespace vins_estimator {
 namespace ros_io {
@@ -20,9 +22,19 @@ class EstimatorPublisher {
   // keyframe_pose / keyframe_point (when the frame made a keyframe), extrinsic, tf;
   // relo_relative_pose when the frame's solve used a relocalization match, and from the first
   // one on relocalization_path (the odometry moved by the latest drift correction).
+  // Everything but odometry and its tf, which publishOdometry sent as soon as the solve ended.
   void publishFrame(const ProcessedFrame& frame, const EstimationLoop& loop);
-  // imu_propagate: the IMU-rate state.
-  void publishPropagated(const BodyState& state, const Eigen::Vector3d& angular_velocity);
+  // odometry and tf world -> body -> camera of a solved frame, with its covariance (zero when
+  // the solve gave none).
+  void publishOdometry(int64_t stamp_ns, const BodyState& body,
+                       const std::optional<StateCovariance>& covariance, const Eigen::Matrix3d& R_bc,
+                       const Eigen::Vector3d& t_bc);
+  // imu_propagate: the IMU-rate state, with the covariance of the state it was propagated from.
+  void publishPropagated(const BodyState& state, const Eigen::Vector3d& angular_velocity,
+                         const std::optional<StateCovariance>& covariance);
+  // imu_propagate before the first initialization: attitude only (ImuAttitudeFilter).
+  void publishAttitudeOnly(double stamp, const Eigen::Quaterniond& orientation,
+                           const Eigen::Vector3d& angular_velocity, double tilt_sigma);
 
  private:
   void publishCamera(const BodyState& body, const Eigen::Matrix3d& R_bc,
@@ -31,6 +43,7 @@ class EstimatorPublisher {
   void publishKeyframe(const KeyframeOutput& keyframe, const EstimationLoop& loop);
   void publishTransforms(const BodyState& body, const Eigen::Matrix3d& R_bc,
                          const Eigen::Vector3d& t_bc, const ros::Time& stamp);
+  TwistConvention twistConvention(bool has_angular_rate) const;
 
   EstimatorParams params_;
   ros::Publisher odometry_pub_, path_pub_, point_cloud_pub_, history_cloud_pub_;

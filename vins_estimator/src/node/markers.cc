@@ -63,10 +63,10 @@ visualization_msgs::MarkerArray cameraFrustumMarkers(const Eigen::Vector3d& p_wc
 
 visualization_msgs::Marker sphereListMarker(const std::vector<Eigen::Vector3d>& positions,
                                             const std::string& ns, double diameter,
-                                            const ros::Time& stamp) {
+                                            const ros::Time& stamp, const std::string& frame_id) {
   visualization_msgs::Marker spheres;
   spheres.header.stamp = stamp;
-  spheres.header.frame_id = "world";
+  spheres.header.frame_id = frame_id;
   spheres.ns = ns;
   spheres.id = 0;
   spheres.type = visualization_msgs::Marker::SPHERE_LIST;

@@ -145,26 +145,37 @@ geometry_msgs::Pose poseMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& 
 
 nav_msgs::Odometry odometryMsg(const BodyState& state, const ros::Time& stamp,
                                const std::string& frame_id, const std::string& child_frame_id,
-                               const Eigen::Vector3d& angular_velocity) {
+                               const Eigen::Vector3d& angular_velocity,
+                               bool linear_velocity_in_body) {
   nav_msgs::Odometry odometry;
   odometry.header.stamp = stamp;
   odometry.header.frame_id = frame_id;
   odometry.child_frame_id = child_frame_id;
   odometry.pose.pose = poseMsg(state.p, state.orientation());
-  odometry.twist.twist.linear.x = state.v.x();
-  odometry.twist.twist.linear.y = state.v.y();
-  odometry.twist.twist.linear.z = state.v.z();
+  const Eigen::Vector3d v = linear_velocity_in_body ? state.R.transpose() * state.v : state.v;
+  odometry.twist.twist.linear.x = v.x();
+  odometry.twist.twist.linear.y = v.y();
+  odometry.twist.twist.linear.z = v.z();
   odometry.twist.twist.angular.x = angular_velocity.x();
   odometry.twist.twist.angular.y = angular_velocity.y();
   odometry.twist.twist.angular.z = angular_velocity.z();
   return odometry;
 }
 
+void setCovariance(const OdometryCovariance& covariance, nav_msgs::Odometry* msg) {
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) {
+      msg->pose.covariance[6 * r + c] = covariance.pose(r, c);
+      msg->twist.covariance[6 * r + c] = covariance.twist(r, c);
+    }
+  }
+}
+
 sensor_msgs::PointCloud worldPointCloud(const std::vector<Eigen::Vector3d>& points,
-                                        const ros::Time& stamp) {
+                                        const ros::Time& stamp, const std::string& frame_id) {
   sensor_msgs::PointCloud msg;
   msg.header.stamp = stamp;
-  msg.header.frame_id = "world";
+  msg.header.frame_id = frame_id;
   msg.points.reserve(points.size());
   for (const Eigen::Vector3d& w : points) {
     geometry_msgs::Point32 p;
@@ -176,10 +187,11 @@ sensor_msgs::PointCloud worldPointCloud(const std::vector<Eigen::Vector3d>& poin
   return msg;
 }
 
-sensor_msgs::PointCloud keyframePointCloud(const KeyframeOutput& keyframe, const ros::Time& stamp) {
+sensor_msgs::PointCloud keyframePointCloud(const KeyframeOutput& keyframe, const ros::Time& stamp,
+                                           const std::string& frame_id) {
   sensor_msgs::PointCloud msg;
   msg.header.stamp = stamp;
-  msg.header.frame_id = "world";
+  msg.header.frame_id = frame_id;
   msg.points.reserve(keyframe.points.size());
   msg.channels.reserve(keyframe.points.size());
   for (const KeyframePoint& kp : keyframe.points) {

@@ -19,6 +19,7 @@
 #include "vins_estimator/ros_io/message_conversion.h"
 #include "offline/bounded_queue.h"
 #include "vins_estimator/offline/command_line.h"
+#include "vins_estimator/output/covariance_io.h"
 
 namespace vins_estimator {
 namespace offline {
@@ -101,6 +102,13 @@ BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
                  "# attempt,<bag s>,refused|accepted,<message>\n"
                  "# window,<bag s>,<frame image stamp s>,px,py,pz,qw,qx,qy,qz,vx,vy,vz\n");
   }
+  if (!options.covariance_log.empty()) {
+    covariance_log_.reset(std::fopen(options.covariance_log.c_str(), "w"));
+    if (!covariance_log_) {
+      throw std::runtime_error("cannot write the covariance log '" + options.covariance_log + "'");
+    }
+    std::fprintf(covariance_log_.get(), "%s\n", covarianceCsvHeader().c_str());
+  }
   loop_ = std::make_unique<EstimationLoop>(
       estimator_params_,
       [this](const ProcessedFrame& frame, const Estimator& estimator) { onFrame(frame, estimator); });
@@ -137,6 +145,12 @@ void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator)
     ++summary_.initialization_refusals;
   }
   if (initialization_log_) logInitialization(frame, estimator);
+  if (covariance_log_ && estimator.initialized()) {
+    if (const std::optional<StateCovariance> covariance = estimator.latestCovariance()) {
+      std::fprintf(covariance_log_.get(), "%s\n",
+                   covarianceCsvLine(frame.stamp_ns, *covariance).c_str());
+    }
+  }
   if (!frame.report.solve_failure.empty()) {
     ++summary_.solve_failures;
     char stamp[64];

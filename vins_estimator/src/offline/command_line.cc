@@ -21,6 +21,7 @@ void printUsage(const std::string& program, const std::string& outputs,
   std::fprintf(out,
                "usage: %s <config.yaml> <bag> [--output-dir D] [--vins-folder F]\n"
                "%s[--wall-clock-budget] [--single-thread] [--progress S] [--initialization-log F]\n"
+               "%s[--covariance-log F]\n"
                "  --output-dir D        write %s there instead of the config's output_path\n"
                "  --vins-folder F       folder holding config/fisheye_mask.jpg and support_files/ "
                "(default: two folders above the config's if it has config/ or support_files/, "
@@ -31,8 +32,10 @@ void printUsage(const std::string& program, const std::string& outputs,
                "  --progress S          a progress line every S seconds of bag (0: none; "
                "default 10)\n"
                "  --initialization-log F  CSV of the initialization attempts (reasons) and the "
-               "accepted windows' states\n",
-               program.c_str(), indent.c_str(), outputs.c_str());
+               "accepted windows' states\n"
+               "  --covariance-log F    CSV of each frame's state covariance (what the node "
+               "publishes with odometry)\n",
+               program.c_str(), indent.c_str(), indent.c_str(), outputs.c_str());
   if (!extra_flags.empty()) std::fprintf(out, "%s%s\n", indent.c_str(), extra_flags.c_str() + 1);
   for (const ValueOption& option : extra) {
     std::fprintf(out, "  %s %s  %s\n", option.flag.c_str(), option.metavar.c_str(),
@@ -66,7 +69,7 @@ CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::stri
       }
       *own->value = argv[++i];
     } else if (arg == "--output-dir" || arg == "--vins-folder" || arg == "--progress" ||
-        arg == "--initialization-log") {
+        arg == "--initialization-log" || arg == "--covariance-log") {
       if (!has_value) {
         std::fprintf(err, "%s: %s needs a value\n", program.c_str(), arg.c_str());
         return CommandLineOutcome::kError;
@@ -78,6 +81,8 @@ CommandLineOutcome parseBagRunCommandLine(int argc, char** argv, const std::stri
         options->vins_folder = value;
       } else if (arg == "--initialization-log") {
         options->initialization_log = value;
+      } else if (arg == "--covariance-log") {
+        options->covariance_log = value;
       } else {
         char* end = nullptr;
         options->progress_interval = std::strtod(value.c_str(), &end);

@@ -118,6 +118,12 @@ void HealthMonitor::onFrame(double arrival, const InputOutcome& outcome, size_t 
   }
 }
 
+void HealthMonitor::onStaleFrameDropped(double arrival) {
+  frame_arrivals_.push_back(arrival);  // it arrived: not a gap in the stream
+  trim(frame_arrivals_, arrival);
+  note(arrival, "stale frames dropped (estimator behind)");
+}
+
 void HealthMonitor::onRestart(double arrival) {
   note(arrival, "tracker restarts", /*input=*/false);
 }
@@ -209,8 +215,14 @@ std::vector<HealthStatus> HealthMonitor::report(double now) const {
     init.message = std::string(initializations_ > 0 ? "re-initializing" : "initializing") +
                    " for " + fixed(now - uninitialized_since_, 1) + " s" +
                    (init_message_.empty() ? "" : ": " + init_message_);
+    if (attitude_only_) {
+      init.message += "; imu_propagate: attitude only (position and yaw unknown)";
+    }
   }
   init.values = {{"initialized", initialized_ ? "yes" : "no"},
+                 {"output", initialized_     ? "visual-inertial state"
+                            : attitude_only_ ? "attitude only (IMU; position and yaw unknown)"
+                                             : "none"},
                  {"initializations", std::to_string(initializations_)},
                  {"last message", init_message_}};
   out.push_back(init);

@@ -62,6 +62,10 @@ struct BagRunOptions {
   // and, for each accepted one, the window's states (for scoring scale and gravity against
   // ground truth: support_files/scripts/score_initialization.py).
   std::string initialization_log;
+  // When set: a CSV with one line per initialized frame, its image stamp and the marginal
+  // covariance of its state (covariance_io.h), for consistency checks against ground truth
+  // (support_files/scripts/measure_covariance_consistency.py).
+  std::string covariance_log;
   std::FILE* log = stderr;          // progress and warnings
   // Called on the estimator thread, in bag order, for every new keyframe (empty: images are not
   // kept and the run is exactly the plain VIO run). Exceptions end the run.
@@ -129,6 +133,7 @@ class BagRunner {
   // frame two before the newest processed one; frames may wait for IMU data before processing).
   std::deque<std::pair<int64_t, cv_bridge::CvImageConstPtr>> recent_images_;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> initialization_log_{nullptr, &std::fclose};
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> covariance_log_{nullptr, &std::fclose};
 };
 
 }  // namespace offline

@@ -48,6 +48,11 @@ class HealthMonitor {
   // `points`: the features the tracker sent in the frame.
   void onFrame(double arrival, const InputOutcome& outcome, size_t points);
   void onRestart(double arrival);
+  // A feature frame skipped unprocessed because a newer one was already queued (the estimator
+  // fell behind: the newest frame wins).
+  void onStaleFrameDropped(double arrival);
+  // imu_propagate carries the IMU-only attitude (no visual-inertial state yet).
+  void setAttitudeOnly(bool attitude_only) { attitude_only_ = attitude_only; }
   // After each processed frame (the loop's callback).
   void onProcessedFrame(double arrival, const ProcessedFrame& frame, const Estimator& estimator);
 
@@ -78,6 +83,7 @@ class HealthMonitor {
   double last_imu_gap_ = 0.0;
   double last_clock_jump_ = 0.0;
   bool initialized_ = false;
+  bool attitude_only_ = false;
   double initialized_since_ = -std::numeric_limits<double>::infinity();
   double uninitialized_since_ = -std::numeric_limits<double>::infinity();
   size_t initializations_ = 0;

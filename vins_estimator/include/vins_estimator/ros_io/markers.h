@@ -32,7 +32,8 @@ visualization_msgs::MarkerArray cameraFrustumMarkers(const Eigen::Vector3d& p_wc
 // One red SPHERE_LIST marker (id 0, namespace `ns`) in the world frame, spheres of `diameter` m.
 visualization_msgs::Marker sphereListMarker(const std::vector<Eigen::Vector3d>& positions,
                                             const std::string& ns, double diameter,
-                                            const ros::Time& stamp);
+                                            const ros::Time& stamp,
+                                            const std::string& frame_id = "world");
 
 }  // namespace ros_io
 }  // namespace vins_estimator

@@ -16,6 +16,7 @@
 
 #include "vins_estimator/estimator_outputs.h"
 #include "vins_estimator/measurements.h"
+#include "vins_estimator/output/odometry_covariance.h"
 #include "vins_estimator/relocalization.h"
 
 namespace vins_estimator {
@@ -43,19 +44,26 @@ ros::Time fromSeconds(double seconds);
 
 geometry_msgs::Pose poseMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
 
-// Odometry of `state` in `frame_id`; twist.linear = world velocity, twist.angular = body rate.
+// Odometry of `state` in `frame_id`; twist.linear = world velocity (body velocity with
+// `linear_velocity_in_body`), twist.angular = body rate. Covariances zero (setCovariance).
 nav_msgs::Odometry odometryMsg(const BodyState& state, const ros::Time& stamp,
                                const std::string& frame_id, const std::string& child_frame_id,
-                               const Eigen::Vector3d& angular_velocity = Eigen::Vector3d::Zero());
+                               const Eigen::Vector3d& angular_velocity = Eigen::Vector3d::Zero(),
+                               bool linear_velocity_in_body = false);
+
+// Writes the pose and twist covariance (row-major 6 x 6, ROS order) into `msg`.
+void setCovariance(const OdometryCovariance& covariance, nav_msgs::Odometry* msg);
 
 // Plain cloud of world points (point_cloud, history_cloud).
 sensor_msgs::PointCloud worldPointCloud(const std::vector<Eigen::Vector3d>& points,
-                                        const ros::Time& stamp);
+                                        const ros::Time& stamp,
+                                        const std::string& frame_id = "world");
 
 // keyframe_point, the original's layout that the pose graph reads: points[i] = world position of
 // feature i; channels[i] (one channel per point) holds values [x, y, u, v, feature_id]: its
 // normalized-plane and pixel observation in the keyframe and its id.
-sensor_msgs::PointCloud keyframePointCloud(const KeyframeOutput& keyframe, const ros::Time& stamp);
+sensor_msgs::PointCloud keyframePointCloud(const KeyframeOutput& keyframe, const ros::Time& stamp,
+                                           const std::string& frame_id = "world");
 
 // /pose_graph/match_points (the original's relocalization message): header.stamp = the current
 // keyframe's image stamp, points[i] = (old keyframe normalized x, y, current feature id),
