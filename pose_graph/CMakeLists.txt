@@ -3,7 +3,7 @@ project(pose_graph)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs cv_bridge
-  camera_model vins_estimator message_generation)
+  tf2_ros camera_model vins_estimator message_generation)
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
@@ -16,7 +16,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES pose_graph_core
   CATKIN_DEPENDS roscpp std_msgs std_srvs sensor_msgs nav_msgs geometry_msgs visualization_msgs
-    cv_bridge camera_model vins_estimator message_runtime
+    cv_bridge tf2_ros camera_model vins_estimator message_runtime
 )
 
 # ---------------------------------------------------------------------------------------------

@@ -125,10 +125,17 @@ if(CATKIN_ENABLE_TESTING)
   set(_vins_euroc_config ${VINS_REPO_DIR}/config/euroc/euroc_config.yaml)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_vins_euroc_config})
   file(READ ${_vins_euroc_config} _vins_euroc_config_text)
-  foreach(rostest_name euroc_launch bad_input fault_suite)
+  set(_vins_rep105_config ${VINS_REPO_DIR}/config/euroc/euroc_rep105_config.yaml)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_vins_rep105_config})
+  file(READ ${_vins_rep105_config} _vins_rep105_config_text)
+  foreach(rostest_name euroc_launch bad_input fault_suite rep105_launch)
+    set(_vins_source_text "${_vins_euroc_config_text}")
+    if(rostest_name STREQUAL "rep105_launch")
+      set(_vins_source_text "${_vins_rep105_config_text}")
+    endif()
     string(REGEX REPLACE "output_path: *\"[^\"]*\""
       "output_path: \"${VINS_ROSTEST_DIR}/${rostest_name}_output/\""
-      _vins_rostest_config_text "${_vins_euroc_config_text}")
+      _vins_rostest_config_text "${_vins_source_text}")
     # euroc.launch starts the pose graph too: it saves its graph on exit.
     string(REGEX REPLACE "pose_graph_save_path: *\"[^\"]*\""
       "pose_graph_save_path: \"${VINS_ROSTEST_DIR}/${rostest_name}_output/pose_graph/\""
@@ -144,6 +151,9 @@ if(CATKIN_ENABLE_TESTING)
     "offline_exe: \"${CATKIN_DEVEL_PREFIX}/lib/vins_estimator/vins_offline\"\n")
   add_rostest(test/euroc_launch.test ARGS dir:=${VINS_ROSTEST_DIR}
     DEPENDENCIES vins_estimator_node vins_offline feature_tracker_node)
+  # launch/euroc_rep105.launch: the frames of a REP 105 tf tree (map -> odom -> base_link).
+  add_rostest(test/rep105_launch.test ARGS dir:=${VINS_ROSTEST_DIR}
+    DEPENDENCIES vins_estimator_node feature_tracker_node pose_graph_node)
   add_rostest(test/bad_input.test ARGS dir:=${VINS_ROSTEST_DIR}
     DEPENDENCIES vins_estimator_node feature_tracker_node)
   # The fault-injection suite through euroc.launch at 1x (~8 min: 19 bags of 20 s).

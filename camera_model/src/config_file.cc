@@ -109,6 +109,14 @@ std::string ConfigFile::getString(const std::string& key,
   return has(key) ? getString(key) : default_value;
 }
 
+std::string ConfigFile::getFrameId(const std::string& key, const std::string& default_value) const {
+  const std::string id = getString(key, default_value);
+  if (id.empty()) fail(key, "must not be empty");
+  if (id.front() == '/') fail(key, "must not start with '/' (tf2 frame ids do not)");
+  if (id.find_first_of(" \t\n") != std::string::npos) fail(key, "must not contain spaces");
+  return id;
+}
+
 double ConfigFile::getDoubleInRange(const std::string& key, double min_value,
                                     double max_value) const {
   const double value = getDouble(key);

@@ -68,6 +68,9 @@ PoseGraphParams loadPoseGraphParams(const std::string& config_file) {
   p.visualize_camera_size = cfg.getDoubleInRange("visualize_camera_size", 0.0, 100.0);
   p.image_topic = cfg.getString("image_topic");
   if (p.image_topic.empty()) cfg.fail("image_topic", "must not be empty");
+  p.odom_frame_id = cfg.getFrameId("world_frame_id", p.odom_frame_id);
+  p.map_frame_id = cfg.getFrameId("map_frame_id", p.odom_frame_id);
+  p.twist_in_child_frame = cfg.getBool("odometry_twist_in_child_frame", false);
 
   p.camera = camera_model::loadCameraFromYaml(config_file);
 

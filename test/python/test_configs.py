@@ -1,6 +1,7 @@
 """The shipped configs: euroc_config_no_extrinsic.yaml (for euroc_no_extrinsic_param.launch) must
-stay euroc_config.yaml with an unknown extrinsic, so a change to one config cannot silently miss
-the other; and every config a launch file names exists."""
+stay euroc_config.yaml with an unknown extrinsic, and euroc_rep105_config.yaml (for
+euroc_rep105.launch) euroc_config.yaml with REP 105 frame names, so a change to one config cannot
+silently miss the others; and every config a launch file names exists."""
 import os
 import re
 import subprocess
@@ -39,6 +40,20 @@ def test_no_extrinsic_config_differs_only_in_the_extrinsic():
         sorted(differing - EXTRINSIC_KEYS))
     assert with_extrinsic["estimate_extrinsic"] == 0
     assert without["estimate_extrinsic"] == 2
+
+
+FRAME_KEYS = {"world_frame_id", "body_frame_id", "camera_frame_id",
+              "odometry_twist_in_child_frame", "map_frame_id"}
+
+
+def test_rep105_config_differs_only_in_the_frames():
+    plain = read_config("euroc_config.yaml")
+    rep105 = read_config("euroc_rep105_config.yaml")
+    assert set(rep105) - set(plain) == FRAME_KEYS
+    differing = {k for k in plain if plain[k] != rep105[k]}
+    assert not differing, "configs differ beyond the frames: %s" % sorted(differing)
+    assert (rep105["world_frame_id"], rep105["body_frame_id"], rep105["map_frame_id"]) == (
+        "odom", "base_link", "map")
 
 
 def test_launch_files_name_existing_configs():

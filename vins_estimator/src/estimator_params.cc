@@ -26,16 +26,6 @@ void prepareOutputFolder(const camera_model::ConfigFile& cfg, const std::string&
   fs::remove(probe, ec);
 }
 
-// A tf frame id: not empty, no whitespace, no leading '/' (tf2 refuses those).
-std::string frameId(const camera_model::ConfigFile& cfg, const std::string& key,
-                    const std::string& fallback) {
-  const std::string id = cfg.getString(key, fallback);
-  if (id.empty()) cfg.fail(key, "must not be empty");
-  if (id.front() == '/') cfg.fail(key, "must not start with '/' (tf2 frame ids do not)");
-  if (id.find_first_of(" \t\n") != std::string::npos) cfg.fail(key, "must not contain spaces");
-  return id;
-}
-
 Eigen::Matrix3d orthonormalized(const Eigen::Matrix3d& R) {
   return Eigen::Quaterniond(R).normalized().toRotationMatrix();
 }
@@ -106,10 +96,10 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
   p.rolling_shutter_tr = p.rolling_shutter ? cfg.getDoubleInRange("rolling_shutter_tr", 0.0, 1.0)
                                            : cfg.getDouble("rolling_shutter_tr", 0.0);
 
-  p.frames.world = frameId(cfg, "world_frame_id", p.frames.world);
-  p.frames.body = frameId(cfg, "body_frame_id", p.frames.body);
-  p.frames.camera = frameId(cfg, "camera_frame_id", p.frames.camera);
-  p.frames.odometry_child = frameId(cfg, "odometry_child_frame_id", p.frames.body);
+  p.frames.world = cfg.getFrameId("world_frame_id", p.frames.world);
+  p.frames.body = cfg.getFrameId("body_frame_id", p.frames.body);
+  p.frames.camera = cfg.getFrameId("camera_frame_id", p.frames.camera);
+  p.frames.odometry_child = cfg.getFrameId("odometry_child_frame_id", p.frames.body);
   if (p.frames.world == p.frames.body || p.frames.world == p.frames.camera ||
       p.frames.body == p.frames.camera) {
     cfg.fail("world_frame_id", "world_frame_id, body_frame_id and camera_frame_id must differ");

@@ -378,7 +378,8 @@ void SchurDoglegSolver::addProvidedHessian(const ResidualBlock& rb) {
   }
 }
 
-bool SchurDoglegSolver::factorizeReducedSystem(double mu, const SchurDoglegOptions& options) {
+bool SchurDoglegSolver::factorizeReducedSystem(double mu, const SchurDoglegOptions& options,
+                                               const std::vector<TangentInformation>& added) {
   // [H_cc + mu D_c, W; W^T, H_ll + mu D_l] [dc; dl] = -[g_c; g_l]; the inverse depths are
   // eliminated: (H_cc + mu D_c - W diag(d)^-1 W^T) dc = -g_c + W diag(d)^-1 g_l.
   reduced_ = H_cc_;
@@ -400,6 +401,10 @@ bool SchurDoglegSolver::factorizeReducedSystem(double mu, const SchurDoglegOptio
       for (int i = 0; i < block.size; ++i) reduced_rhs_(block.offset + i) += rhs_weight * wa[i];
     }
     normal_equations::subtractScaledOuterProduct(w, lm.blocks, inverse, reduced_.data(), ld);
+  }
+  for (const TangentInformation& info : added) {
+    const Block& b = blocks_[index_.at(info.block)];
+    reduced_.block(b.offset, b.offset, b.tangent_size, b.tangent_size) += info.information;
   }
   // Factorized in place (upper factor U, reduced = U^T U): reduced_ is rebuilt for every solve.
   const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Upper> llt(reduced_);
@@ -635,21 +640,28 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
 }
 
 bool SchurDoglegSolver::marginalCovariance(const std::vector<const double*>& blocks,
-                                           Eigen::MatrixXd* covariance) {
+                                           Eigen::MatrixXd* covariance,
+                                           const std::vector<TangentInformation>& added) {
   if (!has_solution_linearization_ || camera_size_ == 0) return false;
+  const auto is_free = [&](const double* x) {
+    const auto it = index_.find(x);
+    return it != index_.end() && !blocks_[it->second].eliminated && !blocks_[it->second].constant;
+  };
   int size = 0;
   for (const double* x : blocks) {
-    const auto it = index_.find(x);
-    if (it == index_.end() || blocks_[it->second].eliminated || blocks_[it->second].constant) {
-      return false;
-    }
-    size += blocks_[it->second].tangent_size;
+    if (!is_free(x)) return false;
+    size += blocks_[index_.at(x)].tangent_size;
+  }
+  for (const TangentInformation& info : added) {
+    if (!is_free(info.block)) return false;
+    const int n = blocks_[index_.at(info.block)].tangent_size;
+    if (info.information.rows() != n || info.information.cols() != n) return false;
   }
   // At the solution's own linearization and without the solver's damping: mu D is tiny next to
   // the largest curvatures, but not next to the weakest (the nearly unobservable directions,
   // whose variance is the point here).
   buildNormalEquations();
-  if (!factorizeReducedSystem(0.0, SchurDoglegOptions())) return false;
+  if (!factorizeReducedSystem(0.0, SchurDoglegOptions(), added)) return false;
   // S = U^T U is the information of the camera side with the landmarks eliminated (the Schur
   // complement is exactly their marginalization), so the wanted block of S^-1 is
   // E^T U^-1 U^-T E = X^T X with U^T X = E, E selecting the blocks' columns.

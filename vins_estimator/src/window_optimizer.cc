@@ -67,6 +67,43 @@ void WindowOptimizer::clearPrior() {
   prior_.reset();
   prior_blocks_.clear();
   accel_bias_prior_.reset();
+  anchor_ = GaugeAnchor();
+  next_anchor_.reset();
+}
+
+namespace {
+Eigen::Matrix3d poseRotation(const double* pose) {
+  return Eigen::Quaterniond(pose[6], pose[3], pose[4], pose[5]).normalized().toRotationMatrix();
+}
+}  // namespace
+
+std::optional<Eigen::Matrix<double, kImuStateSize, kImuStateSize>>
+WindowOptimizer::newestCovariance(WindowProblem& problem, int newest) {
+  next_anchor_.reset();
+  // The gauge prior on frame 0: its position, and its yaw, i.e. the rotation about the world's
+  // z axis, which in the body-frame tangent (R Exp(dtheta)) is the direction R^T z.
+  const Eigen::Vector3d yaw_axis_0 = poseRotation(pose_blocks_[0]).transpose().col(2);
+  TangentInformation gauge{pose_blocks_[0], Eigen::MatrixXd::Zero(kPoseTangentSize, kPoseTangentSize)};
+  gauge.information.topLeftCorner<3, 3>() = anchor_.position_covariance.inverse();
+  gauge.information.bottomRightCorner<3, 3>() =
+      yaw_axis_0 * yaw_axis_0.transpose() / anchor_.yaw_variance;
+  std::vector<const double*> blocks = {pose_blocks_[newest], speed_bias_blocks_[newest]};
+  const bool with_next_oldest = newest >= 2;
+  if (with_next_oldest) blocks.push_back(pose_blocks_[1]);
+  Eigen::MatrixXd covariance;
+  if (!problem.marginalCovariance(blocks, {gauge}, &covariance) ||
+      covariance.rows() != kImuStateSize + (with_next_oldest ? kPoseTangentSize : 0)) {
+    return std::nullopt;
+  }
+  if (with_next_oldest) {
+    const Eigen::Vector3d yaw_axis_1 = poseRotation(pose_blocks_[1]).transpose().col(2);
+    GaugeAnchor next;
+    next.position_covariance = covariance.block<3, 3>(kImuStateSize, kImuStateSize);
+    next.yaw_variance =
+        yaw_axis_1.dot(covariance.block<3, 3>(kImuStateSize + 3, kImuStateSize + 3) * yaw_axis_1);
+    if (next.yaw_variance > 0.0 && next.position_covariance.allFinite()) next_anchor_ = next;
+  }
+  return covariance.topLeftCorner<kImuStateSize, kImuStateSize>();
 }
 
 std::shared_ptr<ceres::CostFunction> WindowOptimizer::makeVisualFactor(
@@ -222,12 +259,7 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
   result.message = outcome.message;
   result.failure = outcome.failure;
   if (result.usable) {
-    Eigen::MatrixXd covariance;
-    if (problem->marginalCovariance({pose_blocks_[newest], speed_bias_blocks_[newest]},
-                                    &covariance) &&
-        covariance.rows() == kImuStateSize) {
-      result.newest_covariance = covariance;
-    }
+    result.newest_covariance = newestCovariance(*problem, newest);
     // The old keyframe relative to the matched frame, before the gauge fix moves the window.
     Eigen::Isometry3d old_in_frame = Eigen::Isometry3d::Identity();
     if (relocalizing) {
@@ -273,6 +305,9 @@ void WindowOptimizer::marginalizeOldest(SlidingWindow& window, const FeatureMana
   }
   // Linearize at the states as they are now (after the gauge fix of the last solve).
   window.writeParameterBlocks();
+  // Frame 1 becomes the oldest: the uncertainty it had is now the anchor's.
+  if (next_anchor_) anchor_ = *next_anchor_;
+  next_anchor_.reset();
   auto info = std::make_unique<MarginalizationInfo>(options_.num_threads);
   double* pose0 = pose_blocks_[0];
   double* speed_bias0 = speed_bias_blocks_[0];

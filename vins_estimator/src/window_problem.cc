@@ -70,9 +70,54 @@ class CeresWindowProblem : public WindowProblem {
   }
 
   bool marginalCovariance(const std::vector<const double*>& blocks,
+                          const std::vector<TangentInformation>& added,
                           Eigen::MatrixXd* covariance) override {
     // Ceres' own estimate (sparse QR of the whole Jacobian): costly, but this solver is the
-    // comparison path, not the default.
+    // comparison path, not the default. The added information joins as residuals whose
+    // Jacobian is its square root, for the estimate only.
+    std::vector<std::unique_ptr<ceres::CostFunction>> added_costs;
+    std::vector<ceres::ResidualBlockId> added_ids;
+    for (const TangentInformation& info : added) {
+      added_costs.push_back(std::make_unique<InformationSquareRoot>(
+          info.information, problem_.ParameterBlockSize(info.block)));
+      added_ids.push_back(problem_.AddResidualBlock(added_costs.back().get(), nullptr,
+                                                    const_cast<double*>(info.block)));
+    }
+    const bool ok = ceresCovariance(blocks, covariance);
+    for (ceres::ResidualBlockId id : added_ids) problem_.RemoveResidualBlock(id);
+    return ok;
+  }
+
+ private:
+  // r = A dx with A^T A = information, on a block whose manifold's plus-Jacobian selects the
+  // tangent columns (PoseManifold, or none): the Jacobian in ambient columns is [A 0].
+  class InformationSquareRoot : public ceres::CostFunction {
+   public:
+    InformationSquareRoot(const Eigen::MatrixXd& information, int ambient_size) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(information);
+      root_ = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
+              eigen.eigenvectors().transpose();
+      set_num_residuals(static_cast<int>(root_.rows()));
+      mutable_parameter_block_sizes()->push_back(ambient_size);
+    }
+    bool Evaluate(double const* const* /*x*/, double* residuals,
+                  double** jacobians) const override {
+      Eigen::Map<Eigen::VectorXd>(residuals, root_.rows()).setZero();  // only its slope matters
+      if (jacobians && jacobians[0]) {
+        const int ambient = parameter_block_sizes()[0];
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(
+            jacobians[0], root_.rows(), ambient);
+        J.setZero();
+        J.leftCols(root_.cols()) = root_;
+      }
+      return true;
+    }
+
+   private:
+    Eigen::MatrixXd root_;
+  };
+
+  bool ceresCovariance(const std::vector<const double*>& blocks, Eigen::MatrixXd* covariance) {
     ceres::Covariance::Options options;
     options.apply_loss_function = true;
     ceres::Covariance estimator(options);
@@ -120,8 +165,9 @@ class SchurDoglegWindowProblem : public WindowProblem {
     solver_.addResidualBlock(cost, loss, blocks);
   }
   bool marginalCovariance(const std::vector<const double*>& blocks,
+                          const std::vector<TangentInformation>& added,
                           Eigen::MatrixXd* covariance) override {
-    return solver_.marginalCovariance(blocks, covariance);
+    return solver_.marginalCovariance(blocks, covariance, added);
   }
 
   WindowSolveOutcome solve(const WindowOptimizerOptions& o) override {

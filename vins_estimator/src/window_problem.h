@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "vins_estimator/schur_dogleg_solver.h"
 #include "vins_estimator/window_optimizer.h"
 
 namespace ceres {
@@ -47,7 +48,9 @@ class WindowProblem {
   // After solve(): the marginal covariance of the tangent-space variables of `blocks`
   // (non-constant states, in this order), everything else marginalized out. False when it cannot
   // be computed (no factorized system, a rank-deficient problem).
+  // `added`: information for this covariance only (schur_dogleg_solver.h: TangentInformation).
   virtual bool marginalCovariance(const std::vector<const double*>& blocks,
+                                  const std::vector<TangentInformation>& added,
                                   Eigen::MatrixXd* covariance) = 0;
 };
 

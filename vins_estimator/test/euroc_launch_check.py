@@ -88,9 +88,9 @@ class EurocLaunch(unittest.TestCase):
     @classmethod
     def on_propagated(cls, msg):
         # Before the first initialization imu_propagate carries the IMU-only attitude, its
-        # position marked unknown (variance 1e6).
+        # position and velocity marked unknown (variance 1e6); after it the velocity is known.
         with cls.lock:
-            if msg.pose.covariance[0] >= UNKNOWN_VARIANCE:
+            if msg.twist.covariance[0] >= UNKNOWN_VARIANCE:
                 cls.attitude_only.append(msg)
             else:
                 cls.propagated += 1
@@ -163,10 +163,11 @@ class EurocLaunch(unittest.TestCase):
             self.assertGreaterEqual(cov[0], UNKNOWN_VARIANCE)    # x
             self.assertGreaterEqual(cov[35], UNKNOWN_VARIANCE)   # yaw
             self.assertLess(cov[21], 0.1)                        # roll known
-        # The odometry's covariance is filled after initialization: positive, symmetric.
-        filled = [m for m in odometry if m.pose.covariance[0] > 0.0]
+        # The odometry's covariance is filled after initialization: positive, symmetric, with
+        # position, tilt and velocity known (the angular rate is not in /odometry: unknown).
+        filled = [m for m in odometry if m.twist.covariance[0] < UNKNOWN_VARIANCE]
         figure("odometry messages with a covariance", "%d of %d" % (len(filled), len(odometry)),
-               "all but the first")
+               "all but 2")
         self.assertGreaterEqual(len(filled), len(odometry) - 2)
         for m in filled[-10:]:
             for cov in (m.pose.covariance, m.twist.covariance):
@@ -174,6 +175,13 @@ class EurocLaunch(unittest.TestCase):
                     self.assertGreater(cov[7 * i], 0.0)
                     for j in range(6):
                         self.assertAlmostEqual(cov[6 * i + j], cov[6 * j + i], delta=1e-9)
+            pose, twist = m.pose.covariance, m.twist.covariance
+            for i in range(3):
+                self.assertLess(pose[7 * i], 1.0)         # position within a metre
+                self.assertLess(twist[7 * i], 0.1)        # velocity
+                self.assertGreaterEqual(twist[7 * (i + 3)], UNKNOWN_VARIANCE)  # no rate here
+            self.assertLess(pose[21], 1e-2)               # roll
+            self.assertLess(pose[28], 1e-2)               # pitch
 
     def test_3_keyframe_point_layout(self):
         with self.lock:

@@ -37,6 +37,8 @@ class ConfigFile {
   int getInt(const std::string& key, int default_value) const;
   bool getBool(const std::string& key, bool default_value) const;
   std::string getString(const std::string& key, const std::string& default_value) const;
+  // A tf frame id (optional key): not empty, no whitespace, no leading '/' (tf2 refuses those).
+  std::string getFrameId(const std::string& key, const std::string& default_value) const;
 
   // Range checks that produce the same style of error message.
   double getDoubleInRange(const std::string& key, double min_value, double max_value) const;

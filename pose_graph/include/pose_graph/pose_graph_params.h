@@ -26,6 +26,14 @@ struct PoseGraphParams {
   bool visualize_imu_forward = false;
   double visualize_camera_size = 0.4;
   std::string image_topic;
+  // Frames (optional keys, shared with the estimator's config; the defaults are the original's
+  // single "world"). odom_frame_id is the estimator's world_frame_id: the frame of the odometry it
+  // sends. map_frame_id is the loop-corrected frame of this node's outputs; when it differs from
+  // odom_frame_id, the node broadcasts the map -> odom transform (the drift correction), as
+  // REP 105 has a global localization source do.
+  std::string odom_frame_id = "world";
+  std::string map_frame_id = "world";
+  bool twist_in_child_frame = false;  // odometry_twist_in_child_frame: the odometry's twist frame
   camera_model::CameraConstPtr camera;
   // Camera-IMU extrinsic (camera -> body); the node follows /vins_estimator/extrinsic later.
   Eigen::Matrix3d R_bc = Eigen::Matrix3d::Identity();

@@ -118,32 +118,47 @@ bool loopUpdateFromMsg(const nav_msgs::Odometry& msg, LoopUpdate* update, std::s
 }
 
 nav_msgs::Odometry correctedOdometry(const nav_msgs::Odometry& vio, const Eigen::Vector3d& p,
-                                     const Eigen::Quaterniond& q, const Eigen::Quaterniond& q_vio) {
+                                     const Eigen::Quaterniond& q, const Eigen::Quaterniond& q_vio,
+                                     const std::string& frame_id, bool twist_in_child_frame) {
   nav_msgs::Odometry out = vio;
+  out.header.frame_id = frame_id;
   out.pose.pose = poseMsg(p, q);
-  const Eigen::Quaterniond correction = q * q_vio.conjugate();
-  const auto& v = vio.twist.twist.linear;
-  const Eigen::Vector3d velocity = correction * Eigen::Vector3d(v.x, v.y, v.z);
-  out.twist.twist.linear.x = velocity.x();
-  out.twist.twist.linear.y = velocity.y();
-  out.twist.twist.linear.z = velocity.z();
+  const Eigen::Matrix3d correction = (q * q_vio.conjugate()).toRotationMatrix();
+  // Position and rotation errors are both about the world axes: both turn with the correction.
+  Eigen::Matrix<double, 6, 6> turn = Eigen::Matrix<double, 6, 6>::Zero();
+  turn.topLeftCorner<3, 3>() = correction;
+  turn.bottomRightCorner<3, 3>() = correction;
+  Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> covariance(out.pose.covariance.data());
+  covariance = (turn * covariance * turn.transpose()).eval();
+  if (!twist_in_child_frame) {
+    const auto& v = vio.twist.twist.linear;
+    const Eigen::Vector3d velocity = correction * Eigen::Vector3d(v.x, v.y, v.z);
+    out.twist.twist.linear.x = velocity.x();
+    out.twist.twist.linear.y = velocity.y();
+    out.twist.twist.linear.z = velocity.z();
+    Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> twist(out.twist.covariance.data());
+    twist.topLeftCorner<3, 3>() = (correction * twist.topLeftCorner<3, 3>() * correction.transpose()).eval();
+    twist.topRightCorner<3, 3>() = (correction * twist.topRightCorner<3, 3>()).eval();
+    twist.bottomLeftCorner<3, 3>() = twist.topRightCorner<3, 3>().transpose();
+  }
   return out;
 }
 
 geometry_msgs::PoseStamped poseStamped(const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
-                                       int64_t stamp_ns, const Eigen::Vector3d& shift) {
+                                       int64_t stamp_ns, const Eigen::Vector3d& shift,
+                                       const std::string& frame_id) {
   geometry_msgs::PoseStamped pose;
   pose.header.stamp = fromNanoseconds(stamp_ns);
-  pose.header.frame_id = "world";
+  pose.header.frame_id = frame_id;
   pose.pose = poseMsg(p + shift, q);
   return pose;
 }
 
 sensor_msgs::PointCloud matchPointsMsg(const LoopConstraint& loop, const GraphKeyframe& current,
-                                       const GraphKeyframe& old) {
+                                       const GraphKeyframe& old, const std::string& frame_id) {
   sensor_msgs::PointCloud msg;
   msg.header.stamp = fromNanoseconds(current.stamp_ns);
-  msg.header.frame_id = "world";
+  msg.header.frame_id = frame_id;
   const size_t n = std::min(loop.old_normalized.size(), loop.current_feature_ids.size());
   for (size_t i = 0; i < n; ++i) {
     geometry_msgs::Point32 p;
@@ -163,9 +178,10 @@ sensor_msgs::PointCloud matchPointsMsg(const LoopConstraint& loop, const GraphKe
 }
 
 visualization_msgs::MarkerArray loopEdgeMarkers(const std::vector<GraphKeyframe>& keyframes,
-                                                const Eigen::Vector3d& shift) {
+                                                const Eigen::Vector3d& shift,
+                                                const std::string& frame_id) {
   visualization_msgs::Marker lines;
-  lines.header.frame_id = "world";
+  lines.header.frame_id = frame_id;
   lines.header.stamp = keyframes.empty() ? ros::Time() : fromNanoseconds(keyframes.back().stamp_ns);
   lines.ns = "loop_edges";
   lines.id = 0;

@@ -50,23 +50,28 @@ struct LoopUpdate {
 };
 bool loopUpdateFromMsg(const nav_msgs::Odometry& msg, LoopUpdate* update, std::string* error);
 
-// The corrected odometry: pose replaced, linear velocity turned by the same yaw.
+// The corrected odometry in `frame_id`: pose replaced, its covariance turned by the correction's
+// rotation, and the linear velocity too when it is in the world frame (a twist in the child
+// frame stays as it is).
 nav_msgs::Odometry correctedOdometry(const nav_msgs::Odometry& vio, const Eigen::Vector3d& p,
-                                     const Eigen::Quaterniond& q, const Eigen::Quaterniond& q_vio);
+                                     const Eigen::Quaterniond& q, const Eigen::Quaterniond& q_vio,
+                                     const std::string& frame_id, bool twist_in_child_frame);
 
 geometry_msgs::PoseStamped poseStamped(const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
-                                       int64_t stamp_ns, const Eigen::Vector3d& shift);
+                                       int64_t stamp_ns, const Eigen::Vector3d& shift,
+                                       const std::string& frame_id);
 
 // match_points (the original's relocalization message): header.stamp = the current keyframe's,
 // points[i] = (old keyframe normalized x, y, current feature id); channels[0] = the old
 // keyframe's corrected pose and the current keyframe's index [tx, ty, tz, qw, qx, qy, qz,
 // current_index] (the estimator echoes the index in relo_relative_pose).
 sensor_msgs::PointCloud matchPointsMsg(const LoopConstraint& loop, const GraphKeyframe& current,
-                                       const GraphKeyframe& old);
+                                       const GraphKeyframe& old, const std::string& frame_id);
 
 // LINE_LIST of the loop edges between corrected keyframe positions (pose_graph topic).
 visualization_msgs::MarkerArray loopEdgeMarkers(const std::vector<GraphKeyframe>& keyframes,
-                                                const Eigen::Vector3d& shift);
+                                                const Eigen::Vector3d& shift,
+                                                const std::string& frame_id);
 
 }  // namespace ros_io
 }  // namespace pose_graph

@@ -11,6 +11,7 @@
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_ros/transform_broadcaster.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -231,14 +232,36 @@ class PoseGraphNode {
       return;
     }
     graph_.correct(p_vio, q_vio, &p, &q);
-    odometry_pub_.publish(ros_io::correctedOdometry(*msg, p, q, q_vio));
+    odometry_pub_.publish(ros_io::correctedOdometry(*msg, p, q, q_vio, params_.map_frame_id,
+                                                    params_.twist_in_child_frame));
+    if (params_.map_frame_id != params_.odom_frame_id) publishMapToOdom(p, q, p_vio, q_vio, *msg);
     const auto [p_cam, q_cam] = cameraPose(p, q);
     if (!params_.visualize_imu_forward) publishCamera(p_cam, q_cam, msg->header.stamp);
     key_odometry_.push_back(p_cam + shift_);
     if (key_odometry_.size() > kKeyOdometryCount) key_odometry_.pop_front();
     key_odometry_pub_.publish(vins_estimator::ros_io::sphereListMarker(
         std::vector<Eigen::Vector3d>(key_odometry_.begin(), key_odometry_.end()), "key_odometrys",
-        0.1, msg->header.stamp));
+        0.1, msg->header.stamp, params_.map_frame_id));
+  }
+
+  // map -> odom: the correction taking the VIO pose to the corrected one (p = R p_vio + t).
+  void publishMapToOdom(const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+                        const Eigen::Vector3d& p_vio, const Eigen::Quaterniond& q_vio,
+                        const nav_msgs::Odometry& msg) {
+    const Eigen::Quaterniond rotation = (q * q_vio.conjugate()).normalized();
+    const Eigen::Vector3d translation = p - rotation * p_vio;
+    geometry_msgs::TransformStamped tf;
+    tf.header.stamp = msg.header.stamp;
+    tf.header.frame_id = params_.map_frame_id;
+    tf.child_frame_id = params_.odom_frame_id;
+    tf.transform.translation.x = translation.x();
+    tf.transform.translation.y = translation.y();
+    tf.transform.translation.z = translation.z();
+    tf.transform.rotation.w = rotation.w();
+    tf.transform.rotation.x = rotation.x();
+    tf.transform.rotation.y = rotation.y();
+    tf.transform.rotation.z = rotation.z();
+    tf_broadcaster_.sendTransform(tf);
   }
 
   void onPropagated(const nav_msgs::OdometryConstPtr& msg) {
@@ -264,7 +287,8 @@ class PoseGraphNode {
     style.r = 1.0f;
     style.g = 0.6f;
     camera_pub_.publish(
-        vins_estimator::ros_io::cameraFrustumMarkers(p_cam + shift_, q_cam, style, stamp));
+        vins_estimator::ros_io::cameraFrustumMarkers(p_cam + shift_, q_cam, style, stamp,
+                                                     params_.map_frame_id));
   }
 
   void onExtrinsic(const nav_msgs::OdometryConstPtr& msg) {
@@ -351,7 +375,8 @@ class PoseGraphNode {
                loop.inliers);
       if (params_.fast_relocalization) {
         match_points_pub_.publish(ros_io::matchPointsMsg(loop, graph_.keyframe(loop.current_index),
-                                                         graph_.keyframe(loop.old_index)));
+                                                         graph_.keyframe(loop.old_index),
+                                                         params_.map_frame_id));
       }
       publishMatchImage(loop, input, match.pose->header.stamp);
       optimizer_->requestOptimization();
@@ -403,13 +428,15 @@ class PoseGraphNode {
     const int current_sequence = graph_.currentSequence();
     std::vector<nav_msgs::Path> paths(kMaxSequencePaths + 1);
     nav_msgs::Path no_loop;
-    for (nav_msgs::Path& path : paths) path.header.frame_id = "world";
-    no_loop.header.frame_id = "world";
+    for (nav_msgs::Path& path : paths) path.header.frame_id = params_.map_frame_id;
+    no_loop.header.frame_id = params_.odom_frame_id;  // the uncorrected VIO poses
     for (const GraphKeyframe& kf : keyframes) {
       const int sequence = std::min(kf.sequence, kMaxSequencePaths);
-      paths[sequence].poses.push_back(ros_io::poseStamped(kf.p, kf.q, kf.stamp_ns, shift_));
+      paths[sequence].poses.push_back(ros_io::poseStamped(kf.p, kf.q, kf.stamp_ns, shift_,
+                                                              params_.map_frame_id));
       if (kf.sequence == current_sequence) {
-        no_loop.poses.push_back(ros_io::poseStamped(kf.p_vio, kf.q_vio, kf.stamp_ns, shift_));
+        no_loop.poses.push_back(ros_io::poseStamped(kf.p_vio, kf.q_vio, kf.stamp_ns, shift_,
+                                                     params_.odom_frame_id));
       }
     }
     // An empty graph (after a reset) is published too, so the displays clear.
@@ -423,7 +450,7 @@ class PoseGraphNode {
       if (!paths[i].poses.empty()) path_pubs_[i - 1].publish(paths[i]);
     }
     no_loop_path_pub_.publish(no_loop);
-    graph_markers_pub_.publish(ros_io::loopEdgeMarkers(keyframes, shift_));
+    graph_markers_pub_.publish(ros_io::loopEdgeMarkers(keyframes, shift_, params_.map_frame_id));
     try {
       writeLoopResultCsv(params_.result_csv, keyframes);
     } catch (const std::exception& e) {
@@ -459,6 +486,7 @@ class PoseGraphNode {
 
   std::vector<ros::Subscriber> subs_;
   ros::Publisher pg_path_pub_, base_path_pub_, no_loop_path_pub_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;  // map -> odom, when the two frames differ
   std::vector<ros::Publisher> path_pubs_;
   ros::Publisher match_points_pub_, match_image_pub_, graph_markers_pub_, camera_pub_,
       key_odometry_pub_, odometry_pub_;

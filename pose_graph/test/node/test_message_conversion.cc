@@ -125,16 +125,31 @@ TEST(MessageConversion, ReloRelativePose) {
   EXPECT_FALSE(loopUpdateFromMsg(msg, &update, &error));
 }
 
-TEST(MessageConversion, CorrectedOdometryTurnsVelocity) {
+TEST(MessageConversion, CorrectedOdometryTurnsVelocityAndCovariance) {
   nav_msgs::Odometry vio = odometry(1.0);
   vio.twist.twist.linear.x = 1.0;
+  vio.pose.covariance[0] = 4.0;        // x variance
+  vio.pose.covariance[5 * 6 + 5] = 9.0;  // yaw variance
+  vio.twist.covariance[0] = 0.25;      // vx variance
   const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
-  const nav_msgs::Odometry out =
-      correctedOdometry(vio, Eigen::Vector3d(5, 6, 7), q, Eigen::Quaterniond::Identity());
+  const nav_msgs::Odometry out = correctedOdometry(vio, Eigen::Vector3d(5, 6, 7), q,
+                                                   Eigen::Quaterniond::Identity(), "map", false);
   EXPECT_EQ(out.header.stamp, vio.header.stamp);
+  EXPECT_EQ(out.header.frame_id, "map");
   EXPECT_DOUBLE_EQ(out.pose.pose.position.y, 6.0);
   EXPECT_NEAR(out.twist.twist.linear.x, 0.0, 1e-12);
   EXPECT_NEAR(out.twist.twist.linear.y, 1.0, 1e-12);
+  // The x variance is now the y variance; yaw stays yaw.
+  EXPECT_NEAR(out.pose.covariance[0], 0.0, 1e-12);
+  EXPECT_NEAR(out.pose.covariance[1 * 6 + 1], 4.0, 1e-12);
+  EXPECT_NEAR(out.pose.covariance[5 * 6 + 5], 9.0, 1e-12);
+  EXPECT_NEAR(out.twist.covariance[1 * 6 + 1], 0.25, 1e-12);
+
+  // A twist in the child (body) frame does not depend on the world's yaw.
+  const nav_msgs::Odometry body = correctedOdometry(vio, Eigen::Vector3d(5, 6, 7), q,
+                                                    Eigen::Quaterniond::Identity(), "map", true);
+  EXPECT_EQ(body.twist.twist.linear.x, 1.0);
+  EXPECT_EQ(body.twist.covariance, vio.twist.covariance);
 }
 
 TEST(MessageConversion, MatchPointsLayout) {
@@ -146,7 +161,7 @@ TEST(MessageConversion, MatchPointsLayout) {
   current.index = 9;
   old.index = 4;
   old.p = Eigen::Vector3d(1, 2, 3);
-  const sensor_msgs::PointCloud msg = matchPointsMsg(loop, current, old);
+  const sensor_msgs::PointCloud msg = matchPointsMsg(loop, current, old, "world");
   EXPECT_EQ(toNanoseconds(msg.header.stamp), current.stamp_ns);
   ASSERT_EQ(msg.points.size(), 2u);
   EXPECT_FLOAT_EQ(msg.points[1].x, -0.3f);
@@ -168,7 +183,7 @@ TEST(MessageConversion, LoopEdgeMarkers) {
   }
   kfs[2].has_loop = true;
   kfs[2].loop.old_index = 0;
-  const auto markers = loopEdgeMarkers(kfs, Eigen::Vector3d(0, 10, 0));
+  const auto markers = loopEdgeMarkers(kfs, Eigen::Vector3d(0, 10, 0), "world");
   ASSERT_EQ(markers.markers.size(), 1u);
   ASSERT_EQ(markers.markers[0].points.size(), 2u);
   EXPECT_EQ(markers.markers[0].points[1].x, 2.0);

@@ -69,6 +69,12 @@ struct SchurDoglegSummary {
   std::string message;
 };
 
+// Information (inverse covariance) on one parameter block's tangent space.
+struct TangentInformation {
+  const double* block = nullptr;
+  Eigen::MatrixXd information;  // tangent_size x tangent_size, symmetric positive semi-definite
+};
+
 class SchurDoglegSolver {
  public:
   // A variable of the reduced (dense) system; `manifold` may be null (Euclidean). Adding a block
@@ -97,7 +103,10 @@ class SchurDoglegSolver {
   // damping). Residuals are whitened, so this is the covariance in the problem's own units. False
   // when there is no solution to linearize at, the information is singular (an unobservable
   // direction with no prior), or a block is constant or eliminated.
-  bool marginalCovariance(const std::vector<const double*>& blocks, Eigen::MatrixXd* covariance);
+  // `added`: information put on blocks' tangent spaces for this covariance only (a gauge prior
+  // on directions no residual observes); the solution is not changed by it.
+  bool marginalCovariance(const std::vector<const double*>& blocks, Eigen::MatrixXd* covariance,
+                          const std::vector<TangentInformation>& added = {});
 
  private:
   struct Block {
@@ -152,7 +161,8 @@ class SchurDoglegSolver {
   bool solveGaussNewton(double mu, const SchurDoglegOptions& options);
   // The reduced system with damping mu into reduced_rhs_, landmark_inverse_ and reduced_, which
   // then holds its upper Cholesky factor. False when it is not positive definite.
-  bool factorizeReducedSystem(double mu, const SchurDoglegOptions& options);
+  bool factorizeReducedSystem(double mu, const SchurDoglegOptions& options,
+                              const std::vector<TangentInformation>& added = {});
   // W_l^T v_c: landmark l's coupling row times a camera-side vector.
   double couplingTimes(int l, const Eigen::VectorXd& v_c) const;
   // H v (undamped), v and result split as camera side / landmarks.

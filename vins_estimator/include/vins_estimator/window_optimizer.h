@@ -81,8 +81,13 @@ struct SolveSummary {
   // order [dp, dtheta, dv, dba, dbg] (dtheta right-multiplied, in the body frame; the rest in the
   // world frame), everything else in the window marginalized out. Unset when it could not be
   // computed. Taken before the gauge fix, which turns the window by a tiny yaw at most.
+  // Position and yaw are unobservable (no residual fixes them): the oldest frame's are anchored
+  // with the variance they gathered since the initialization (WindowOptimizer::GaugeAnchor), so
+  // that theirs grow along the run like a random walk instead of being undefined.
   std::optional<Eigen::Matrix<double, kImuStateSize, kImuStateSize>> newest_covariance;
 };
+
+class WindowProblem;  // window_problem.h (private to the library)
 
 class WindowOptimizer {
  public:
@@ -135,6 +140,18 @@ class WindowOptimizer {
 
   std::unique_ptr<MarginalizationInfo> prior_;
   std::vector<double*> prior_blocks_;
+  // The uncertainty of the oldest frame's position and yaw, for the covariance only: set at the
+  // initialization (clearPrior), then taken over from the second oldest frame's each time the
+  // oldest is marginalized.
+  struct GaugeAnchor {
+    static constexpr double kInitialVariance = 1e-6;  // m^2, rad^2: the world is defined there
+    Eigen::Matrix3d position_covariance = kInitialVariance * Eigen::Matrix3d::Identity();
+    double yaw_variance = kInitialVariance;
+  };
+  GaugeAnchor anchor_;
+  std::optional<GaugeAnchor> next_anchor_;  // frame 1's, from the last solve
+  std::optional<Eigen::Matrix<double, kImuStateSize, kImuStateSize>> newestCovariance(
+      WindowProblem& problem, int newest);
   // The accelerometer bias prior of the solves before the first marginalization (see
   // WindowOptimizerOptions::accel_bias_prior_sigma), on frame 0's bias as the first solve found it.
   std::shared_ptr<ceres::CostFunction> accel_bias_prior_;

@@ -67,9 +67,10 @@ void EstimatorPublisher::publishOdometry(int64_t stamp_ns, const BodyState& body
   nav_msgs::Odometry odometry =
       odometryMsg(body, stamp, params_.frames.world, params_.frames.odometry_child,
                   Eigen::Vector3d::Zero(), params_.frames.twist_in_child_frame);
-  if (covariance) {
-    setCovariance(odometryCovariance(body, *covariance, twistConvention(false)), &odometry);
-  }
+  // A zero covariance would read as certainty to a fuser: without one, everything is unknown.
+  setCovariance(covariance ? odometryCovariance(body, *covariance, twistConvention(false))
+                           : unknownCovariance(),
+                &odometry);
   odometry_pub_.publish(odometry);
   publishTransforms(body, R_bc, t_bc, stamp);
 }
@@ -126,7 +127,11 @@ void EstimatorPublisher::publishPropagated(const BodyState& state,
       odometryMsg(state, fromSeconds(state.timestamp), params_.frames.world,
                   params_.frames.odometry_child, angular_velocity,
                   params_.frames.twist_in_child_frame);
-  if (covariance) setCovariance(odometryCovariance(state, *covariance, twistConvention(true)), &msg);
+  // The last solve's covariance, at the propagated state (the growth over the 0.1 s since that
+  // solve is not added).
+  setCovariance(covariance ? odometryCovariance(state, *covariance, twistConvention(true))
+                           : unknownCovariance(),
+                &msg);
   imu_propagate_pub_.publish(msg);
 }
 

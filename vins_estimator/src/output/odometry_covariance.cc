@@ -43,6 +43,13 @@ OdometryCovariance odometryCovariance(const BodyState& state, const StateCovaria
   return out;
 }
 
+OdometryCovariance unknownCovariance() {
+  OdometryCovariance out;
+  out.pose.diagonal().setConstant(kUnknownVariance);
+  out.twist.diagonal().setConstant(kUnknownVariance);
+  return out;
+}
+
 OdometryCovariance attitudeOnlyCovariance(double tilt_sigma, const TwistConvention& twist) {
   OdometryCovariance out;
   out.pose.diagonal() << kUnknownVariance, kUnknownVariance, kUnknownVariance,

@@ -38,6 +38,9 @@ struct TwistConvention {
 OdometryCovariance odometryCovariance(const BodyState& state, const StateCovariance& covariance,
                                       const TwistConvention& twist);
 
+// Nothing known: every variance kUnknownVariance (a solve that gave no covariance).
+OdometryCovariance unknownCovariance();
+
 // Before the first initialization only the attitude from the IMU is known (ImuAttitudeFilter):
 // roll and pitch with `tilt_sigma` (rad) each, the rest unknown.
 OdometryCovariance attitudeOnlyCovariance(double tilt_sigma, const TwistConvention& twist);

@@ -1,0 +1,104 @@
+%YAML:1.0
+
+# --- topics and output ---
+imu_topic: "/imu0"
+image_topic: "/cam0/image_raw"
+output_path: "/tmp/vins_output/"  # created when missing; vins_result_no_loop.csv etc. go here
+
+# --- camera: EuRoC cam0 (mav0/cam0/sensor.yaml), pinhole + radial-tangential ---
+model_type: PINHOLE
+camera_name: camera
+image_width: 752
+image_height: 480
+distortion_parameters:
+   k1: -2.8340811e-01
+   k2: 7.395907e-02
+   p1: 1.9359e-04
+   p2: 1.76187114e-05
+projection_parameters:
+   fx: 4.58654e+02
+   fy: 4.57296e+02
+   cx: 3.67215e+02
+   cy: 2.48375e+02
+
+# --- camera-IMU extrinsic ---
+# estimate_extrinsic: 0 = the values below are exact and kept fixed;
+#                     1 = the values below are an initial guess, refined online;
+#                     2 = unknown: the rotation is calibrated at start-up (rotate the sensor), the
+#                         matrices below are then ignored.
+estimate_extrinsic: 0
+# R_bc: rotation from the camera frame to the IMU (body) frame, imu^R_cam (T_BS of cam0)
+extrinsicRotation: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [0.0148655429818, -0.999880929698, 0.00414029679422,
+          0.999557249008, 0.0149672133247, 0.025715529948,
+          -0.0257744366974, 0.00375618835797, 0.999660727178]
+# t_bc: camera origin in the IMU (body) frame, imu^T_cam
+extrinsicTranslation: !!opencv-matrix
+   rows: 3
+   cols: 1
+   dt: d
+   data: [-0.0216401454975, -0.064676986768, 0.00981073058949]
+
+# --- feature tracker ---
+max_cnt: 150            # most features tracked per image
+min_dist: 30            # least distance between two features (px)
+freq: 10                # rate (Hz) at which features are published; 0 = every image. Keep >= 10 Hz
+track_every_image: 0    # 0 = images not published are skipped while the motion is slow (< 40 px
+                        # per published interval); 1 = track every image (the original's way)
+F_threshold: 1.0        # fundamental-matrix RANSAC threshold (px at a virtual focal length)
+show_track: 1           # publish /feature_tracker/feature_img with the tracks drawn
+equalize: 1             # CLAHE histogram equalization (helps dark or washed-out images)
+fisheye: 0              # 1 = apply config/fisheye_mask.jpg to drop the noisy rim of fisheye images
+
+# --- sliding-window optimization ---
+max_solver_time: 0.04   # time budget of one window solve (s)
+max_num_iterations: 8   # iteration budget of one window solve
+window_solver: "schur_dogleg"  # "ceres" = Ceres DENSE_SCHUR + DOGLEG (the original's; slower)
+keyframe_parallax: 10.0 # mean rotation-compensated parallax (px) that makes a keyframe
+
+# --- IMU noise, in the original VINS-Mono's convention (vins_estimator/include/vins_estimator/imu_noise.h):
+# acc_n / gyr_n are per-sample standard deviations (ADIS16448 datasheet density * sqrt(200 Hz) =
+# 0.028 m/s^2 / 0.0024 rad/s, inflated ~3x / 1.7x for unmodelled effects); the biases take a
+# random-walk step of standard deviation acc_w * dt / gyr_w * dt per sample, so a datasheet bias
+# random walk sigma (m/s^3/sqrt(Hz)) is acc_w = sigma * sqrt(IMU rate). EuRoC imu0/sensor.yaml:
+# 3.0e-3 * sqrt(200) = 0.042 and 1.9393e-5 * sqrt(200) = 2.7e-4 (the original's 4e-5 / 2e-6 hold
+# the biases nearly constant; with them a slowly wandering accelerometer bias shows as drift:
+# MH_01_easy 0.088 m against 0.055 m, docs/benchmarks.md).
+acc_n: 0.08          # accelerometer white noise, per sample (m/s^2)
+gyr_n: 0.004         # gyroscope white noise, per sample (rad/s)
+acc_w: 0.042         # accelerometer bias random walk (m/s^3, see above)
+gyr_w: 2.7e-4        # gyroscope bias random walk (rad/s^2, see above)
+g_norm: 9.81007      # local gravity magnitude (m/s^2)
+
+# --- loop closure (pose_graph) ---
+loop_closure: 1                    # 1 = detect loops and optimize the 4-DOF pose graph
+load_previous_pose_graph: 0        # 1 = load the pose graph saved in pose_graph_save_path at start
+fast_relocalization: 0             # 1 = feed loop matches back to the estimator (relocalization)
+pose_graph_save_path: "/tmp/vins_output/pose_graph/" # where the pose graph is saved and loaded
+#pose_graph_autosave_period: 60   # optional: the pose_graph node also saves the map every N s (0/absent: off)
+
+# --- camera-IMU time offset ---
+estimate_td: 1                      # 1 = estimate the time offset online (0: keep td fixed)
+td: 0.0                             # initial offset (s): image stamp + td = image time on the IMU clock
+
+# --- rolling shutter ---
+rolling_shutter: 0                  # 0 = global shutter, 1 = rolling shutter
+rolling_shutter_tr: 0               # read-out time of one frame (s), from the data sheet
+
+# --- visualization ---
+save_image: 1                   # keep keyframe images in the pose graph (for match images)
+visualize_imu_forward: 0        # 1 = publish the IMU-rate propagated pose for low latency
+visualize_camera_size: 0.4      # size of the camera marker in rviz
+
+# Frames for a REP 105 tf tree (euroc_rep105.launch; this file differs from euroc_config.yaml
+# only in these keys, all optional, whose defaults are the original's world / body / camera):
+# the estimator is the odom -> base_link source, the pose graph the map -> odom one.
+# The state's body is the IMU: base_link is taken at the IMU here.
+world_frame_id: "odom"                  # the estimator's world: odometry, paths, point clouds
+body_frame_id: "base_link"              # the IMU body: tf child of odom
+camera_frame_id: "vins_camera"          # tf child of base_link (the estimated extrinsic)
+odometry_twist_in_child_frame: 1      # twist in base_link, as nav_msgs/Odometry defines it
+map_frame_id: "map"                     # the pose graph's loop-corrected frame: it sends map -> odom
