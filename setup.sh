@@ -20,7 +20,7 @@ APT_PACKAGES=(
   rviz xvfb xauth python3-pil
   libdiagnostic-updater-dev python3-diagnostic-msgs
   ros-message-generation ros-message-runtime python3-genpy
-  libstd-srvs-dev ros-std-srvs python3-std-srvs python3-tf2-ros
+  libstd-srvs-dev ros-std-srvs python3-std-srvs python3-tf2-ros tf2-tools
   libceres-dev libopencv-dev python3-opencv libeigen3-dev libsuitesparse-dev libgoogle-glog-dev
   libgtest-dev googletest
   python3-numpy python3-scipy python3-yaml python3-matplotlib python3-venv python3-pip

@@ -95,10 +95,10 @@ visualize_camera_size: 0.4      # size of the camera marker in rviz
 
 # Frames for a REP 105 tf tree (euroc_rep105.launch; this file differs from euroc_config.yaml
 # only in these keys, all optional, whose defaults are the original's world / body / camera):
-# the estimator is the odom -> base_link source, the pose graph the map -> odom one.
-# The state's body is the IMU: base_link is taken at the IMU here.
+# the estimator is the odom -> imu_link source, the launch adds the static imu_link -> base_link,
+# the pose graph sends map -> odom.
 world_frame_id: "odom"                  # the estimator's world: odometry, paths, point clouds
-body_frame_id: "base_link"              # the IMU body: tf child of odom
-camera_frame_id: "vins_camera"          # tf child of base_link (the estimated extrinsic)
-odometry_twist_in_child_frame: 1      # twist in base_link, as nav_msgs/Odometry defines it
+body_frame_id: "imu_link"               # the IMU body (the state's): tf child of odom
+camera_frame_id: "vins_camera"          # tf child of imu_link (the estimated extrinsic)
+odometry_twist_in_child_frame: 1      # twist in imu_link, as nav_msgs/Odometry defines it
 map_frame_id: "map"                     # the pose graph's loop-corrected frame: it sends map -> odom

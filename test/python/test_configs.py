@@ -53,7 +53,7 @@ def test_rep105_config_differs_only_in_the_frames():
     differing = {k for k in plain if plain[k] != rep105[k]}
     assert not differing, "configs differ beyond the frames: %s" % sorted(differing)
     assert (rep105["world_frame_id"], rep105["body_frame_id"], rep105["map_frame_id"]) == (
-        "odom", "base_link", "map")
+        "odom", "imu_link", "map")
 
 
 def test_launch_files_name_existing_configs():

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """rostest checker of vins_estimator/launch/euroc_rep105.launch on the short simulated bag at 1x:
-the outputs fit a REP 105 tf tree. tf resolves map -> odom -> base_link -> vins_camera (the
-estimator sends odom -> base_link, the pose graph map -> odom); the odometry is in odom with child
-base_link, its twist in base_link (checked against the velocity the poses themselves show); the
-pose graph's corrected outputs are in map and its uncorrected VIO path in odom."""
+the outputs fit a REP 105 tf tree. tf resolves map -> odom -> imu_link -> base_link and
+imu_link -> vins_camera (the estimator sends odom -> imu_link, the launch's static transform
+imu_link -> base_link, the pose graph map -> odom); the odometry is in odom with child imu_link,
+its twist in imu_link (checked against the velocity the poses themselves show); the pose graph's
+corrected outputs are in map and its uncorrected VIO path in odom."""
 import math
 import os
 import sys
@@ -20,7 +21,8 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 from rostest_support import figure, play_through_pipeline, private_param  # noqa: E402
 from short_bag import ensure_short_bag  # noqa: E402
 
-ODOM, BASE, CAMERA, MAP = "odom", "base_link", "vins_camera", "map"
+ODOM, IMU, BASE, CAMERA, MAP = "odom", "imu_link", "base_link", "vins_camera", "map"
+BASE_IN_IMU = np.array([0.1, 0.0, -0.05])  # rep105_launch.test's base_link_in_imu
 # The child-frame twist against the velocity of the poses (central differences of 10 Hz poses
 # on a smooth trajectory): m/s.
 MAX_TWIST_DIFFERENCE_MPS = 0.1
@@ -69,16 +71,19 @@ class Rep105Launch(unittest.TestCase):
     def test_1_tf_tree(self):
         with self.lock:
             stamp = self.odometry[-1].header.stamp
-        for parent, child in ((MAP, ODOM), (ODOM, BASE), (BASE, CAMERA), (MAP, CAMERA)):
+        for parent, child in ((MAP, ODOM), (ODOM, IMU), (IMU, BASE), (IMU, CAMERA), (ODOM, BASE),
+                              (MAP, BASE)):
             ok = self.tf_buffer.can_transform(parent, child, stamp, rospy.Duration(2.0))
             figure("tf %s -> %s at the last odometry" % (parent, child), ok, True)
             self.assertTrue(ok, "tf cannot resolve %s -> %s" % (parent, child))
-        # odom -> base_link is the odometry's pose.
+        # odom -> base_link is the odometry's pose moved by the static offset.
         t = self.tf_buffer.lookup_transform(ODOM, BASE, stamp).transform.translation
-        p = self.odometry[-1].pose.pose.position
-        self.assertAlmostEqual(t.x, p.x, places=6)
-        self.assertAlmostEqual(t.y, p.y, places=6)
-        self.assertAlmostEqual(t.z, p.z, places=6)
+        pose = self.odometry[-1].pose.pose
+        p = pose.position
+        expected = np.array([p.x, p.y, p.z]) + rotation(pose.orientation).dot(BASE_IN_IMU)
+        error = float(np.linalg.norm(np.array([t.x, t.y, t.z]) - expected))
+        figure("odom -> base_link vs odometry + static offset (m)", "%.2e" % error, 1e-6)
+        self.assertLess(error, 1e-6)
 
     def test_2_odometry_frames_and_child_frame_twist(self):
         with self.lock:
@@ -86,7 +91,7 @@ class Rep105Launch(unittest.TestCase):
         self.assertGreater(len(odometry), 50)
         for m in odometry:
             self.assertEqual(m.header.frame_id, ODOM)
-            self.assertEqual(m.child_frame_id, BASE)
+            self.assertEqual(m.child_frame_id, IMU)
         worst = 0.0
         for before, m, after in zip(odometry, odometry[1:], odometry[2:]):
             dt = after.header.stamp.to_sec() - before.header.stamp.to_sec()
@@ -107,7 +112,7 @@ class Rep105Launch(unittest.TestCase):
         self.assertTrue(corrected, "no /pose_graph/odometry_rect")
         for m in corrected:
             self.assertEqual(m.header.frame_id, MAP)
-            self.assertEqual(m.child_frame_id, BASE)
+            self.assertEqual(m.child_frame_id, IMU)
         self.assertEqual(paths["pose_graph_path"].header.frame_id, MAP)
         self.assertEqual(paths["no_loop_path"].header.frame_id, ODOM)
         # Without a loop the correction is the identity: map -> odom is about the identity.
