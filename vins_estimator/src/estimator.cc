@@ -172,6 +172,7 @@ WindowOptimizerOptions optimizerOptions(const EstimatorParams& p) {
   o.max_iterations = p.max_num_iterations;
   o.max_solver_time = p.use_solver_time_limit ? p.max_solver_time : 0.0;
   o.num_threads = p.solver_threads;
+  o.compute_covariance = p.publish_covariance;
   o.solver = p.window_solver;
   o.projection.focal_length = p.focal_length;
   o.estimate_extrinsic = p.extrinsic_mode != ExtrinsicMode::kFixed;

@@ -105,6 +105,7 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
     cfg.fail("world_frame_id", "world_frame_id, body_frame_id and camera_frame_id must differ");
   }
   p.frames.twist_in_child_frame = cfg.getBool("odometry_twist_in_child_frame", false);
+  p.publish_covariance = cfg.getBool("publish_covariance", true);
 
   p.visualize_imu_forward = cfg.getBool("visualize_imu_forward", false);
   p.visualize_camera_size = cfg.getDoubleInRange("visualize_camera_size", 0.0, 100.0);

@@ -307,6 +307,7 @@ bool SchurDoglegSolver::evaluate(bool at_candidate, Linearization* lin, double* 
 }
 
 double SchurDoglegSolver::buildNormalEquations() {
+  normal_equations_current_ = true;
   const Linearization& lin = linearizations_[current_];
   H_cc_.setZero();
   g_c_.setZero();
@@ -529,6 +530,7 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
   SchurDoglegSummary summary;
   if (!prepared_) prepare();
   has_solution_linearization_ = false;
+  normal_equations_current_ = false;
 
   current_ = 0;
   double cost = 0.0;
@@ -621,6 +623,7 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
     mu = std::max(options.min_mu, mu / 5.0);
     acceptCandidate();
     current_ = 1 - current_;
+    normal_equations_current_ = false;
     ++summary.successful_steps;
     const double cost_change = cost - new_cost;
     cost = new_cost;
@@ -660,7 +663,7 @@ bool SchurDoglegSolver::marginalCovariance(const std::vector<const double*>& blo
   // At the solution's own linearization and without the solver's damping: mu D is tiny next to
   // the largest curvatures, but not next to the weakest (the nearly unobservable directions,
   // whose variance is the point here).
-  buildNormalEquations();
+  if (!normal_equations_current_) buildNormalEquations();
   if (!factorizeReducedSystem(0.0, SchurDoglegOptions(), added)) return false;
   // S = U^T U is the information of the camera side with the landmarks eliminated (the Schur
   // complement is exactly their marginalization), so the wanted block of S^-1 is

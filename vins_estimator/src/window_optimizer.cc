@@ -259,7 +259,7 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
   result.message = outcome.message;
   result.failure = outcome.failure;
   if (result.usable) {
-    result.newest_covariance = newestCovariance(*problem, newest);
+    if (options_.compute_covariance) result.newest_covariance = newestCovariance(*problem, newest);
     // The old keyframe relative to the matched frame, before the gauge fix moves the window.
     Eigen::Isometry3d old_in_frame = Eigen::Isometry3d::Identity();
     if (relocalizing) {

@@ -77,6 +77,10 @@ struct EstimatorParams {
   double rolling_shutter_tr = 0.0;  // s, read-out time of a frame
 
   OutputFrames frames;
+  // publish_covariance (optional, default 1): the odometry's covariance, from the window after
+  // each solve (~0.9 ms per frame on the development VM); 0 publishes it as unknown (1e6). The
+  // offline runner computes it only for --covariance-log.
+  bool publish_covariance = true;
 
   // Visualization.
   bool visualize_imu_forward = false;

@@ -204,6 +204,7 @@ class SchurDoglegSolver {
   Eigen::VectorXd scale_c_, scale_l_;  // Jacobi scaling: 1 + Jacobian column norm
   Eigen::MatrixXd reduced_;  // after factorizeReducedSystem: its upper Cholesky factor U (U^T U)
   bool has_solution_linearization_ = false;  // linearizations_[current_] is the last solution's
+  bool normal_equations_current_ = false;    // H_cc_, W, g are those of linearizations_[current_]
   Eigen::VectorXd reduced_rhs_, landmark_inverse_;
   // The two steps of the current linearization, and the dogleg step built from them.
   Eigen::VectorXd gauss_newton_c_, gauss_newton_l_, cauchy_c_, cauchy_l_;

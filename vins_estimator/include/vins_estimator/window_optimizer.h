@@ -37,6 +37,7 @@ struct WindowOptimizerOptions {
   // below this, i.e. the window is within 0.1 standard deviation of its optimum (0 = off).
   double min_model_decrease = 0.005;
   int num_threads = 1;
+  bool compute_covariance = true;  // SolveSummary::newest_covariance
   ProjectionOptions projection;
   double visual_huber = 1.0;      // Huber threshold on the whitened visual residual
   bool estimate_extrinsic = false;

@@ -68,6 +68,7 @@ bool toFeatureFrame(const std::vector<feature_tracker::Feature>& features, const
 
 BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
   estimator_params_ = loadEstimatorParams(options.config_file);
+  estimator_params_.publish_covariance = !options.covariance_log.empty();
   if (!options.output_dir.empty()) {
     std::string dir = options.output_dir;
     if (dir.back() != '/') dir += '/';
