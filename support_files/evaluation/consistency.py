@@ -55,6 +55,8 @@ def read_states(path):
             fields = [x for x in line.strip().split(",") if x.strip()]
             rows.append([float(x) for x in fields[:11]])
     states = np.array(rows)
+    if states.size == 0:
+        raise ValueError("%s: no states (did the run initialize?)" % path)
     if states.ndim != 2 or states.shape[1] < 11:
         raise ValueError("%s: expected t, p, q (wxyz), v per line" % path)
     return states

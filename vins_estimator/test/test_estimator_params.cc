@@ -111,6 +111,10 @@ TEST(EstimatorParams, OutputFramesDefaultToTheOriginalsAndCanBeRenamed) {
   EXPECT_EQ(defaults.frames.camera, "camera");
   EXPECT_EQ(defaults.frames.odometry_child, "body");
   EXPECT_FALSE(defaults.frames.twist_in_child_frame);
+  EXPECT_TRUE(defaults.publish_covariance);
+  EXPECT_FALSE(loadEstimatorParams(variantConfig("no_covariance", "acc_n: ",
+                                                 "publish_covariance: 0\nacc_n: "))
+                   .publish_covariance);
 
   const EstimatorParams renamed = loadEstimatorParams(variantConfig(
       "frames_renamed", "acc_n: ",
