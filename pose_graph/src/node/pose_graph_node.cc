@@ -249,19 +249,9 @@ class PoseGraphNode {
                         const Eigen::Vector3d& p_vio, const Eigen::Quaterniond& q_vio,
                         const nav_msgs::Odometry& msg) {
     const Eigen::Quaterniond rotation = (q * q_vio.conjugate()).normalized();
-    const Eigen::Vector3d translation = p - rotation * p_vio;
-    geometry_msgs::TransformStamped tf;
-    tf.header.stamp = msg.header.stamp;
-    tf.header.frame_id = params_.map_frame_id;
-    tf.child_frame_id = params_.odom_frame_id;
-    tf.transform.translation.x = translation.x();
-    tf.transform.translation.y = translation.y();
-    tf.transform.translation.z = translation.z();
-    tf.transform.rotation.w = rotation.w();
-    tf.transform.rotation.x = rotation.x();
-    tf.transform.rotation.y = rotation.y();
-    tf.transform.rotation.z = rotation.z();
-    tf_broadcaster_.sendTransform(tf);
+    tf_broadcaster_.sendTransform(
+        vins_estimator::ros_io::transformMsg(p - rotation * p_vio, rotation, msg.header.stamp,
+                                             params_.map_frame_id, params_.odom_frame_id));
   }
 
   void onPropagated(const nav_msgs::OdometryConstPtr& msg) {

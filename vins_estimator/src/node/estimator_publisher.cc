@@ -1,6 +1,5 @@
 #include "node/estimator_publisher.h"
 
-#include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <sensor_msgs/PointCloud.h>
 #include <visualization_msgs/Marker.h>
@@ -14,21 +13,6 @@ namespace ros_io {
 
 namespace {
 constexpr uint32_t kQueue = 1000;
-
-geometry_msgs::TransformStamped transformMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
-                                             const ros::Time& stamp, const std::string& parent,
-                                             const std::string& child) {
-  geometry_msgs::TransformStamped tf;
-  tf.header.stamp = stamp;
-  tf.header.frame_id = parent;
-  tf.child_frame_id = child;
-  const geometry_msgs::Pose pose = poseMsg(p, q);
-  tf.transform.translation.x = pose.position.x;
-  tf.transform.translation.y = pose.position.y;
-  tf.transform.translation.z = pose.position.z;
-  tf.transform.rotation = pose.orientation;
-  return tf;
-}
 }  // namespace
 
 EstimatorPublisher::EstimatorPublisher(ros::NodeHandle& private_nh, const EstimatorParams& params)
@@ -59,19 +43,31 @@ TwistConvention EstimatorPublisher::twistConvention(bool has_angular_rate) const
   return twist;
 }
 
+nav_msgs::Odometry EstimatorPublisher::stateOdometry(
+    const BodyState& state, const ros::Time& stamp, const Eigen::Vector3d& angular_velocity,
+    const OdometryCovariance& covariance) const {
+  nav_msgs::Odometry msg = odometryMsg(state, stamp, params_.frames.world,
+                                       params_.frames.odometry_child, angular_velocity,
+                                       params_.frames.twist_in_child_frame);
+  setCovariance(covariance, &msg);
+  return msg;
+}
+
+OdometryCovariance EstimatorPublisher::publishedCovariance(
+    const BodyState& state, const std::optional<StateCovariance>& covariance,
+    bool has_angular_rate) const {
+  // A zero covariance would read as certainty to a fuser: without one, everything is unknown.
+  return covariance ? odometryCovariance(state, *covariance, twistConvention(has_angular_rate))
+                    : unknownCovariance();
+}
+
 void EstimatorPublisher::publishOdometry(int64_t stamp_ns, const BodyState& body,
                                          const std::optional<StateCovariance>& covariance,
                                          const Eigen::Matrix3d& R_bc,
                                          const Eigen::Vector3d& t_bc) {
   const ros::Time stamp = fromNanoseconds(stamp_ns);
-  nav_msgs::Odometry odometry =
-      odometryMsg(body, stamp, params_.frames.world, params_.frames.odometry_child,
-                  Eigen::Vector3d::Zero(), params_.frames.twist_in_child_frame);
-  // A zero covariance would read as certainty to a fuser: without one, everything is unknown.
-  setCovariance(covariance ? odometryCovariance(body, *covariance, twistConvention(false))
-                           : unknownCovariance(),
-                &odometry);
-  odometry_pub_.publish(odometry);
+  odometry_pub_.publish(stateOdometry(body, stamp, Eigen::Vector3d::Zero(),
+                                      publishedCovariance(body, covariance, false)));
   publishTransforms(body, R_bc, t_bc, stamp);
 }
 
@@ -123,16 +119,10 @@ void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const Estimat
 void EstimatorPublisher::publishPropagated(const BodyState& state,
                                            const Eigen::Vector3d& angular_velocity,
                                            const std::optional<StateCovariance>& covariance) {
-  nav_msgs::Odometry msg =
-      odometryMsg(state, fromSeconds(state.timestamp), params_.frames.world,
-                  params_.frames.odometry_child, angular_velocity,
-                  params_.frames.twist_in_child_frame);
   // The last solve's covariance, at the propagated state (the growth over the 0.1 s since that
   // solve is not added).
-  setCovariance(covariance ? odometryCovariance(state, *covariance, twistConvention(true))
-                           : unknownCovariance(),
-                &msg);
-  imu_propagate_pub_.publish(msg);
+  imu_propagate_pub_.publish(stateOdometry(state, fromSeconds(state.timestamp), angular_velocity,
+                                           publishedCovariance(state, covariance, true)));
 }
 
 void EstimatorPublisher::publishAttitudeOnly(double stamp, const Eigen::Quaterniond& orientation,
@@ -140,11 +130,9 @@ void EstimatorPublisher::publishAttitudeOnly(double stamp, const Eigen::Quaterni
                                              double tilt_sigma) {
   BodyState state;
   state.R = orientation.toRotationMatrix();
-  nav_msgs::Odometry msg = odometryMsg(state, fromSeconds(stamp), params_.frames.world,
-                                       params_.frames.odometry_child, angular_velocity,
-                                       params_.frames.twist_in_child_frame);
-  setCovariance(attitudeOnlyCovariance(tilt_sigma, twistConvention(true)), &msg);
-  imu_propagate_pub_.publish(msg);
+  imu_propagate_pub_.publish(stateOdometry(state, fromSeconds(stamp), angular_velocity,
+                                           attitudeOnlyCovariance(tilt_sigma,
+                                                                  twistConvention(true))));
 }
 
 void EstimatorPublisher::publishCamera(const BodyState& body, const Eigen::Matrix3d& R_bc,

@@ -4,6 +4,7 @@
 // before that imu_propagate carries the IMU-only attitude, its position and yaw marked unknown.
 #pragma once
 
+#include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <ros/ros.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -24,8 +25,8 @@ class EstimatorPublisher {
   // one on relocalization_path (the odometry moved by the latest drift correction).
   // Everything but odometry and its tf, which publishOdometry sent as soon as the solve ended.
   void publishFrame(const ProcessedFrame& frame, const EstimationLoop& loop);
-  // odometry and tf world -> body -> camera of a solved frame, with its covariance (zero when
-  // the solve gave none).
+  // odometry and tf world -> body -> camera of a solved frame, with its covariance (unknown,
+  // 1e6, when the solve gave none).
   void publishOdometry(int64_t stamp_ns, const BodyState& body,
                        const std::optional<StateCovariance>& covariance, const Eigen::Matrix3d& R_bc,
                        const Eigen::Vector3d& t_bc);
@@ -44,6 +45,13 @@ class EstimatorPublisher {
   void publishTransforms(const BodyState& body, const Eigen::Matrix3d& R_bc,
                          const Eigen::Vector3d& t_bc, const ros::Time& stamp);
   TwistConvention twistConvention(bool has_angular_rate) const;
+  // An Odometry of `state` in the output frames (OutputFrames) with `covariance`.
+  nav_msgs::Odometry stateOdometry(const BodyState& state, const ros::Time& stamp,
+                                   const Eigen::Vector3d& angular_velocity,
+                                   const OdometryCovariance& covariance) const;
+  OdometryCovariance publishedCovariance(const BodyState& state,
+                                         const std::optional<StateCovariance>& covariance,
+                                         bool has_angular_rate) const;
 
   EstimatorParams params_;
   ros::Publisher odometry_pub_, path_pub_, point_cloud_pub_, history_cloud_pub_;

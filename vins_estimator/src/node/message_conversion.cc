@@ -143,6 +143,21 @@ geometry_msgs::Pose poseMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& 
   return pose;
 }
 
+geometry_msgs::TransformStamped transformMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+                                             const ros::Time& stamp, const std::string& parent,
+                                             const std::string& child) {
+  geometry_msgs::TransformStamped tf;
+  tf.header.stamp = stamp;
+  tf.header.frame_id = parent;
+  tf.child_frame_id = child;
+  const geometry_msgs::Pose pose = poseMsg(p, q);
+  tf.transform.translation.x = pose.position.x;
+  tf.transform.translation.y = pose.position.y;
+  tf.transform.translation.z = pose.position.z;
+  tf.transform.rotation = pose.orientation;
+  return tf;
+}
+
 nav_msgs::Odometry odometryMsg(const BodyState& state, const ros::Time& stamp,
                                const std::string& frame_id, const std::string& child_frame_id,
                                const Eigen::Vector3d& angular_velocity,

@@ -66,6 +66,13 @@ bool toFeatureFrame(const std::vector<feature_tracker::Feature>& features, const
 
 }  // namespace
 
+void BagRunner::openLog(const std::string& path, const std::string& what,
+                        const std::string& header, LogFile* log) {
+  log->reset(std::fopen(path.c_str(), "w"));
+  if (!*log) throw std::runtime_error("cannot write the " + what + " log '" + path + "'");
+  std::fprintf(log->get(), "%s\n", header.c_str());
+}
+
 BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
   estimator_params_ = loadEstimatorParams(options.config_file);
   estimator_params_.publish_covariance = !options.covariance_log.empty();
@@ -94,21 +101,13 @@ BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
   }
   tracker_ = std::make_unique<feature_tracker::FeatureTracker>(tracker_params_);
   if (!options.initialization_log.empty()) {
-    initialization_log_.reset(std::fopen(options.initialization_log.c_str(), "w"));
-    if (!initialization_log_) {
-      throw std::runtime_error("cannot write the initialization log '" +
-                               options.initialization_log + "'");
-    }
-    std::fprintf(initialization_log_.get(),
-                 "# attempt,<bag s>,refused|accepted,<message>\n"
-                 "# window,<bag s>,<frame image stamp s>,px,py,pz,qw,qx,qy,qz,vx,vy,vz\n");
+    openLog(options.initialization_log, "initialization",
+            "# attempt,<bag s>,refused|accepted,<message>\n"
+            "# window,<bag s>,<frame image stamp s>,px,py,pz,qw,qx,qy,qz,vx,vy,vz",
+            &initialization_log_);
   }
   if (!options.covariance_log.empty()) {
-    covariance_log_.reset(std::fopen(options.covariance_log.c_str(), "w"));
-    if (!covariance_log_) {
-      throw std::runtime_error("cannot write the covariance log '" + options.covariance_log + "'");
-    }
-    std::fprintf(covariance_log_.get(), "%s\n", covarianceCsvHeader().c_str());
+    openLog(options.covariance_log, "covariance", covarianceCsvHeader(), &covariance_log_);
   }
   loop_ = std::make_unique<EstimationLoop>(
       estimator_params_,

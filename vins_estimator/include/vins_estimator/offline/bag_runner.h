@@ -132,8 +132,12 @@ class BagRunner {
   // Estimator thread, with on_keyframe: the images of the last frames fed (the keyframe is the
   // frame two before the newest processed one; frames may wait for IMU data before processing).
   std::deque<std::pair<int64_t, cv_bridge::CvImageConstPtr>> recent_images_;
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> initialization_log_{nullptr, &std::fclose};
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> covariance_log_{nullptr, &std::fclose};
+  using LogFile = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
+  // Opens `path` for writing with its `header` line; throws naming the log and the path.
+  static void openLog(const std::string& path, const std::string& what,
+                      const std::string& header, LogFile* log);
+  LogFile initialization_log_{nullptr, &std::fclose};
+  LogFile covariance_log_{nullptr, &std::fclose};
 };
 
 }  // namespace offline

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <geometry_msgs/Pose.h>
+#include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/time.h>
 #include <sensor_msgs/Imu.h>
@@ -43,6 +44,11 @@ ros::Time fromNanoseconds(int64_t stamp_ns);
 ros::Time fromSeconds(double seconds);
 
 geometry_msgs::Pose poseMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
+
+// The tf transform `parent` -> `child`: the pose (p, q) of child in parent.
+geometry_msgs::TransformStamped transformMsg(const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+                                             const ros::Time& stamp, const std::string& parent,
+                                             const std::string& child);
 
 // Odometry of `state` in `frame_id`; twist.linear = world velocity (body velocity with
 // `linear_velocity_in_body`), twist.angular = body rate. Covariances zero (setCovariance).
