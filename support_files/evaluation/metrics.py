@@ -22,6 +22,7 @@ class EvaluationOptions:
     rpe_delta: float = 1.0
     rpe_unit: str = "m"                 # "m" (path length) or "frames"
     coverage_max_gap: float = 1.0       # s, longer gaps between matched poses are not covered
+    first_seconds: float = 10.0         # s after the first matched pose: the start-up's ATE
 
 
 @dataclass
@@ -132,6 +133,13 @@ def evaluate(ground_truth, estimate, options=None):
         errors[name] = np.asarray(ape.error)
         report[f"ate_{name}_rmse"] = _rmse(ape.error)
         report[f"ate_{name}_max"] = float(np.max(ape.error))
+
+    # The start-up against the rest, both under the whole run's SE3 alignment: an error made while
+    # initializing (scale, gravity) stays in the trajectory, so it shows in both, but most here.
+    start_up = reference.timestamps - reference.timestamps[0] < options.first_seconds
+    report["first_seconds"] = options.first_seconds
+    report["ate_se3_first_rmse"] = _rmse(errors["se3"][start_up])
+    report["ate_se3_rest_rmse"] = _rmse(errors["se3"][~start_up])
 
     # RPE is invariant to the rigid alignment; use the SE3-aligned copy for clarity.
     report.update(_relative_pose_error(reference, aligned["se3"], options))

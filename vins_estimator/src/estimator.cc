@@ -10,7 +10,9 @@
 #include <vector>
 
 #include "vins_estimator/feature_manager.h"
+#include "vins_estimator/initial/gravity_aligned_world.h"
 #include "vins_estimator/initial/initial_extrinsic_rotation.h"
+#include "vins_estimator/initial/standstill.h"
 #include "vins_estimator/sliding_window.h"
 #include "vins_estimator/window_initializer.h"
 #include "vins_estimator/window_optimizer.h"
@@ -56,6 +58,12 @@ constexpr double kOutlierReprojectionPx = 3.0;
 // alignment's assumptions (accelerometer bias near zero, exact vision-only poses) did not hold.
 constexpr double kMaxInitializationScaleChange = 0.1;
 constexpr double kMaxInitializationGravityChangeDeg = 3.0;
+// A static initialization needs this many frames at rest in the window (two IMU intervals).
+constexpr int kMinStaticInitializationFrames = 3;
+// After a static initialization, while frames at rest remain in the window, a feature enters the
+// optimization only once its observing cameras subtend this angle at it (~12 px of parallax at a
+// 460 px focal length, the keyframe parallax): before that its depth is unobservable.
+constexpr double kRestMinParallaxAngle = 1.5 * M_PI / 180.0;
 
 // How the first window solve changed an initialized window: the relative change of its path
 // length, and the largest change of a frame's tilt (the world's up direction in the body frame).
@@ -122,6 +130,7 @@ class Estimator::Impl {
   WindowOptimizer optimizer_;
   WindowInitializer initializer_;
   InitialExtrinsicRotation extrinsic_calibration_;
+  StandstillDetector standstill_;
 
   Eigen::Matrix3d R_bc_;
   Eigen::Vector3d t_bc_;
@@ -152,6 +161,15 @@ class Estimator::Impl {
   // translation; gravity fixes the rest). Returns a description for the log, empty if none.
   std::string applyAnchor();
   void markTrusted() { last_trusted_ = window_.frame(window_.newest()); }
+  // Flags the window's frames at rest from the standstill detector.
+  void updateRestFlags(const SynchronizedMeasurement& m, double t);
+  bool staticInitializationReady() const;
+  // Sets the window from the IMU at rest (velocity zero, tilt from the mean specific force, gyro
+  // bias from the mean rate, accelerometer bias zero under the optimizer's prior). Returns the
+  // description for the log.
+  std::string initializeAtRest();
+  // Triangulation of the features without depth, with the parallax gate while at rest.
+  void triangulateFeatures();
   void rejectOutliers();
   // Removes the oldest frame (keyframe) or the second newest (non-keyframe) of a full window,
   // marginalizing it first when the window is initialized.
@@ -232,6 +250,7 @@ void Estimator::Impl::reset() {
   window_.clear();
   features_.clear();
   optimizer_.clearPrior();
+  standstill_.reset();
   initialized_ = false;
   last_initialization_attempt_ = -std::numeric_limits<double>::infinity();
   new_keyframe_.reset();
@@ -270,9 +289,15 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   // A frame with (almost) nothing to see (a black or washed-out image) is never a keyframe: it
   // replaces the second newest frame, so the keyframes before it keep their features and the
   // IMU interval simply grows, as across an image gap.
-  const bool keyframe =
+  bool keyframe =
       features_.addFeaturesCheckParallax(slot, m.frame.points, td_, gyro_rotation) &&
       m.frame.points.size() >= kMinKeyframeFeatures;
+  if (params_.static_initialization) {
+    updateRestFlags(m, t);
+    // The first frame in motion keeps the last one at rest in the window: the rest's end is then
+    // known, instead of the IMU bridging back to an earlier rest frame.
+    if (slot >= 1 && window_.atRest(slot - 1) && !window_.atRest(slot)) keyframe = true;
+  }
   report.keyframe = keyframe;
 
   if (!extrinsic_rotation_known_ && slot > 0 && window_.preintegration(slot)) {
@@ -285,6 +310,12 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
       report.message = "camera-IMU rotation calibrated from " +
                        std::to_string(estimate.pair_count) + " frame pairs";
     }
+  }
+
+  bool initialized_at_rest = false;
+  if (!initialized_ && staticInitializationReady()) {
+    report.message = "initialized at rest: " + initializeAtRest();
+    initialized_at_rest = true;
   }
 
   if (!initialized_) {
@@ -351,7 +382,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
       }
     }
   } else {
-    features_.triangulate(window_.cameraPoses(R_bc_, t_bc_));
+    triangulateFeatures();
     const std::optional<RelocalizationTarget> relocalization = takeRelocalizationTarget();
     const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_,
                                                    relocalization ? &*relocalization : nullptr);
@@ -371,7 +402,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
       report.outcome = FrameOutcome::kFailureReset;
       report.message = "failure detected (" + failure + "): estimator reset";
     } else {
-      report.outcome = FrameOutcome::kTracking;
+      report.outcome = initialized_at_rest ? FrameOutcome::kInitialized : FrameOutcome::kTracking;
       latest_covariance_ = solve.newest_covariance;
       if (on_solved_) on_solved_(window_.frame(window_.newest()), latest_covariance_);
       rejectOutliers();
@@ -387,6 +418,68 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   report.total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return report;
+}
+
+void Estimator::Impl::updateRestFlags(const SynchronizedMeasurement& m, double t) {
+  standstill_.addFrame(t, m.imu, m.frame.points);
+  if (!standstill_.atRest()) {
+    return;
+  }
+  constexpr double kStampTolerance = 1e-6;
+  for (int i = 0; i <= window_.newest(); ++i) {
+    if (window_.frame(i).timestamp >= standstill_.restStartTime() - kStampTolerance) {
+      window_.setAtRest(i, true);
+    }
+  }
+}
+
+bool Estimator::Impl::staticInitializationReady() const {
+  if (!params_.static_initialization || !extrinsic_rotation_known_ || !standstill_.atRest() ||
+      standstill_.restDuration() < params_.static_initialization_duration ||
+      window_.newest() + 1 < kMinStaticInitializationFrames) {
+    return false;
+  }
+  for (int i = 0; i <= window_.newest(); ++i) {
+    if (!window_.atRest(i)) return false;
+  }
+  return true;
+}
+
+std::string Estimator::Impl::initializeAtRest() {
+  const Eigen::Vector3d accel = standstill_.meanAccel();
+  const Eigen::Vector3d gyro_bias = standstill_.meanGyro();
+  const Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();
+  // At rest the accelerometer measures R^T g^w: the body's up direction.
+  const Eigen::Matrix3d R0 = gravityAlignedRotation(accel, Eigen::Matrix3d::Identity());
+  for (int k = 0; k <= window_.newest(); ++k) {
+    BodyState& f = window_.frame(k);
+    if (k == 0) {
+      f.R = R0;
+    } else {
+      ImuPreintegration* preintegration = window_.preintegration(k);
+      preintegration->repropagate(accel_bias, gyro_bias);
+      f.R = window_.frame(k - 1).R * preintegration->deltaQ().toRotationMatrix();
+    }
+    f.p.setZero();
+    f.v.setZero();
+    f.ba = accel_bias;
+    f.bg = gyro_bias;
+  }
+  features_.clearDepths();
+  initialized_ = true;
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << standstill_.restDuration() << " s at rest, gyro bias " << gyro_bias.transpose()
+      << ", specific force " << accel.norm() << " m/s^2";
+  const std::string anchored = applyAnchor();
+  if (!anchored.empty()) msg << "; " << anchored;
+  markTrusted();
+  return msg.str();
+}
+
+void Estimator::Impl::triangulateFeatures() {
+  features_.triangulate(window_.cameraPoses(R_bc_, t_bc_),
+                        window_.anyAtRest() ? kRestMinParallaxAngle : 0.0);
 }
 
 std::optional<RelocalizationTarget> Estimator::Impl::takeRelocalizationTarget() {

@@ -96,6 +96,13 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
   p.rolling_shutter_tr = p.rolling_shutter ? cfg.getDoubleInRange("rolling_shutter_tr", 0.0, 1.0)
                                            : cfg.getDouble("rolling_shutter_tr", 0.0);
 
+  p.static_initialization = cfg.getBool("static_initialization", p.static_initialization);
+  p.static_initialization_duration = cfg.getDouble("static_initialization_duration",
+                                                   p.static_initialization_duration);
+  if (!(p.static_initialization_duration >= 0.1 && p.static_initialization_duration <= 10.0)) {
+    cfg.fail("static_initialization_duration", "must be between 0.1 and 10 s");
+  }
+
   p.frames.world = cfg.getFrameId("world_frame_id", p.frames.world);
   p.frames.body = cfg.getFrameId("body_frame_id", p.frames.body);
   p.frames.camera = cfg.getFrameId("camera_frame_id", p.frames.camera);

@@ -157,7 +157,22 @@ int FeatureManager::optimizableFeatureCount() const {
   return count;
 }
 
-void FeatureManager::triangulate(const std::vector<CameraPose>& cameras) {
+namespace {
+// Largest angle at `point` (first camera's frame) between the first camera centre and another.
+double parallaxAngle(const std::vector<TriangulationView>& views, const Eigen::Vector3d& point) {
+  double largest = 0.0;
+  for (size_t k = 1; k < views.size(); ++k) {
+    const Eigen::Vector3d centre = -views[k].R_cw.transpose() * views[k].t_cw;
+    const Eigen::Vector3d to_other = point - centre;
+    const double cosine = point.dot(to_other) / (point.norm() * to_other.norm());
+    largest = std::max(largest, std::acos(std::clamp(cosine, -1.0, 1.0)));
+  }
+  return largest;
+}
+}  // namespace
+
+void FeatureManager::triangulate(const std::vector<CameraPose>& cameras,
+                                 double min_parallax_angle) {
   for (FeatureTrack& track : tracks_) {
     if (!isOptimizable(track) || track.depth_status != DepthStatus::kUnknown) continue;
     if (track.endFrame() >= static_cast<int>(cameras.size())) {
@@ -180,6 +195,9 @@ void FeatureManager::triangulate(const std::vector<CameraPose>& cameras) {
     }
     const std::optional<Eigen::Vector3d> point = triangulateDlt(views);
     const bool usable = point && point->z() >= options_.min_depth;
+    if (min_parallax_angle > 0.0 && !(usable && parallaxAngle(views, *point) >= min_parallax_angle)) {
+      continue;
+    }
     track.depth = usable ? point->z() : options_.initial_depth;
     track.depth_status = DepthStatus::kOk;
   }
@@ -207,6 +225,7 @@ void FeatureManager::setInverseDepths(const Eigen::VectorXd& inverse_depths) {
   for (FeatureTrack& track : tracks_) {
     if (!isOptimizable(track)) continue;
     const double inverse_depth = inverse_depths(i++);
+    if (track.depth_status == DepthStatus::kUnknown) continue;  // was not optimized
     if (std::isfinite(inverse_depth) && inverse_depth > 0.0) {
       track.depth = 1.0 / inverse_depth;
       track.depth_status = DepthStatus::kOk;

@@ -33,6 +33,14 @@ void SlidingWindow::clear() {
   newest_ = -1;
   for (auto& f : frames_) f = BodyState();
   for (auto& p : preintegrations_) p.reset();
+  at_rest_.fill(false);
+}
+
+bool SlidingWindow::anyAtRest() const {
+  for (int i = 0; i <= newest_; ++i) {
+    if (at_rest_[i]) return true;
+  }
+  return false;
 }
 
 void SlidingWindow::startFirstFrame(double timestamp) {
@@ -57,6 +65,7 @@ void SlidingWindow::addFrame(double timestamp, const std::vector<ImuSample>& imu
   state.timestamp = timestamp;
   frames_[slot] = state;
   preintegrations_[slot] = std::move(preintegration);
+  at_rest_[slot] = false;
   newest_ = slot;
 }
 
@@ -65,7 +74,9 @@ void SlidingWindow::removeOldest() {
   for (int i = 0; i < kWindowSize; ++i) {
     frames_[i] = frames_[i + 1];
     preintegrations_[i] = std::move(preintegrations_[i + 1]);
+    at_rest_[i] = at_rest_[i + 1];
   }
+  at_rest_[kWindowSize] = false;
   // Frame 0 now has no predecessor in the window: its preintegration is never used.
   preintegrations_[0].reset();
   newest_ = kWindowSize - 1;
@@ -84,6 +95,8 @@ void SlidingWindow::removeSecondNewest() {
     }
   }
   frames_[dropped] = frames_[kWindowSize];
+  at_rest_[dropped] = at_rest_[kWindowSize];
+  at_rest_[kWindowSize] = false;
   preintegrations_[kWindowSize].reset();
   newest_ = kWindowSize - 1;
 }

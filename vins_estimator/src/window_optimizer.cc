@@ -11,6 +11,7 @@
 #include "vins_estimator/factor/marginalization_factor.h"
 #include "vins_estimator/factor/projection_factor.h"
 #include "vins_estimator/factor/projection_td_factor.h"
+#include "vins_estimator/factor/standstill_factor.h"
 #include "window_problem.h"
 
 namespace vins_estimator {
@@ -117,6 +118,14 @@ std::shared_ptr<ceres::CostFunction> WindowOptimizer::makeVisualFactor(
   return std::make_shared<ProjectionFactor>(obs_i.point, obs_j.point, options_.projection);
 }
 
+std::shared_ptr<ceres::CostFunction> WindowOptimizer::zeroMotionFactor(const SlidingWindow& window,
+                                                                      int j) const {
+  const double dt = std::abs(window.frame(j).timestamp - window.frame(j - 1).timestamp);
+  return std::make_shared<ZeroMotionFactor>(
+      options_.standstill_velocity_sigma * dt + options_.standstill_position_sigma_floor,
+      options_.standstill_rotation_sigma_floor + options_.standstill_rotation_sigma_rate * dt);
+}
+
 void WindowOptimizer::writeExtrinsicAndTd(const Eigen::Matrix3d& R_bc,
                                           const Eigen::Vector3d& t_bc, double td) {
   const Eigen::Quaterniond q(R_bc);
@@ -182,6 +191,18 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
                           speed_bias_blocks_[j]});
   }
 
+  for (int j = 0; j <= newest; ++j) {
+    if (!window.atRest(j)) continue;
+    auto zero_velocity = std::make_shared<ZeroVelocityFactor>(options_.standstill_velocity_sigma);
+    factors.push_back(zero_velocity);
+    problem->addResidual(zero_velocity.get(), nullptr, {speed_bias_blocks_[j]});
+    if (j > 0 && window.atRest(j - 1)) {
+      auto zero_motion = zeroMotionFactor(window, j);
+      factors.push_back(zero_motion);
+      problem->addResidual(zero_motion.get(), nullptr, {pose_blocks_[j - 1], pose_blocks_[j]});
+    }
+  }
+
   const Eigen::VectorXd initial_inverse_depths = features.inverseDepths();
   inverse_depths_.assign(initial_inverse_depths.data(),
                          initial_inverse_depths.data() + initial_inverse_depths.size());
@@ -206,7 +227,8 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
   for (const FeatureTrack& track : features.tracks()) {
     if (!FeatureManager::isOptimizable(track)) continue;
     ++feature_index;
-    if (track.start_frame > newest) continue;
+    // Not triangulated: no baseline yet (at rest), so its depth is unobservable.
+    if (track.start_frame > newest || track.depth_status == DepthStatus::kUnknown) continue;
     double* inverse_depth = &inverse_depths_[feature_index];
     const FeatureObservation& obs_i = track.observations.front();
     for (size_t k = 1; k < track.observations.size(); ++k) {
@@ -332,11 +354,20 @@ void WindowOptimizer::marginalizeOldest(SlidingWindow& window, const FeatureMana
                            {pose0, speed_bias0, pose_blocks_[1], speed_bias_blocks_[1]}, {0, 1});
   }
 
+  if (window.atRest(0)) {
+    info->addResidualBlock(
+        std::make_shared<ZeroVelocityFactor>(options_.standstill_velocity_sigma), nullptr,
+        {speed_bias0}, {0});
+    if (window.atRest(1)) {
+      info->addResidualBlock(zeroMotionFactor(window, 1), nullptr, {pose0, pose_blocks_[1]}, {0});
+    }
+  }
+
   int feature_index = -1;
   for (const FeatureTrack& track : features.tracks()) {
     if (!FeatureManager::isOptimizable(track)) continue;
     ++feature_index;
-    if (track.start_frame != 0) continue;
+    if (track.start_frame != 0 || track.depth_status == DepthStatus::kUnknown) continue;
     double* inverse_depth = &inverse_depths_[feature_index];
     // A feature the solve pushed behind the camera cannot be linearized: it is removed anyway.
     if (!(*inverse_depth > 0.0)) continue;

@@ -121,3 +121,18 @@ def test_too_few_matches_are_rejected(ground_truth):
     short.reduce_to_ids([0, 1])
     with pytest.raises(EvaluationError, match="only 2 poses matched"):
         evaluate(ground_truth, short)
+
+
+def test_start_up_error_is_reported_apart_from_the_rest(ground_truth, figure):
+    # 5 cm of error in the first 10 s after the first pose (a bad initialization), 1 cm after.
+    rng = np.random.default_rng(7)
+    t = ground_truth.timestamps - ground_truth.timestamps[0]
+    sigma = np.where(t < 10.0, 0.05, 0.01)[:, None] / np.sqrt(3.0)
+    noisy = make_trajectory(ground_truth.timestamps,
+                            ground_truth.positions_xyz + sigma * rng.standard_normal((t.size, 3)),
+                            Rotation.from_quat(ground_truth.orientations_quat_wxyz[:, [1, 2, 3, 0]]))
+    report = evaluate(ground_truth, noisy, EvaluationOptions(first_seconds=10.0)).report
+    figure("start-up ATE", report["ate_se3_first_rmse"], "0.05 m +-15 %")
+    figure("ATE after the start-up", report["ate_se3_rest_rmse"], "0.01 m +-15 %")
+    assert report["ate_se3_first_rmse"] == pytest.approx(0.05, rel=0.15)
+    assert report["ate_se3_rest_rmse"] == pytest.approx(0.01, rel=0.15)

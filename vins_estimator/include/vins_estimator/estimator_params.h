@@ -76,6 +76,14 @@ struct EstimatorParams {
   bool rolling_shutter = false;
   double rolling_shutter_tr = 0.0;  // s, read-out time of a frame
 
+  // static_initialization (optional, default 0): rest detection (initial/standstill.h). A start
+  // at rest initializes from the IMU alone (velocity zero, tilt from gravity, gyro bias from the
+  // mean rate) after static_initialization_duration seconds at rest, and frames at rest get
+  // zero-velocity constraints. 0 waits for motion and the visual SfM, as the original. Off by
+  // default until it is no less accurate than the SfM start (docs/benchmarks.md).
+  bool static_initialization = false;
+  double static_initialization_duration = 0.3;  // s
+
   OutputFrames frames;
   // publish_covariance (optional, default 1): the odometry's covariance, from the window after
   // each solve (~0.9 ms per frame on the development VM); 0 publishes it as unknown (1e6). The

@@ -121,8 +121,10 @@ class FeatureManager {
   // Triangulates (DLT over all observations) every optimizable feature whose depth is unknown.
   // `cameras[k]` is the camera pose of window frame k; it must cover every observing frame
   // (throws std::invalid_argument otherwise). Depths below min_depth or degenerate solutions get
-  // initial_depth. All such features end with status kOk.
-  void triangulate(const std::vector<CameraPose>& cameras);
+  // initial_depth. All such features end with status kOk, except, when min_parallax_angle > 0
+  // (rad), those whose observing camera centres subtend less than it at the point (no baseline
+  // yet, as at rest): they stay kUnknown and are left out of the optimization.
+  void triangulate(const std::vector<CameraPose>& cameras, double min_parallax_angle = 0.0);
 
   // The optimizer's view: one inverse depth per optimizable feature, in the order of tracks().
   // A feature is optimizable when it has >= 2 observations and starts before kWindowSize - 2

@@ -47,6 +47,12 @@ class SlidingWindow {
 
   void clear();
 
+  // Frame i was taken at rest (initial/standstill.h): its velocity is zero and, with its
+  // neighbour at rest, its pose unchanged. Set by the estimator; moves with the frame.
+  bool atRest(int i) const { return at_rest_[i]; }
+  void setAtRest(int i, bool at_rest) { at_rest_[i] = at_rest; }
+  bool anyAtRest() const;
+
   // Ceres parameter blocks of frame i (stable addresses for the lifetime of the window).
   double* poseBlock(int i) { return pose_blocks_[i].data(); }
   double* speedBiasBlock(int i) { return speed_bias_blocks_[i].data(); }
@@ -70,6 +76,7 @@ class SlidingWindow {
   int newest_ = -1;  // -1: empty
   std::array<BodyState, kWindowFrames> frames_;
   std::array<std::unique_ptr<ImuPreintegration>, kWindowFrames> preintegrations_;
+  std::array<bool, kWindowFrames> at_rest_{};
   std::array<std::array<double, kPoseSize>, kWindowFrames> pose_blocks_{};
   std::array<std::array<double, kSpeedBiasSize>, kWindowFrames> speed_bias_blocks_{};
 };

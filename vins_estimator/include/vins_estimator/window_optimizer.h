@@ -52,6 +52,14 @@ struct WindowOptimizerOptions {
   // (the initialization's) with this standard deviation (m/s^2; 0 = no such prior). The
   // marginalization carries the prior's information on.
   double accel_bias_prior_sigma = 0.1;
+  // Frames at rest (SlidingWindow::atRest): velocity sigma, and the pose change between two
+  // consecutive rest frames dt apart: position sigma standstill_velocity_sigma * dt + floor,
+  // rotation sigma floor + rate * dt (1e-3 rad is ~0.5 px at a 460 px focal length). A platform
+  // "at rest" creeps (the images allow ~1 px): the sigmas grow with the interval.
+  double standstill_velocity_sigma = 0.01;               // m/s
+  double standstill_position_sigma_floor = 2e-3;         // m
+  double standstill_rotation_sigma_floor = 1e-3;         // rad
+  double standstill_rotation_sigma_rate = 2e-3;          // rad/s
 };
 
 // Relocalization measurements for one solve: window frame `frame` is a keyframe that the pose
@@ -121,6 +129,8 @@ class WindowOptimizer {
 
  private:
   // The visual factor of feature observations i (first) and j, for the configured residual.
+  // Between the rest frames j - 1 and j.
+  std::shared_ptr<ceres::CostFunction> zeroMotionFactor(const SlidingWindow& window, int j) const;
   std::shared_ptr<ceres::CostFunction> makeVisualFactor(const FeatureObservation& obs_i,
                                                         const FeatureObservation& obs_j) const;
   void writeExtrinsicAndTd(const Eigen::Matrix3d& R_bc, const Eigen::Vector3d& t_bc, double td);
