@@ -71,7 +71,12 @@ TrackerParams loadTrackerParams(const std::string& config_path, const std::strin
                                             params.image_height);
       params.fisheye_mask_origin = "fisheye mask read from '" + params.fisheye_mask_path + "'";
     } else {
-      const FieldOfViewMaskOptions options;
+      FieldOfViewMaskOptions options;
+      // Optional (not in the original): how far off the optical axis features may be tracked.
+      options.max_angle_deg = config.getDouble("fisheye_mask_angle", options.max_angle_deg);
+      if (!(options.max_angle_deg >= 10.0 && options.max_angle_deg <= 180.0)) {
+        config.fail("fisheye_mask_angle", "must be between 10 and 180 deg");
+      }
       params.fisheye_mask = makeFieldOfViewMask(*params.camera, options);
       const double open_percent =
           100.0 * cv::countNonZero(params.fisheye_mask) / params.fisheye_mask.total();

@@ -148,6 +148,15 @@ TEST(TrackerParams, FisheyeMaskIsLoadedOrAClearError) {
     EXPECT_EQ(generated.fisheye_mask.at<uchar>(0, 0), 0);  // the border
   }
 
+  // fisheye_mask_angle: a narrower cone opens fewer pixels; out of range is named.
+  const TrackerParams narrow = loadTrackerParams(
+      writeConfig(dir, withLine("fisheye", "fisheye: 1\nfisheye_mask_angle: 20")), "");
+  const TrackerParams wide = loadTrackerParams(config, "");
+  EXPECT_LT(cv::countNonZero(narrow.fisheye_mask), 0.5 * cv::countNonZero(wide.fisheye_mask));
+  EXPECT_NE(narrow.fisheye_mask_origin.find("within 20 deg"), std::string::npos);
+  expectErrorNaming(writeConfig(dir, withLine("fisheye", "fisheye: 1\nfisheye_mask_angle: 5")),
+                    "fisheye_mask_angle", "");
+
   ASSERT_EQ(mkdir((dir + "/config").c_str(), 0755), 0);
   const std::string mask_path = dir + "/config/fisheye_mask.jpg";
   // A wrong-size mask is refused, naming the file and both sizes.
