@@ -182,7 +182,6 @@ namespace {
 FeatureManagerOptions featureManagerOptions(const EstimatorParams& p) {
   FeatureManagerOptions o;
   o.min_parallax = p.minParallaxNormalized();
-  o.angular_parallax = p.angular_image_errors;
   return o;
 }
 
@@ -608,11 +607,7 @@ void Estimator::Impl::rejectOutliers() {
       if (frame > window_.newest()) break;
       const CameraPose& cam = cameras[frame];
       const Eigen::Vector3d in_camera = cam.R_wc.transpose() * (world - cam.p_wc);
-      if (params_.angular_image_errors) {
-        const Eigen::Vector3d& observed = track.observations[k].point;
-        error_sum += std::atan2(in_camera.cross(observed).norm(), in_camera.dot(observed)) *
-                     params_.focal_length;
-      } else if (in_camera.z() <= 0.0) {
+      if (in_camera.z() <= 0.0) {
         error_sum += 1e6;
       } else {
         const Eigen::Vector2d predicted = in_camera.head<2>() / in_camera.z();

@@ -46,7 +46,6 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
   p.result_csv = p.output_path + "vins_result_no_loop.csv";
   p.extrinsic_csv = p.output_path + "extrinsic_parameter.csv";
 
-  p.angular_image_errors = cfg.getString("model_type", "PINHOLE") != "PINHOLE";
   p.image_width = cfg.getIntInRange("image_width", 1, 100000);
   p.image_height = cfg.getIntInRange("image_height", 1, 100000);
 

@@ -127,10 +127,6 @@ double FeatureManager::parallaxOf(const FeatureTrack& track, int frame_index,
                                   const std::optional<Eigen::Matrix3d>& R_cam_older_newer) const {
   const Eigen::Vector3d& older = track.observationIn(frame_index - 2).point;
   Eigen::Vector3d newer = track.observationIn(frame_index - 1).point;
-  if (options_.angular_parallax) {
-    if (R_cam_older_newer) newer = *R_cam_older_newer * newer;
-    return std::atan2(older.cross(newer).norm(), older.dot(newer));
-  }
   if (R_cam_older_newer) {
     newer = *R_cam_older_newer * newer;
     // Rotated behind the older camera: no meaningful image displacement to compare.

@@ -127,10 +127,9 @@ TEST(EstimatorParams, OutputFramesDefaultToTheOriginalsAndCanBeRenamed) {
   EXPECT_TRUE(renamed.frames.twist_in_child_frame);
 }
 
-TEST(EstimatorParams, StaticInitializationAndImageErrorsFollowTheirKeys) {
+TEST(EstimatorParams, StaticInitializationFollowsItsKeys) {
   const EstimatorParams defaults = loadEstimatorParams(variantConfig("static_default", "", ""));
   EXPECT_FALSE(defaults.static_initialization);
-  EXPECT_FALSE(defaults.angular_image_errors);  // PINHOLE
   const EstimatorParams on = loadEstimatorParams(variantConfig(
       "static_on", "acc_n: ",
       "static_initialization: 1\nstatic_initialization_duration: 0.5\nacc_n: "));
@@ -139,9 +138,6 @@ TEST(EstimatorParams, StaticInitializationAndImageErrorsFollowTheirKeys) {
   expectKeyError(variantConfig("static_bad", "acc_n: ",
                                "static_initialization_duration: 0.01\nacc_n: "),
                  "static_initialization_duration");
-  EXPECT_TRUE(loadEstimatorParams(variantConfig("fisheye_model", "model_type: .*\n",
-                                                "model_type: KANNALA_BRANDT\n"))
-                  .angular_image_errors);
 }
 
 TEST(EstimatorParams, BadFrameNamesAreNamed) {

@@ -194,32 +194,6 @@ TEST(FeatureManager, ParallaxGateLeavesFeaturesWithoutBaselineUnknown) {
   EXPECT_GT(kept, 0.9 * moving.optimizableFeatureCount());
 }
 
-TEST(FeatureManager, AngularParallaxIsTheAngleBetweenTheRays) {
-  // Two features 10 px apart on the z = 1 plane: one on the axis, one 60 deg off it, where the
-  // plane stretches an angle 1 / cos^2 = 4 times.
-  FeatureManagerOptions options;
-  options.angular_parallax = true;
-  for (const double off_axis_deg : {0.0, 60.0}) {
-    FeatureManager manager(options);
-    const double x0 = std::tan(off_axis_deg * M_PI / 180.0);
-    std::vector<FeaturePoint> frame_a, frame_b;
-    for (int i = 0; i < 30; ++i) {
-      FeaturePoint p;
-      p.id = i;
-      p.normalized = Eigen::Vector3d(x0, 0.0, 1.0);
-      frame_a.push_back(p);
-      p.normalized.x() += 10.0 / kFocal;
-      frame_b.push_back(p);
-    }
-    manager.addFeaturesCheckParallax(0, frame_a, 0.0);
-    manager.addFeaturesCheckParallax(1, frame_b, 0.0);
-    manager.addFeaturesCheckParallax(2, frame_b, 0.0);
-    ASSERT_TRUE(manager.lastMeanParallax().has_value());
-    const double expected = std::atan(x0 + 10.0 / kFocal) - std::atan(x0);
-    EXPECT_NEAR(*manager.lastMeanParallax(), expected, 1e-9) << off_axis_deg << " deg";
-  }
-}
-
 TEST(FeatureManager, InverseDepthsRoundTripAndFailuresAreRemoved) {
   const SimulatedWindow window = simulateWindow(SimulationOptions());
   FeatureManager manager = managerWith(window, kWindowSize);

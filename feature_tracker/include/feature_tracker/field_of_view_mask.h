@@ -8,11 +8,13 @@
 namespace feature_tracker {
 
 struct FieldOfViewMaskOptions {
-  // Rays further off the optical axis are masked: the tracker and the estimator put every feature
-  // on the z = 1 plane and weight it there as if its noise were the same everywhere, but a ray at
-  // theta has its pixel noise stretched 1 / cos^2(theta) times (8.5 at 70 deg, 33 at 80 deg) and
-  // beyond 90 deg the plane is not reached at all. Measured on a simulated TUM VI-like MH_01_easy
-  // (docs/benchmarks.md): 4-DOF ATE 0.036 m at 70 deg, 0.076 m at 80, 0.070 at 89, 0.12 at 60.
+  // Rays further off the optical axis are masked (config key fisheye_mask_angle). The window's
+  // residuals are bearing errors, but every feature travels as a point on the z = 1 plane, and
+  // the tracker's fundamental-matrix check, the keyframe parallax and the estimator's outlier
+  // test measure there: a ray at theta has its noise stretched 1 / cos^2(theta) times (8.5 at
+  // 70 deg, 33 at 80 deg), and beyond 90 deg the plane is not reached at all. Measured on a
+  // simulated TUM VI-like MH_01_easy (docs/benchmarks.md): 4-DOF ATE 0.036 m at 70 deg, 0.076 m
+  // at 80, 0.070 at 89, 0.12 at 60.
   double max_angle_deg = 70.0;
   // A pixel whose lifted ray projects back more than this far away lies outside the model's
   // image circle (the inverse clamped to its rim): masked.

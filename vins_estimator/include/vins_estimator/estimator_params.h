@@ -50,12 +50,6 @@ struct EstimatorParams {
   int image_width = 0;
   int image_height = 0;
   double focal_length = 460.0;  // virtual focal length of the normalized-plane weighting (px)
-  // From model_type: a pinhole image is a plane projection, so an error on the z = 1 plane times
-  // focal_length is an image error in px. A fisheye (KANNALA_BRANDT, MEI, SCARAMUZZA) image is
-  // closer to an angle projection: the plane stretches its rim (1 / cos^2 of the angle off the
-  // axis, 8.5x at 70 deg), so its parallax and reprojection errors are taken as angles between
-  // rays times focal_length instead.
-  bool angular_image_errors = false;
 
   // Camera-IMU extrinsic (camera frame -> body frame).
   ExtrinsicMode extrinsic_mode = ExtrinsicMode::kFixed;

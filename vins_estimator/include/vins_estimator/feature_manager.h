@@ -75,9 +75,6 @@ struct FeatureManagerOptions {
   int min_tracked_features = 20;
   double initial_depth = 5.0;  // m: used where triangulation is degenerate or behind the camera
   double min_depth = 0.1;      // m: triangulated depths below this are replaced by initial_depth
-  // Parallax as the angle between the two rays (rad) instead of their distance on the z = 1
-  // plane (EstimatorParams::angular_image_errors); the same near the axis.
-  bool angular_parallax = false;
 
   // Throws std::invalid_argument naming the bad field.
   void validate() const;
