@@ -37,7 +37,7 @@ if(CATKIN_ENABLE_TESTING)
   set(_pgo_xunit "pytest-pose_graph_offline.xml")
   catkin_run_tests_target(pytest pose_graph_offline ${_pgo_xunit}
     COMMAND "POSE_GRAPH_OFFLINE_TEST_SETTINGS=\"${_pgo_dir}/settings.json\" \"${VINS_PYTHON}\" -m pytest -s -v -p no:cacheprovider \"${CMAKE_CURRENT_SOURCE_DIR}/test/offline/test_pose_graph_offline.py\" --junitxml=\"${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${_pgo_xunit}\""
-    DEPENDENCIES pose_graph_offline
+    DEPENDENCIES pose_graph_offline vins_offline
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 
   # Relocalization into a saved map: two 25 s sessions in one simulated room

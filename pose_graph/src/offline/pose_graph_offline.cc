@@ -70,6 +70,11 @@ int main(int argc, char** argv) {
     if (!save_map.empty()) pose_graph.saveMap(save_map);
     vins_estimator::offline::printSummary(summary, stdout);
     pose_graph::offline::printLoopSummary(pose_graph.stats(), stdout);
+    const std::string nothing = summary.nothingProcessedReason();
+    if (!nothing.empty()) {
+      std::fprintf(stderr, "pose_graph_offline: %s\n", nothing.c_str());
+      return 1;
+    }
   } catch (const camera_model::ConfigError& e) {
     std::fprintf(stderr, "pose_graph_offline: bad configuration: %s\n", e.what());
     return 2;

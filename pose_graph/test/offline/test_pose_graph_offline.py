@@ -252,3 +252,27 @@ def test_loops_and_relocalization_on_a_revisiting_bag(tmp_path):
            "%.4f / %.4f" % (loop_ate, vio_ate), MAX_LOOP_BAG_ATE_4DOF_M)
     assert loop_ate <= MAX_LOOP_BAG_ATE_4DOF_M
     assert loop_ate < vio_ate, "loop closure did not improve on the VIO"
+
+
+def test_topics_missing_from_the_bag_or_nothing_processed_fail_clearly(tmp_path):
+    """A config whose image topic the bag lacks names the key and lists the bag's topics; one
+    whose image topic carries another type processes nothing: both exit 1, in both runners."""
+    vins_offline = os.path.join(os.path.dirname(os.path.dirname(SETTINGS["exe"])),
+                                "vins_estimator", "vins_offline")
+    text = open(NO_LOOP_CONFIG).read()
+    imu_topic = re.search(r'\nimu_topic: *"?([^"\s]+)', text).group(1)
+    cases = {"missing": ('"/no/such/topic"', "has no messages on /no/such/topic (image_topic)"),
+             "wrong_type": ('"%s"' % imu_topic, "no frame reached the estimator")}
+    for name, (topic, expected) in cases.items():
+        config = tmp_path / (name + ".yaml")
+        config.write_text(re.sub(r"\nimage_topic: *[^\n]*", "\nimage_topic: " + topic, text))
+        for exe in (SETTINGS["exe"], vins_offline):
+            command = [exe, str(config), BAG, "--output-dir", str(tmp_path / "out"),
+                       "--progress", "0", "--vins-folder", REPO_DIR]
+            result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                    universal_newlines=True)
+            print(result.stdout[-2000:])
+            assert result.returncode == 1, (exe, name, result.stdout)
+            assert expected in result.stdout, (exe, name)
+            if name == "missing":
+                assert imu_topic + "  sensor_msgs/Imu" in result.stdout  # the bag's listing

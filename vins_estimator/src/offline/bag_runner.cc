@@ -12,6 +12,7 @@
 #include <chrono>
 #include <exception>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <thread>
@@ -233,12 +234,9 @@ RunSummary BagRunner::run() {
   const std::string& image_topic = tracker_params_.image_topic;
   const std::string& imu_topic = estimator_params_.imu_topic;
   // The restart topic too: a recorded tracker restart request resets the estimator, as the node's.
+  requireTopics(bag, {{"image_topic", image_topic}, {"imu_topic", imu_topic}});
   rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{image_topic, imu_topic,
                                                                       kRestartTopic}));
-  if (view.size() == 0) {
-    throw std::runtime_error("the bag '" + options_.bag_path + "' has no messages on " +
-                             image_topic + " or " + imu_topic);
-  }
   bag_start_ = view.getBeginTime().toSec();
   summary_.bag_duration_s = (view.getEndTime() - view.getBeginTime()).toSec();
   next_progress_ = options_.progress_interval;
@@ -290,6 +288,35 @@ RunSummary BagRunner::run() {
                       estimator_params_.result_csv);
   }
   return summary_;
+}
+
+void BagRunner::requireTopics(
+    const rosbag::Bag& bag,
+    const std::vector<std::pair<std::string, std::string>>& key_topics) const {
+  std::map<std::string, std::pair<std::string, size_t>> contents;  // topic -> (type, messages)
+  rosbag::View everything(bag);
+  for (const rosbag::ConnectionInfo* connection : everything.getConnections()) {
+    contents[connection->topic].first = connection->datatype;
+  }
+  for (auto& [topic, entry] : contents) {
+    entry.second = rosbag::View(bag, rosbag::TopicQuery(topic)).size();
+  }
+  std::string missing;
+  for (const auto& [key, topic] : key_topics) {
+    const auto found = contents.find(topic);
+    if (found == contents.end() || found->second.second == 0) {
+      missing += (missing.empty() ? "" : ", ") + topic + " (" + key + ")";
+    }
+  }
+  if (missing.empty()) return;
+  std::string listing;
+  for (const auto& [topic, entry] : contents) {
+    listing += "\n  " + topic + "  " + entry.first + "  " + std::to_string(entry.second) +
+               " messages";
+  }
+  throw std::runtime_error("the bag '" + options_.bag_path + "' has no messages on " + missing +
+                           " of " + estimator_params_.config_file + "; it has:" +
+                           (listing.empty() ? std::string(" no messages at all") : listing));
 }
 
 void BagRunner::readAndTrack(rosbag::View& view,

@@ -67,5 +67,13 @@ void printSummary(const RunSummary& s, std::FILE* out) {
                s.solver_iterations.max_ms, s.window_solve.count);
 }
 
+std::string RunSummary::nothingProcessedReason() const {
+  if (frames_processed > 0) return "";
+  return "no frame reached the estimator (" + std::to_string(images) + " images read, " +
+         std::to_string(images_skipped) + " refused or not convertible, " +
+         std::to_string(feature_frames) + " feature frames, " + std::to_string(imu_samples) +
+         " IMU samples): see the warnings above";
+}
+
 }  // namespace offline
 }  // namespace vins_estimator

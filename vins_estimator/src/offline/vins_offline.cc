@@ -29,6 +29,11 @@ int main(int argc, char** argv) {
                  runner.estimatorParams().result_csv.c_str());
     const vins_estimator::offline::RunSummary summary = runner.run();
     vins_estimator::offline::printSummary(summary, stdout);
+    const std::string nothing = summary.nothingProcessedReason();
+    if (!nothing.empty()) {
+      std::fprintf(stderr, "vins_offline: %s\n", nothing.c_str());
+      return 1;
+    }
   } catch (const camera_model::ConfigError& e) {
     std::fprintf(stderr, "vins_offline: bad configuration: %s\n", e.what());
     return 2;

@@ -101,6 +101,10 @@ class BagRunner {
     cv_bridge::CvImageConstPtr image;
   };
 
+  // Throws std::runtime_error naming every (config key, topic) of `key_topics` without messages
+  // in the bag, with the bag's topics, types and message counts.
+  void requireTopics(const rosbag::Bag& bag,
+                     const std::vector<std::pair<std::string, std::string>>& key_topics) const;
   // Reads the bag, tracks the images and hands every estimator input to `emit` in bag order.
   void readAndTrack(rosbag::View& view, const std::function<bool(EstimatorInput&&)>& emit,
                     std::vector<double>* tracker_ms);

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace vins_estimator {
@@ -42,6 +43,9 @@ struct RunSummary {
   TimingStats solver_iterations;   // iterations of that solve (counts, not ms)
 
   double realTimeFactor() const { return wall_s > 0.0 ? bag_duration_s / wall_s : 0.0; }
+  // Why the run produced nothing (no frame reached the estimator), empty when it did: for the
+  // runners' exit status, since an empty result is no success.
+  std::string nothingProcessedReason() const;
 };
 
 void printSummary(const RunSummary& summary, std::FILE* out);
