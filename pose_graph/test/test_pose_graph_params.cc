@@ -36,7 +36,6 @@ TEST(PoseGraphParams, LoadsEurocConfig) {
   EXPECT_TRUE(p.save_image);
   EXPECT_EQ(p.image_topic, "/cam0/image_raw");
   EXPECT_EQ(p.pose_graph_save_path, "/tmp/vins_output/pose_graph/");
-  EXPECT_EQ(p.poseGraphFile(), "/tmp/vins_output/pose_graph/pose_graph.txt");
   EXPECT_EQ(p.result_csv, "/tmp/pose_graph_params_test_out/vins_result_loop.csv");
   EXPECT_DOUBLE_EQ(p.visualize_camera_size, 0.4);
   ASSERT_TRUE(p.camera);

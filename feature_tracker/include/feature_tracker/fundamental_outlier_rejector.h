@@ -26,7 +26,6 @@ class FundamentalOutlierRejector {
                   const std::vector<Eigen::Vector2d>& current_normalized,
                   std::vector<uchar>& inliers);
 
-  double thresholdPx() const { return threshold_px_; }
 
  private:
   cv::Point2f toVirtualPixel(const Eigen::Vector2d& normalized) const;

@@ -117,9 +117,6 @@ class PoseGraph {
                   const Eigen::Quaterniond& relative_q, double relative_yaw,
                   std::string* why = nullptr);
 
-  // Starts a new session: later keyframes get a new sequence number, its own VIO frame, no drift.
-  void startNewSequence();
-
   // Installs a saved graph as the fixed base map (sequence 0) in place of everything the graph
   // holds (after a running optimization ends); later keyframes are sequence 1. Keyframes must
   // have indices 0..n-1 in order and loops to older ones; throws std::invalid_argument otherwise

@@ -46,8 +46,6 @@ struct PoseGraphParams {
   double skip_dis = 0.0;           // m: skip keyframes closer than this to the last one used
   double visualization_shift_x = 0.0;  // m: display offset of the paths
   double visualization_shift_y = 0.0;
-
-  std::string poseGraphFile() const { return pose_graph_save_path + "pose_graph.txt"; }
 };
 
 // Reads and validates the pose graph's keys of `config_file`; creates output_path when missing.

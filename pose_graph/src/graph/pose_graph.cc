@@ -168,13 +168,6 @@ bool PoseGraph::updateLoop(int current_index, const Eigen::Vector3d& relative_t,
   return addLoop(loop, why);
 }
 
-void PoseGraph::startNewSequence() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  ++current_sequence_;
-  sequences_[current_sequence_] = SequenceFrame();
-  drift_ = YawShift();
-}
-
 void PoseGraph::loadBaseMap(const std::vector<GraphKeyframe>& loaded) {
   // A running solve would write its result into the replaced keyframes: wait for it.
   std::lock_guard<std::mutex> optimize_lock(optimize_mutex_);

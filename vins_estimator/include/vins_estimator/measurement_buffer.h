@@ -77,7 +77,6 @@ class MeasurementBuffer {
   void clear();
 
   size_t pendingFrames() const { return frames_.size(); }
-  size_t pendingImu() const { return imu_.size() + unjudged_.size(); }
   size_t spikesDropped() const { return spikes_dropped_; }
   const ImuInputLimits& limits() const { return limits_; }
   // The last accepted IMU sample's time (judged for spikes or not).

@@ -125,7 +125,6 @@ class WindowOptimizer {
 
   // Forgets the prior (estimator reset).
   void clearPrior();
-  bool hasPrior() const { return prior_ != nullptr; }
 
  private:
   // The visual factor of feature observations i (first) and j, for the configured residual.
