@@ -2,6 +2,7 @@
 // their epipolar line are rejected and the consistent ones kept.
 #include "feature_tracker/fundamental_outlier_rejector.h"
 
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -98,13 +99,17 @@ TEST(FundamentalOutlierRejector, KeepsEverythingBelowEightPairs) {
   EXPECT_TRUE(inliers.empty());
 }
 
-TEST(FundamentalOutlierRejector, DegenerateInputDoesNotThrow) {
-  // No motion at all and every point identical: no model; nothing is thrown.
+TEST(FundamentalOutlierRejector, DegenerateInputKeepsEveryTrack) {
+  // No motion at all and every point identical: no model can be fitted, so nothing can be
+  // judged: every track is kept (rejecting them all would end tracking on a still camera).
   const std::vector<Eigen::Vector2d> same(20, Eigen::Vector2d(0.1, -0.2));
   FundamentalOutlierRejector rejector(1.0, cv::Size(752, 480));
-  std::vector<uchar> inliers;
-  EXPECT_NO_THROW(rejector.findInliers(same, same, inliers));
-  EXPECT_EQ(inliers.size(), same.size());
+  std::vector<uchar> inliers(3, 0);
+  int kept = -1;
+  EXPECT_NO_THROW(kept = rejector.findInliers(same, same, inliers));
+  EXPECT_EQ(kept, 20);
+  ASSERT_EQ(inliers.size(), same.size());
+  EXPECT_EQ(std::count(inliers.begin(), inliers.end(), 1), 20);
 }
 
 TEST(FundamentalOutlierRejector, RejectsBadArguments) {

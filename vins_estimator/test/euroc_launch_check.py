@@ -29,13 +29,14 @@ from rostest_support import (check_initialization, check_publishing, count_lines
 from short_bag import ensure_short_bag  # noqa: E402
 
 # Thresholds, from measured runs with margin (docs/benchmarks.md, section vins_estimator node):
-# the 20 s bag initializes at 1.1-1.5 s with a 4-DOF ATE of 0.007-0.008 m (node and offline).
+# the 20 s bag initializes at 1.1-1.5 s with a 4-DOF ATE of 0.007-0.008 m at 1x (0.005 m
+# offline, |offline - node| 0.002-0.003 m); about 2.5x, as the node runs at 1x on a loaded CI.
 MAX_INITIALIZATION_S = 5.0     # first odometry after the bag start
 MIN_ODOMETRY_FRACTION = 0.8    # of the 10 Hz feature frames after initialization
 MAX_ODOMETRY_GAP_S = 0.5
-MAX_ATE_4DOF_M = 0.03
+MAX_ATE_4DOF_M = 0.02
 MIN_COVERAGE = 0.85
-MAX_NODE_OFFLINE_ATE_DIFFERENCE_M = 0.015
+MAX_NODE_OFFLINE_ATE_DIFFERENCE_M = 0.008
 FEATURE_RATE_HZ = 10.0         # freq of config/euroc/euroc_config.yaml
 PLAY_RATE = 1.0                # real time, as users play bags: tracker + estimator + pose graph keep up
 RELOCALIZATION_AFTER_KEYFRAMES = 5   # the loop to itself is sent for a later keyframe

@@ -389,14 +389,15 @@ TEST(EstimatorSimulated, RelocalizationRecoversLoopPoseAndDrift) {
   const double q_error_deg =
       Eigen::AngleAxisd(result->relative_q.toRotationMatrix().transpose() * true_relative.linear())
           .angle() * 180.0 / M_PI;
+  // Thresholds about 2x the measured 0.0115 m, 0.081 deg and 0.024 m (deterministic run).
   std::printf("  figure: relocalization with %d matches: relative pose error %.4f m, %.3f deg "
-              "(thresholds 0.02 m, 0.3 deg); drift-corrected position error %.3f m "
-              "(threshold 0.1)\n",
+              "(thresholds 0.02 m, 0.16 deg); drift-corrected position error %.3f m "
+              "(threshold 0.05)\n",
               result->matches_used, t_error, q_error_deg, drift_error);
   EXPECT_EQ(result->keyframe_index, 42);
   EXPECT_GE(result->matches_used, WindowOptimizer::kMinRelocalizationMatches);
   EXPECT_LT(t_error, 0.02);
-  EXPECT_LT(q_error_deg, 0.3);
+  EXPECT_LT(q_error_deg, 0.16);
   // relative_yaw is not compared with the truth: with the IMU x axis up (as on the EuRoC MAV)
   // the z-y-x yaw sits at its singularity and differences of it are ill-conditioned; what the
   // pose graph needs is its consistency with relative_q in the estimator's frame.
@@ -406,8 +407,7 @@ TEST(EstimatorSimulated, RelocalizationRecoversLoopPoseAndDrift) {
   EXPECT_NEAR(wrapAngle(yawOf(q_current_estimate->toRotationMatrix()) - yawOf(R_old_estimate) -
                         result->relative_yaw),
               0.0, 1e-9);
-  EXPECT_GE(drift_error, 0.0);
-  EXPECT_LT(drift_error, 0.1);
+  EXPECT_LT(drift_error, 0.05);
   EXPECT_EQ(r.failure_resets, 0);
 }
 

@@ -28,10 +28,12 @@ from short_bag import ensure_short_bag  # noqa: E402
 # the few relocalizing loops (~1 cm) weighs: measured 0.018 m against 0.013 m (1.47x; 1.37-1.70x
 # with other estimator builds). A session that never relocalizes stays in its own VIO frame,
 # metres away.
-MAX_MAP_FRAME_RATIO = 2.5
-MAX_MAP_FRAME_ATE_M = 0.05
-MAX_TIME_TO_RELOCALIZE_S = 15.0  # measured 0.1 s after its first graph keyframe (4.8 s before
-# the loop edge weight and drift check; the session starts where the map's did)
+# Thresholds from the measurements with a margin that a 2x regression still crosses: ratio
+# 1.37-1.70 (the requirement was 1.5x), map-frame ATE 0.017-0.018 m, 4.7 s to relocalize after
+# session 2's first graph keyframe (the session starts where the map's did).
+MAX_MAP_FRAME_RATIO = 2.0
+MAX_MAP_FRAME_ATE_M = 0.03
+MAX_TIME_TO_RELOCALIZE_S = 9.0
 MAX_WRONG_LOOPS = 0  # measured 9 loops, none wrong
 
 
