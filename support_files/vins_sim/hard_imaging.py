@@ -1,4 +1,4 @@
-"""Harder images (issue 15): motion blur over the exposure, rolling shutter, auto-exposure with a
+"""Harder images: motion blur over the exposure, rolling shutter, auto-exposure with a
 lagged gain, lighting that varies across the scene, photon (shot) and read noise amplified by the
 gain, clipping, and weak low-contrast textures. Every effect is off by default; with all of them
 off the simulator takes its old code path and writes the same bytes.

@@ -23,7 +23,7 @@ WORK_DIR = os.path.join(SETTINGS["work_dir"], "relocalization")
 sys.path.insert(0, os.path.join(REPO_DIR, "vins_estimator", "test"))
 from short_bag import ensure_short_bag  # noqa: E402
 
-# Issue 16 asks for a map-frame ATE within 1.5x the own aligned ATE; on the full sessions it is
+# The requirement: a map-frame ATE within 1.5x the own aligned ATE; on the full sessions it is
 # 1.07x (docs/benchmarks.md). On these 25 s sessions both are only ~1-2 cm, where the error of
 # the few relocalizing loops (~1 cm) weighs: measured 0.018 m against 0.013 m (1.47x; 1.37-1.70x
 # with other estimator builds). A session that never relocalizes stays in its own VIO frame,
