@@ -22,7 +22,7 @@ class FeatureTracker {
   // Optical flow: 16x16 window on 4 pyramid levels (maxLevel 3). The original's 21x21 costs twice
   // as much here: OpenCV's Lucas-Kanade vectorizes 8 window columns at a time, and 21 leaves 5
   // scalar columns that cost as much as the 16 vector ones. On the rendered EuRoC bags 16 was
-  // also more accurate (docs/benchmarks.md, "Speed, session 6").
+  // also no less accurate.
   static constexpr int kFlowWindow = 16;
   static constexpr int kFlowMaxLevel = 3;
   // A gap (s) between consecutive images above this: the tracks restart (forward: the stream goes
