@@ -122,7 +122,7 @@ std::shared_ptr<ceres::CostFunction> WindowOptimizer::zeroMotionFactor(const Sli
                                                                       int j) const {
   const double dt = std::abs(window.frame(j).timestamp - window.frame(j - 1).timestamp);
   return std::make_shared<ZeroMotionFactor>(
-      options_.standstill_velocity_sigma * dt + options_.standstill_position_sigma_floor,
+      options_.standstill_position_sigma_floor + options_.standstill_position_sigma_rate * dt,
       options_.standstill_rotation_sigma_floor + options_.standstill_rotation_sigma_rate * dt);
 }
 

@@ -53,13 +53,15 @@ struct WindowOptimizerOptions {
   // marginalization carries the prior's information on.
   double accel_bias_prior_sigma = 0.1;
   // Frames at rest (SlidingWindow::atRest): velocity sigma, and the pose change between two
-  // consecutive rest frames dt apart: position sigma standstill_velocity_sigma * dt + floor,
-  // rotation sigma floor + rate * dt (1e-3 rad is ~0.5 px at a 460 px focal length). A platform
-  // "at rest" creeps (the images allow ~1 px): the sigmas grow with the interval.
+  // consecutive rest frames dt apart (the newest rest frame replaces the one before it, so dt
+  // grows with the rest): position sigma floor + rate * dt, rotation sigma floor + rate * dt
+  // (1e-3 rad is ~0.5 px at a 460 px focal length). A platform "at rest" creeps: the images
+  // allow ~1 px per rest span, and the simulated EuRoC rests move ~0.5 mm and ~0.5 mrad per s.
   double standstill_velocity_sigma = 0.01;               // m/s
   double standstill_position_sigma_floor = 2e-3;         // m
+  double standstill_position_sigma_rate = 1e-3;          // m/s
   double standstill_rotation_sigma_floor = 1e-3;         // rad
-  double standstill_rotation_sigma_rate = 2e-3;          // rad/s
+  double standstill_rotation_sigma_rate = 1e-3;          // rad/s
 };
 
 // Relocalization measurements for one solve: window frame `frame` is a keyframe that the pose
