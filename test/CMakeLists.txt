@@ -15,6 +15,9 @@ vins_add_pytest(configs python/test_configs.py)
 # run_tests.sh's result counter: skipped tests fail the run and are listed with their reason.
 vins_add_pytest(count_test_results python/test_count_test_results.py)
 
+# Static initialization end to end: a bag that starts at rest through vins_offline.
+vins_add_pytest(static_initialization python/test_static_initialization.py)
+
 # score_initialization.py (time to first pose, scale and gravity error of an initialization) on a
 # synthetic log with a known answer.
 vins_add_pytest(score_initialization python/test_score_initialization.py)
