@@ -118,7 +118,7 @@ if(CATKIN_ENABLE_TESTING)
     LIBRARIES vins_estimator_offline)
 
   # rostests of launch/euroc.launch (+ the offline runner) and of bad input, on the short
-  # simulated bag (generated into the build folder on first use: test/short_bag.py). They run
+  # simulated bag (generated into the build folder on first use: support_files/test_utils/short_bag.py). They run
   # the real EuRoC config with output_path redirected into the build folder.
   find_package(rostest REQUIRED)
   set(VINS_ROSTEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/rostest)

@@ -16,9 +16,9 @@ import rospy
 import rostest
 from nav_msgs.msg import Odometry, Path
 
-REPO_TEST_DIR = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..",
-                             "vins_estimator", "test")
-sys.path.insert(0, os.path.realpath(REPO_TEST_DIR))
+TEST_UTILS_DIR = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..",
+                              "support_files", "test_utils")
+sys.path.insert(0, os.path.realpath(TEST_UTILS_DIR))
 from rostest_support import (count_lines, evaluate, figure, private_param,  # noqa: E402
                              wait_for_subscribers)
 from short_bag import ensure_short_bag  # noqa: E402

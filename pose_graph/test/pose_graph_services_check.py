@@ -15,9 +15,9 @@ from std_srvs.srv import Trigger
 
 from pose_graph.srv import LoadMap, SaveMap
 
-REPO_TEST_DIR = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..",
-                             "vins_estimator", "test")
-sys.path.insert(0, os.path.realpath(REPO_TEST_DIR))
+TEST_UTILS_DIR = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..",
+                              "support_files", "test_utils")
+sys.path.insert(0, os.path.realpath(TEST_UTILS_DIR))
 from rostest_support import figure, play_through_pipeline, private_param  # noqa: E402
 from short_bag import ensure_short_bag  # noqa: E402
 

@@ -31,7 +31,7 @@ from PIL import ImageGrab
 SETTINGS = json.load(open(os.environ["VINS_INSTALL_SPACE_TEST_SETTINGS"]))
 WORK_DIR = SETTINGS["work_dir"]
 REPO_DIR = SETTINGS["repo_dir"]
-sys.path.insert(0, os.path.join(REPO_DIR, "vins_estimator", "test"))
+sys.path.insert(0, os.path.join(REPO_DIR, "support_files", "test_utils"))
 from short_bag import ensure_short_bag  # noqa: E402
 from rostest_support import evaluate  # noqa: E402
 

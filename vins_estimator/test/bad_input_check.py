@@ -22,7 +22,8 @@ from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import ChannelFloat32, Image, Imu, PointCloud
 from geometry_msgs.msg import Point32
 
-sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..",
+                                "support_files", "test_utils"))
 from rostest_support import figure, private_param, wait_for_subscribers  # noqa: E402
 from short_bag import ensure_short_bag  # noqa: E402
 

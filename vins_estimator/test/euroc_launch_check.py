@@ -23,7 +23,8 @@ from nav_msgs.msg import Odometry
 from geometry_msgs.msg import Point32
 from sensor_msgs.msg import ChannelFloat32, PointCloud
 
-sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..",
+                                "support_files", "test_utils"))
 from rostest_support import (check_initialization, check_publishing, count_lines,  # noqa: E402
                              evaluate, figure, play_through_pipeline, private_param, write_tum)
 from short_bag import ensure_short_bag  # noqa: E402

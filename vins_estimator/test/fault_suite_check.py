@@ -28,7 +28,7 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
 HERE = os.path.dirname(os.path.realpath(__file__))
-sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "..", "..", "support_files", "test_utils"))
 from rostest_support import figure, private_param, wait_for_subscribers  # noqa: E402
 from short_bag import ensure_short_bag  # noqa: E402
 

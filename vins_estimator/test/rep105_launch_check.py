@@ -17,7 +17,8 @@ import rostest
 import tf2_ros
 from nav_msgs.msg import Odometry, Path
 
-sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..",
+                                "support_files", "test_utils"))
 from rostest_support import figure, play_through_pipeline, private_param  # noqa: E402
 from short_bag import ensure_short_bag  # noqa: E402
 

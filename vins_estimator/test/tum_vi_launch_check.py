@@ -14,7 +14,8 @@ import rospy
 import rostest
 from nav_msgs.msg import Odometry
 
-sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..",
+                                "support_files", "test_utils"))
 from rostest_support import (check_initialization, check_publishing, evaluate,  # noqa: E402
                              figure, play_through_pipeline, private_param, write_tum)
 from short_bag import ensure_short_bag  # noqa: E402

@@ -23,7 +23,7 @@ import pytest
 SETTINGS = json.load(open(os.environ["POSE_GRAPH_OFFLINE_TEST_SETTINGS"]))
 WORK_DIR = SETTINGS["work_dir"]
 REPO_DIR = SETTINGS["repo_dir"]
-sys.path.insert(0, os.path.join(REPO_DIR, "vins_estimator", "test"))
+sys.path.insert(0, os.path.join(REPO_DIR, "support_files", "test_utils"))
 sys.path.insert(0, os.path.join(REPO_DIR, "support_files"))
 from short_bag import ensure_short_bag  # noqa: E402
 from evaluation.trajectory_io import read_trajectory  # noqa: E402

@@ -20,7 +20,7 @@ import pytest
 SETTINGS = json.load(open(os.environ["POSE_GRAPH_OFFLINE_TEST_SETTINGS"]))
 REPO_DIR = SETTINGS["repo_dir"]
 WORK_DIR = os.path.join(SETTINGS["work_dir"], "relocalization")
-sys.path.insert(0, os.path.join(REPO_DIR, "vins_estimator", "test"))
+sys.path.insert(0, os.path.join(REPO_DIR, "support_files", "test_utils"))
 from short_bag import ensure_short_bag  # noqa: E402
 
 # The requirement: a map-frame ATE within 1.5x the own aligned ATE; on the full sessions it is
