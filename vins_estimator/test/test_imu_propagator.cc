@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+
 #include "vins_estimator/output/imu_propagator.h"
 #include "vins_estimator/so3.h"
 
@@ -145,6 +147,53 @@ TEST(ImuPropagator, RestingImuStaysPut) {
   const double drift = propagator.state().p.norm();
   std::printf("  figure: drift of a resting IMU over 1 s = %.2e m (threshold 1e-9)\n", drift);
   EXPECT_LE(drift, 1e-9);
+}
+
+TEST(ImuPropagator, CovarianceGrowsWithTheImuNoise) {
+  // At rest, level, from a zero covariance: over N steps of dt the attitude variance is
+  // N (gyr_n dt)^2 exactly (no rate, no gyro-bias variance yet beyond its own walk's tiny
+  // share), the vertical velocity's N (acc_n dt)^2 (tilt errors move only the horizontal), and
+  // the position's grows from the velocity's; without a covariance or noise nothing is given.
+  ImuNoise noise;
+  noise.acc_n = 0.08;
+  noise.gyr_n = 0.004;
+  noise.acc_w = 1e-9;
+  noise.gyr_w = 1e-9;
+  ImuPropagator propagator(kGravity, ImuPropagator::kDefaultMaxStep,
+                           ImuPropagator::kDefaultHistory, noise);
+  BodyState rest;
+  ImuSample m;
+  m.acc = kGravity;
+  propagator.addImu(m);
+  propagator.rebase(rest);
+  EXPECT_FALSE(propagator.covariance());  // no covariance given
+  propagator.rebase(rest, ImuPropagator::Covariance::Zero());
+  constexpr int kSteps = 20;  // 0.1 s, a frame interval
+  for (int k = 1; k <= kSteps; ++k) {
+    m.t = k * kDt;
+    propagator.addImu(m);
+  }
+  ASSERT_TRUE(propagator.covariance());
+  const ImuPropagator::Covariance& P = *propagator.covariance();
+  const double attitude = kSteps * std::pow(noise.gyr_n * kDt, 2);
+  const double vertical = kSteps * std::pow(noise.acc_n * kDt, 2);
+  std::printf("  figure: attitude / vertical velocity variance after 0.1 s = %.3e / %.3e "
+              "(expected %.3e / %.3e, rel. 1e-6)\n",
+              P(kOffsetR, kOffsetR), P(kOffsetV + 2, kOffsetV + 2), attitude, vertical);
+  EXPECT_NEAR(P(kOffsetR, kOffsetR), attitude, 1e-6 * attitude);
+  EXPECT_NEAR(P(kOffsetV + 2, kOffsetV + 2), vertical, 1e-6 * vertical);
+  // Tilt errors leak gravity into the horizontal velocity: more there than vertically.
+  EXPECT_GT(P(kOffsetV, kOffsetV), vertical);
+  EXPECT_GT(P(kOffsetP + 2, kOffsetP + 2), 0.0);
+  EXPECT_LT(P(kOffsetP + 2, kOffsetP + 2), vertical * 0.1 * 0.1);  // < var(v) t^2
+  EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-18);
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<ImuPropagator::Covariance>(P).eigenvalues().minCoeff(),
+            -1e-18);
+
+  ImuPropagator without_noise(kGravity);
+  without_noise.addImu(m);
+  without_noise.rebase(rest, ImuPropagator::Covariance::Identity());
+  EXPECT_FALSE(without_noise.covariance());
 }
 
 TEST(ImuPropagator, BadInputIsIgnored) {

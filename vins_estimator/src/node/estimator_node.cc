@@ -80,7 +80,9 @@ class EstimatorNode {
                      const std::optional<StateCovariance>& covariance) {
                 onSolved(stamp_ns, newest, covariance);
               }),
-        propagator_(Eigen::Vector3d(0.0, 0.0, params.g_norm)),
+        propagator_(Eigen::Vector3d(0.0, 0.0, params.g_norm), ImuPropagator::kDefaultMaxStep,
+                    ImuPropagator::kDefaultHistory,
+                    ImuNoise{params.acc_n, params.gyr_n, params.acc_w, params.gyr_w}),
         attitude_filter_(params.g_norm),
         health_(params) {
     health_.setAttitudeOnly(true);  // until the first initialization
@@ -145,7 +147,7 @@ class EstimatorNode {
     if (propagator_.addImu(on_estimator_clock)) {
       BodyState state = propagator_.state();
       state.timestamp += shift;  // published with the input's stamps
-      publisher_.publishPropagated(state, propagator_.angularVelocity(), propagated_covariance_);
+      publisher_.publishPropagated(state, propagator_.angularVelocity(), propagator_.covariance());
       return;
     }
     // No visual-inertial state to propagate: the IMU-only attitude, marked as such.
@@ -399,8 +401,7 @@ class EstimatorNode {
       health_.setAttitudeOnly(false);
     }
     std::lock_guard<std::mutex> lock(propagator_mutex_);
-    propagator_.rebase(estimator.latestState());
-    propagated_covariance_ = estimator.latestCovariance();
+    propagator_.rebase(estimator.latestState(), estimator.latestCovariance());
   }
 
   // Without a state to propagate, imu_propagate falls back to the IMU-only attitude.
@@ -408,7 +409,6 @@ class EstimatorNode {
     {
       std::lock_guard<std::mutex> lock(propagator_mutex_);
       propagator_.reset();
-      propagated_covariance_.reset();
     }
     std::lock_guard<std::mutex> lock(health_mutex_);
     health_.setAttitudeOnly(true);
@@ -420,7 +420,6 @@ class EstimatorNode {
 
   std::mutex propagator_mutex_;
   ImuPropagator propagator_;
-  std::optional<StateCovariance> propagated_covariance_;  // of the state propagated from
   ImuAttitudeFilter attitude_filter_;   // IMU callback only
   std::atomic<bool> attitude_only_published_{false};
   std::atomic<double> clock_shift_{0.0};  // the loop's clockShift(), for the IMU callback

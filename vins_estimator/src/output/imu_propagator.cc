@@ -8,8 +8,10 @@
 namespace vins_estimator {
 
 ImuPropagator::ImuPropagator(const Eigen::Vector3d& gravity_world, double max_step,
-                             double history)
-    : gravity_world_(gravity_world), max_step_(max_step), history_(history) {}
+                             double history, const std::optional<ImuNoise>& noise)
+    : gravity_world_(gravity_world), max_step_(max_step), history_(history), noise_(noise) {
+  if (noise_) noise_->validate();
+}
 
 void ImuPropagator::reset() {
   samples_.clear();
@@ -17,6 +19,7 @@ void ImuPropagator::reset() {
   has_base_ = false;
   last_integrated_.reset();
   angular_velocity_.setZero();
+  covariance_.reset();
 }
 
 bool ImuPropagator::addImu(const ImuSample& sample) {
@@ -34,7 +37,7 @@ bool ImuPropagator::addImu(const ImuSample& sample) {
   return advanced;
 }
 
-bool ImuPropagator::rebase(const BodyState& state) {
+bool ImuPropagator::rebase(const BodyState& state, const std::optional<Covariance>& covariance) {
   if (!std::isfinite(state.timestamp) || !state.p.allFinite() || !state.v.allFinite() ||
       !state.R.allFinite()) {
     return false;
@@ -46,6 +49,8 @@ bool ImuPropagator::rebase(const BodyState& state) {
   orientation_ = state.orientation();
   has_state_ = true;
   angular_velocity_.setZero();
+  covariance_.reset();
+  if (noise_ && covariance && covariance->allFinite()) covariance_ = *covariance;
 
   // The measurement at the state's time: interpolated between its neighbours, or the nearest
   // sample held when the state lies outside the buffered span.
@@ -80,6 +85,7 @@ bool ImuPropagator::integrate(const ImuSample& from, const ImuSample& to) {
     has_state_ = false;
     return false;
   }
+  if (covariance_) propagateCovariance(to.acc - state_.ba, 0.5 * (from.gyr + to.gyr) - state_.bg, dt);
   const Eigen::Quaterniond q0 = orientation_;
   const Eigen::Vector3d acc_world_0 = q0 * (from.acc - state_.ba) - gravity_world_;
   const Eigen::Vector3d mid_rate = 0.5 * (from.gyr + to.gyr) - state_.bg;
@@ -93,6 +99,26 @@ bool ImuPropagator::integrate(const ImuSample& from, const ImuSample& to) {
   angular_velocity_ = to.gyr - state_.bg;
   last_integrated_ = to;
   return true;
+}
+
+void ImuPropagator::propagateCovariance(const Eigen::Vector3d& acc_body,
+                                        const Eigen::Vector3d& rate, double dt) {
+  // x_{k+1} = F x_k + noise for [dp, dtheta, dv, dba, dbg], at the state before the step:
+  //   dp += dv dt;  dtheta = (I - [w]x dt) dtheta - dbg dt;  dv += -R [a]x dtheta dt - R dba dt.
+  // The noise: the discrete per-sample deviations of ImuNoise (as the preintegration), times dt.
+  Covariance F = Covariance::Identity();
+  F.block<3, 3>(kOffsetP, kOffsetV) = Eigen::Matrix3d::Identity() * dt;
+  F.block<3, 3>(kOffsetR, kOffsetR) -= skewSymmetric(rate) * dt;
+  F.block<3, 3>(kOffsetR, kOffsetBg) = -Eigen::Matrix3d::Identity() * dt;
+  F.block<3, 3>(kOffsetV, kOffsetR) = -state_.R * skewSymmetric(acc_body) * dt;
+  F.block<3, 3>(kOffsetV, kOffsetBa) = -state_.R * dt;
+  const double dt2 = dt * dt;
+  Covariance Q = Covariance::Zero();
+  Q.block<3, 3>(kOffsetR, kOffsetR).diagonal().setConstant(noise_->gyr_n * noise_->gyr_n * dt2);
+  Q.block<3, 3>(kOffsetV, kOffsetV).diagonal().setConstant(noise_->acc_n * noise_->acc_n * dt2);
+  Q.block<3, 3>(kOffsetBa, kOffsetBa).diagonal().setConstant(noise_->acc_w * noise_->acc_w * dt2);
+  Q.block<3, 3>(kOffsetBg, kOffsetBg).diagonal().setConstant(noise_->gyr_w * noise_->gyr_w * dt2);
+  *covariance_ = F * *covariance_ * F.transpose() + Q;
 }
 
 void ImuPropagator::trimSamples() {
