@@ -60,9 +60,9 @@ constexpr double kMaxInitializationScaleChange = 0.1;
 constexpr double kMaxInitializationGravityChangeDeg = 3.0;
 // A static initialization needs this many frames at rest in the window (two IMU intervals).
 constexpr int kMinStaticInitializationFrames = 3;
-// After a static initialization, while frames at rest remain in the window, a feature enters the
-// optimization only once its observing cameras subtend this angle at it (~12 px of parallax at a
-// 460 px focal length, the keyframe parallax): before that its depth is unobservable.
+// While frames at rest are in the window, a feature enters the optimization only once its
+// observing cameras subtend this angle at it (~12 px of parallax at a 460 px focal length, the
+// keyframe parallax): before that its depth is unobservable.
 constexpr double kRestMinParallaxAngle = 1.5 * M_PI / 180.0;
 
 // How the first window solve changed an initialized window: the relative change of its path
@@ -213,20 +213,11 @@ AlignmentOptions alignmentOptions(const EstimatorParams& p) {
   return o;
 }
 
-ImuNoise imuNoise(const EstimatorParams& p) {
-  ImuNoise n;
-  n.acc_n = p.acc_n;
-  n.gyr_n = p.gyr_n;
-  n.acc_w = p.acc_w;
-  n.gyr_w = p.gyr_w;
-  return n;
-}
-
 }  // namespace
 
 Estimator::Impl::Impl(const EstimatorParams& params)
     : params_(params),
-      window_(imuNoise(params), params.g_norm),
+      window_(params.imuNoise(), params.g_norm),
       features_(featureManagerOptions(params)),
       optimizer_(optimizerOptions(params)),
       initializer_(sfmOptions(params), alignmentOptions(params)),
@@ -422,9 +413,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
 
 void Estimator::Impl::updateRestFlags(const SynchronizedMeasurement& m, double t) {
   standstill_.addFrame(t, m.imu, m.frame.points);
-  if (!standstill_.atRest()) {
-    return;
-  }
+  if (!standstill_.atRest()) return;
   constexpr double kStampTolerance = 1e-6;
   for (int i = 0; i <= window_.newest(); ++i) {
     if (window_.frame(i).timestamp >= standstill_.restStartTime() - kStampTolerance) {

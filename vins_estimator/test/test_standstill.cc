@@ -2,6 +2,8 @@
 // (factor/standstill_factor.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -59,6 +61,9 @@ TEST(StandstillDetector, RestIsDeclaredAfterTheMinimumDurationWithTheMeans) {
                       grid(Eigen::Vector2d(0.2 * (k % 2), 0.0)));
     if (detector.atRest() && frames_until_rest == 0) frames_until_rest = k;
   }
+  std::printf("  figure: frames until rest = %d (expected 3: min_duration 0.3 s), mean specific "
+              "force error %.3f m/s^2 (threshold 0.1)\n",
+              frames_until_rest, (detector.meanAccel() - kUp).norm());
   EXPECT_EQ(frames_until_rest, 3);  // min_duration 0.3 s
   ASSERT_TRUE(detector.atRest());
   EXPECT_NEAR(detector.restDuration(), 1.0, 1e-9);
@@ -83,6 +88,8 @@ TEST(StandstillDetector, FeatureMotionEndsTheRest) {
                       grid(Eigen::Vector2d(0.4 * (k - 5), 0.0)));
     ended = !detector.atRest();
   }
+  std::printf("  figure: rest ended by a 0.4 px/frame drift = %d (expected 1): %s\n", ended,
+              detector.reason().c_str());
   EXPECT_TRUE(ended);
   EXPECT_NE(detector.reason().find("features moved"), std::string::npos) << detector.reason();
 }
@@ -111,6 +118,8 @@ TEST(StandstillDetector, ImuChangeOrMissingViewEndsTheRest) {
       detector.addFrame(t, interval(t, kUp, kGyroBias, 0.05, rng), grid(Eigen::Vector2d::Zero(), 5));
       EXPECT_NE(detector.reason().find("features tracked"), std::string::npos);
     }
+    std::printf("  figure: variant %d ends the rest = %d (expected 1): %s\n", variant,
+                !detector.atRest(), detector.reason().c_str());
     EXPECT_FALSE(detector.atRest()) << "variant " << variant;
   }
 }
@@ -126,6 +135,7 @@ TEST(StandstillOptions, RejectsBadThresholds) {
 TEST(StandstillFactors, AnalyticJacobiansMatchNumeric) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst_motion_error = 0.0;
   for (int trial = 0; trial < 20; ++trial) {
     double pose_i[kPoseSize], pose_j[kPoseSize], speed_bias[kSpeedBiasSize];
     const Eigen::Quaterniond q_i =
@@ -140,11 +150,11 @@ TEST(StandstillFactors, AnalyticJacobiansMatchNumeric) {
 
     const ZeroMotionFactor motion(2e-3, 1e-3);
     const std::vector<double*> motion_blocks = {pose_i, pose_j};
-    EXPECT_LT(testing_support::maxRelativeJacobianError(
-                  testing_support::analyticTangentJacobians(motion, motion_blocks),
-                  testing_support::numericTangentJacobians(motion, motion_blocks)),
-              1e-6)
-        << "trial " << trial;
+    const double motion_error = testing_support::maxRelativeJacobianError(
+        testing_support::analyticTangentJacobians(motion, motion_blocks),
+        testing_support::numericTangentJacobians(motion, motion_blocks));
+    worst_motion_error = std::max(worst_motion_error, motion_error);
+    EXPECT_LT(motion_error, 1e-6) << "trial " << trial;
 
     const ZeroVelocityFactor velocity(0.01);
     const std::vector<double*> velocity_blocks = {speed_bias};
@@ -157,6 +167,8 @@ TEST(StandstillFactors, AnalyticJacobiansMatchNumeric) {
     velocity.Evaluate(velocity_params, r.data(), nullptr);
     EXPECT_LT((r - Eigen::Map<const Eigen::Vector3d>(speed_bias) / 0.01).norm(), 1e-12);
   }
+  std::printf("  figure: zero-motion Jacobian, worst relative error vs numeric = %.1e "
+              "(threshold 1e-6)\n", worst_motion_error);
 }
 
 }  // namespace

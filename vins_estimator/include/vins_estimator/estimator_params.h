@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
+#include "vins_estimator/imu_noise.h"
 #include "vins_estimator/measurement_buffer.h"
 
 namespace vins_estimator {
@@ -65,6 +66,7 @@ struct EstimatorParams {
 
   // IMU noise.
   double acc_n = 0.08, gyr_n = 0.004, acc_w = 4e-5, gyr_w = 2e-6;
+  ImuNoise imuNoise() const { return ImuNoise{acc_n, gyr_n, acc_w, gyr_w}; }
   double g_norm = 9.81;
   // IMU measurement range (optional keys imu_acc_range, imu_gyr_range, not in the original):
   // samples beyond it are dropped as faulty and bridged.

@@ -82,7 +82,7 @@ class EstimatorNode {
               }),
         propagator_(Eigen::Vector3d(0.0, 0.0, params.g_norm), ImuPropagator::kDefaultMaxStep,
                     ImuPropagator::kDefaultHistory,
-                    ImuNoise{params.acc_n, params.gyr_n, params.acc_w, params.gyr_w}),
+                    params.imuNoise()),
         attitude_filter_(params.g_norm),
         health_(params) {
     health_.setAttitudeOnly(true);  // until the first initialization
