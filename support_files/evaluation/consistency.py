@@ -19,6 +19,7 @@ from scipy.stats import chi2
 
 STATE_SIZE = 15
 OFFSET_THETA, OFFSET_V = 3, 6
+STAMP_TOLERANCE_NS = 1000
 
 
 def skew(v):
@@ -114,15 +115,27 @@ def summarize(values, dof):
     }
 
 
+def nearest_covariance(covariances, sorted_stamps, t_ns):
+    """The covariance logged within STAMP_TOLERANCE_NS of t_ns, or None. The result CSV's stamps
+    went through float64, which is ~256 ns coarse at EuRoC's 1.4e18 ns: an exact key can miss."""
+    k = int(np.searchsorted(sorted_stamps, t_ns))
+    candidates = sorted_stamps[max(k - 1, 0):k + 1]
+    if candidates.size == 0:
+        return None
+    nearest = int(candidates[np.argmin(np.abs(candidates - t_ns))])
+    return covariances[nearest] if abs(nearest - t_ns) <= STAMP_TOLERANCE_NS else None
+
+
 def consistency(result_states, covariances, ground_truth_states, skip_s=0.0):
     """NEES summaries of the body velocity and the tilt over the frames with a covariance and a
     ground truth, after the first `skip_s` seconds of output."""
     truth = GroundTruth(ground_truth_states)
+    stamps = np.array(sorted(covariances), dtype=np.int64)
     velocity, tilt = [], []
     first = None
     for row in result_states:
         t_ns = int(round(row[0]))
-        covariance = covariances.get(t_ns)
+        covariance = nearest_covariance(covariances, stamps, t_ns)
         t = t_ns * 1e-9
         first = t if first is None else first
         if covariance is None or t - first < skip_s or not truth.covers(t):

@@ -9,12 +9,12 @@ from evaluation.consistency import consistency, errors_and_covariances
 FRAMES = 400
 
 
-def synthetic_run(seed, stated_scale=1.0, world_yaw=0.0):
+def synthetic_run(seed, stated_scale=1.0, world_yaw=0.0, first_ns=10**9):
     rng = np.random.default_rng(seed)
     truth, result, covariances = [], [], {}
     yaw = Rotation.from_euler("z", world_yaw)
     for k in range(FRAMES):
-        t_ns = 10**9 + k * 10**8
+        t_ns = first_ns + k * 10**8
         R_true = Rotation.from_euler("xyz", [0.3 * np.sin(0.1 * k), 0.2, 0.05 * k])
         v_true = np.array([np.cos(0.1 * k), np.sin(0.1 * k), 0.2])
         A = rng.normal(size=(15, 15)) * 0.01
@@ -66,3 +66,12 @@ def test_tilt_error_is_the_up_direction_change():
     R = Rotation.from_rotvec([0.01, 0.0, 0.0]).as_matrix()  # rolled by 0.01 rad
     _, _, tilt_error, _ = errors_and_covariances(R, np.zeros(3), np.eye(15), R_true, np.zeros(3))
     assert abs(np.linalg.norm(tilt_error) - 0.01) < 1e-4
+
+
+def test_matches_stamps_that_went_through_float64():
+    # EuRoC stamps (1.4e18 ns, odd ns) are not exact in float64: the result's rows still find
+    # their covariance.
+    result, covariances, truth = synthetic_run(6, first_ns=1413393213680760001)
+    assert any(int(round(float(t))) != t for t in covariances)
+    report = consistency(result, covariances, truth)
+    assert report["tilt"]["frames"] == FRAMES
