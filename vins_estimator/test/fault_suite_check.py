@@ -65,7 +65,7 @@ class FaultSuite(unittest.TestCase):
         with open(os.path.join(cls.bag_dir, "faults.json")) as stream:
             cls.faults = json.load(stream)["faults"]
         cls.lock = threading.Lock()
-        cls.diagnostics = []  # (wall time, name, level)
+        cls.diagnostics = []  # (wall time, name, level, message)
         rospy.Subscriber("/diagnostics", DiagnosticArray, cls.on_diagnostics, queue_size=100)
 
         from fault_injection import report  # after the path is set
@@ -86,7 +86,7 @@ class FaultSuite(unittest.TestCase):
             window_start = run["play_start"] + fault["start"] - bag_start - 0.5
             window_end = min(run["play_end"], run["play_start"] + fault["end"] - bag_start
                              + DIAGNOSTICS_AFTER_S + 1.0)
-            shown = sorted({"%s %s" % (name.split(": ")[1], level) for t, name, level
+            shown = sorted({"%s %s" % (name.split(": ")[1], level) for t, name, level, _
                             in run["diagnostics"] if window_start <= t <= window_end})
             row["diagnostics"] = ", ".join(shown) if shown else "none"
             cls.rows.append(row)
@@ -111,7 +111,7 @@ class FaultSuite(unittest.TestCase):
                 if status.name in WATCHED and status.level != DiagnosticStatus.OK:
                     level = {DiagnosticStatus.WARN: "WARN", DiagnosticStatus.ERROR: "ERROR"}.get(
                         status.level, "STALE")
-                    cls.diagnostics.append((now, status.name, level))
+                    cls.diagnostics.append((now, status.name, level, status.message))
 
     @classmethod
     def run_launch(cls, name, bag):
