@@ -327,8 +327,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
           features_.triangulate(window_.cameraPoses(R_bc_, t_bc_));
           const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_);
           report.solve_ms = solve.solve_ms;
-          report.solver_iterations = solve.iterations;
-          report.solve_failure = solve.failure;
+          report.solve = solve;
           const InitializationChange change = initializationChange(aligned, window_);
           std::ostringstream msg;
           msg.precision(4);
@@ -378,8 +377,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
     const SolveSummary solve = optimizer_.optimize(window_, features_, R_bc_, t_bc_, td_,
                                                    relocalization ? &*relocalization : nullptr);
     report.solve_ms = solve.solve_ms;
-    report.solver_iterations = solve.iterations;
-    report.solve_failure = solve.failure;
+    report.solve = solve;
     if (solve.relocalization) {
       const BodyState& f = window_.frame(relocalization->frame);
       relocalization_result_ = relocalizationResult(

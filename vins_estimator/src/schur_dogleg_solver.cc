@@ -26,6 +26,17 @@ double clampDiagonal(double value, const SchurDoglegOptions& o) {
   return std::min(std::max(value, o.min_diagonal), o.max_diagonal);
 }
 
+// A solve that could not do its job says why (SolveOutcome::failure).
+SchurDoglegSummary withFailure(SchurDoglegSummary summary) {
+  if (!summary.usable) {
+    summary.failure = "unusable result: " + summary.message;
+  } else if (summary.linear_solver_failed) {
+    summary.failure = "linear solver failure: " + summary.message + " after " +
+                      std::to_string(summary.successful_steps) + " successful steps";
+  }
+  return summary;
+}
+
 }  // namespace
 
 int SchurDoglegSolver::blockIndex(const double* x) const {
@@ -536,18 +547,18 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
   double cost = 0.0;
   if (!evaluate(false, &linearizations_[current_], &cost)) {
     summary.message = "the initial state does not evaluate (cost function failed or non-finite)";
-    return summary;
+    return withFailure(std::move(summary));
   }
   summary.usable = true;
   has_solution_linearization_ = true;  // current_ follows every accepted step
   summary.initial_cost = summary.final_cost = cost;
   if (camera_size_ + num_landmarks_ == 0) {
     summary.message = "no free parameter";
-    return summary;
+    return withFailure(std::move(summary));
   }
   if (buildNormalEquations() <= options.gradient_tolerance) {
     summary.message = "gradient tolerance reached";
-    return summary;
+    return withFailure(std::move(summary));
   }
 
   double radius = options.initial_trust_radius;
@@ -639,7 +650,7 @@ SchurDoglegSummary SchurDoglegSolver::solve(const SchurDoglegOptions& options) {
     }
   }
   if (summary.message.empty()) summary.message = "iteration limit reached";
-  return summary;
+  return withFailure(std::move(summary));
 }
 
 bool SchurDoglegSolver::marginalCovariance(const std::vector<const double*>& blocks,

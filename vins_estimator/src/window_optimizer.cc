@@ -271,15 +271,9 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
     }
   }
 
-  const WindowSolveOutcome outcome = problem->solve(options_);
   SolveSummary result;
-  result.usable = outcome.usable;
-  result.iterations = outcome.iterations;
-  result.initial_cost = outcome.initial_cost;
-  result.final_cost = outcome.final_cost;
+  static_cast<SolveOutcome&>(result) = problem->solve(options_);
   result.visual_residuals = visual_residuals;
-  result.message = outcome.message;
-  result.failure = outcome.failure;
   if (result.usable) {
     if (options_.compute_covariance) result.newest_covariance = newestCovariance(*problem, newest);
     // The old keyframe relative to the matched frame, before the gauge fix moves the window.

@@ -31,7 +31,7 @@ class CeresWindowProblem : public WindowProblem {
     problem_.AddResidualBlock(cost, loss, blocks);
   }
 
-  WindowSolveOutcome solve(const WindowOptimizerOptions& o) override {
+  SolveOutcome solve(const WindowOptimizerOptions& o) override {
     ceres::Solver::Options options;
     options.linear_solver_type = ceres::DENSE_SCHUR;
     options.trust_region_strategy_type = ceres::DOGLEG;
@@ -42,7 +42,7 @@ class CeresWindowProblem : public WindowProblem {
     if (has_inverse_depths_) options.linear_solver_ordering = ordering_;
     ceres::Solver::Summary summary;
     ceres::Solve(options, &problem_, &summary);
-    WindowSolveOutcome outcome;
+    SolveOutcome outcome;
     outcome.usable = summary.IsSolutionUsable();
     // Ceres lists the initial evaluation as iteration 0: the steps taken are one fewer.
     outcome.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
@@ -170,25 +170,12 @@ class SchurDoglegWindowProblem : public WindowProblem {
     return solver_.marginalCovariance(blocks, covariance, added);
   }
 
-  WindowSolveOutcome solve(const WindowOptimizerOptions& o) override {
+  SolveOutcome solve(const WindowOptimizerOptions& o) override {
     SchurDoglegOptions options;
     options.max_iterations = o.max_iterations;
     options.max_solver_time = o.max_solver_time;
     options.min_model_decrease = o.min_model_decrease;
-    const SchurDoglegSummary summary = solver_.solve(options);
-    WindowSolveOutcome outcome;
-    outcome.usable = summary.usable;
-    outcome.iterations = summary.iterations;
-    outcome.initial_cost = summary.initial_cost;
-    outcome.final_cost = summary.final_cost;
-    outcome.message = summary.message;
-    if (!outcome.usable) {
-      outcome.failure = "unusable result: " + summary.message;
-    } else if (summary.linear_solver_failed) {
-      outcome.failure = "linear solver failure: " + summary.message + " after " +
-                        std::to_string(summary.successful_steps) + " successful steps";
-    }
-    return outcome;
+    return solver_.solve(options);  // sliced: the step counts stay in the solver
   }
 
  private:

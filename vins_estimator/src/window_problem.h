@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "vins_estimator/schur_dogleg_solver.h"
+#include "vins_estimator/solve_outcome.h"
 #include "vins_estimator/window_optimizer.h"
 
 namespace ceres {
@@ -19,17 +20,6 @@ class Manifold;
 }  // namespace ceres
 
 namespace vins_estimator {
-
-struct WindowSolveOutcome {
-  bool usable = false;
-  int iterations = 0;  // steps tried
-  double initial_cost = 0.0;
-  double final_cost = 0.0;
-  std::string message;
-  // Set when the solver could not do its job: its linear solver failed (no step could be
-  // computed) or the result is unusable. Empty for a normal solve, whatever its termination.
-  std::string failure;
-};
 
 class WindowProblem {
  public:
@@ -44,7 +34,7 @@ class WindowProblem {
   // Cost and loss are not owned and must outlive solve(); the blocks must have been added.
   virtual void addResidual(ceres::CostFunction* cost, ceres::LossFunction* loss,
                            const std::vector<double*>& blocks) = 0;
-  virtual WindowSolveOutcome solve(const WindowOptimizerOptions& options) = 0;
+  virtual SolveOutcome solve(const WindowOptimizerOptions& options) = 0;
   // After solve(): the marginal covariance of the tangent-space variables of `blocks`
   // (non-constant states, in this order), everything else marginalized out. False when it cannot
   // be computed (no factorized system, a rank-deficient problem).

@@ -96,7 +96,7 @@ TEST(HealthMonitor, ReportsTrackingAndSolver) {
   ProcessedFrame frame;
   frame.report.features_in_window = 5;
   frame.report.solve_ms = 200.0;
-  frame.report.solver_iterations = 8;
+  frame.report.solve.iterations = 8;
   monitor.onProcessedFrame(1.0, frame, estimator);
   const std::vector<HealthStatus> report = monitor.report(1.0);
   EXPECT_EQ(find(report, "tracking").level, HealthLevel::kWarn);  // not initialized
@@ -111,11 +111,11 @@ TEST(HealthMonitor, ReportsFailedWindowSolvesWhileRecent) {
   Estimator estimator(params);
   ProcessedFrame frame;
   frame.report.solve_ms = 5.0;
-  frame.report.solver_iterations = 3;
+  frame.report.solve.iterations = 3;
   monitor.onProcessedFrame(1.0, frame, estimator);
   EXPECT_EQ(find(monitor.report(1.0), "solver").level, HealthLevel::kOk);
 
-  frame.report.solve_failure = "linear solver failure: the linearized system is singular";
+  frame.report.solve.failure = "linear solver failure: the linearized system is singular";
   monitor.onProcessedFrame(1.1, frame, estimator);
   HealthStatus solver = find(monitor.report(1.1), "solver");
   EXPECT_EQ(solver.level, HealthLevel::kWarn);
@@ -123,7 +123,7 @@ TEST(HealthMonitor, ReportsFailedWindowSolvesWhileRecent) {
   EXPECT_NE(solver.message.find("singular"), std::string::npos) << solver.message;
 
   // Healthy solves after it: back to OK once the failure is no longer recent; the total stays.
-  frame.report.solve_failure.clear();
+  frame.report.solve.failure.clear();
   const double later = 1.1 + HealthMonitor::kRecentWindow + 0.5;
   monitor.onProcessedFrame(later, frame, estimator);
   solver = find(monitor.report(later), "solver");

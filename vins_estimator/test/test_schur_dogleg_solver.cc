@@ -585,7 +585,7 @@ TEST(SchurDoglegSolver, MarginalCovarianceMatchesCeres) {
   EXPECT_FALSE(singular_solver.marginalCovariance({singular.poses[newest].data()}, &unused));
 }
 
-// Both window solvers report a solve that could not do its job (WindowSolveOutcome::failure)
+// Both window solvers report a solve that could not do its job (SolveOutcome::failure)
 // instead of passing it on silently; a normal solve reports none.
 TEST(WindowProblem, ReportsAFailedSolveWithEitherSolver) {
   for (const WindowSolver which : {WindowSolver::kSchurDogleg, WindowSolver::kCeresDogleg}) {
@@ -597,7 +597,7 @@ TEST(WindowProblem, ReportsAFailedSolveWithEitherSolver) {
       FailingFactor factor;
       problem->addBlock(x, 1, nullptr);
       problem->addResidual(&factor, nullptr, {x});
-      const WindowSolveOutcome outcome = problem->solve(options);
+      const SolveOutcome outcome = problem->solve(options);
       EXPECT_FALSE(outcome.usable);
       EXPECT_EQ(outcome.failure.rfind("unusable result", 0), 0u) << outcome.failure;
     }
@@ -606,7 +606,7 @@ TEST(WindowProblem, ReportsAFailedSolveWithEitherSolver) {
     FailingFactor factor;
     problem->addBlock(x, 1, nullptr);
     problem->addResidual(&factor, nullptr, {x});
-    const WindowSolveOutcome outcome = problem->solve(options);
+    const SolveOutcome outcome = problem->solve(options);
     EXPECT_TRUE(outcome.usable);
     EXPECT_TRUE(outcome.failure.empty()) << outcome.failure;
     EXPECT_NEAR(x[0], 1.0, 1e-6);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "vins_estimator/body_state.h"
+#include "vins_estimator/solve_outcome.h"
 
 namespace vins_estimator {
 
@@ -40,11 +41,10 @@ struct FrameReport {
   std::string message;           // why initialization was refused / what failed
   bool keyframe = false;         // the 2nd newest frame was kept (oldest frame marginalized)
   double solve_ms = 0.0;         // window solve time of this frame (either window_solver)
-  int solver_iterations = 0;     // iterations of that solve (0: no solve)
-  // Non-empty when that solve failed (linear solver failure, unusable result): the window then
-  // keeps its last good state (an unusable result is never read back; a linear solver failure
-  // keeps the steps taken before it).
-  std::string solve_failure;
+  // That solve (iterations 0: none). Its failure is non-empty when it failed (linear solver
+  // failure, unusable result): the window then keeps its last good state (an unusable result is
+  // never read back; a linear solver failure keeps the steps taken before it).
+  SolveOutcome solve;
   double total_ms = 0.0;         // everything the estimator did for this frame
   int features_in_window = 0;    // features with a depth estimate
 };

@@ -25,6 +25,7 @@
 
 #include "vins_estimator/factor/gauss_newton_hessian.h"
 #include "vins_estimator/normal_equations.h"
+#include "vins_estimator/solve_outcome.h"
 
 namespace ceres {
 class CostFunction;
@@ -57,16 +58,11 @@ struct SchurDoglegOptions {
   double max_diagonal = 1e32;
 };
 
-struct SchurDoglegSummary {
-  bool usable = false;  // the blocks hold a state no worse than the initial one
-  int iterations = 0;   // steps tried
+struct SchurDoglegSummary : SolveOutcome {
   int successful_steps = 0;
-  double initial_cost = 0.0;  // 1/2 sum of rho(|r|^2), as Ceres
-  double final_cost = 0.0;
   // No damping up to max_mu made the Gauss-Newton system factorizable (non-finite or wildly
   // scaled Jacobians): the solve stopped without a step from that linearization.
   bool linear_solver_failed = false;
-  std::string message;
 };
 
 // Information (inverse covariance) on one parameter block's tangent space.

@@ -20,6 +20,7 @@
 #include "vins_estimator/marginalization.h"
 #include "vins_estimator/relocalization.h"
 #include "vins_estimator/sliding_window.h"
+#include "vins_estimator/solve_outcome.h"
 #include "vins_estimator/state_layout.h"
 
 namespace ceres {
@@ -78,15 +79,9 @@ struct RelocalizationSolve {
   Eigen::Quaterniond old_q = Eigen::Quaterniond::Identity();
 };
 
-struct SolveSummary {
-  bool usable = false;
-  int iterations = 0;
-  double solve_ms = 0.0;
-  double initial_cost = 0.0;
-  double final_cost = 0.0;
+struct SolveSummary : SolveOutcome {
+  double solve_ms = 0.0;  // building and solving the window, covariance included
   int visual_residuals = 0;
-  std::string message;
-  std::string failure;  // non-empty: the solver could not do its job (WindowSolveOutcome::failure)
   std::optional<RelocalizationSolve> relocalization;  // set when the target's matches were used
   // Marginal covariance of the newest frame's state at the solution, in the IMU error-state
   // order [dp, dtheta, dv, dba, dbg] (dtheta right-multiplied, in the body frame; the rest in the

@@ -379,12 +379,12 @@ class EstimatorNode {
       case FrameOutcome::kTracking:
         break;
     }
-    if (!frame.report.solve_failure.empty()) {
+    if (!frame.report.solve.failure.empty()) {
       ++solve_failures_;
       ROS_WARN_THROTTLE(1.0,
                         "vins_estimator: window solve failed at t = %.3f: %s; the window keeps its "
                         "last good state (%zu failed solves so far)",
-                        frame.stamp, frame.report.solve_failure.c_str(), solve_failures_);
+                        frame.stamp, frame.report.solve.failure.c_str(), solve_failures_);
     }
     if (loop_.writeFailures() > reported_write_failures_) {
       reported_write_failures_ = loop_.writeFailures();

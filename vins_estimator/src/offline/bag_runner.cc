@@ -130,7 +130,7 @@ void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator)
   estimator_ms_.push_back(frame.process_ms);
   if (frame.report.outcome == FrameOutcome::kTracking) {
     solve_ms_.push_back(frame.report.solve_ms);
-    solver_iterations_.push_back(frame.report.solver_iterations);
+    solver_iterations_.push_back(frame.report.solve.iterations);
   }
   if (options_.on_relocalization) {
     if (const std::optional<RelocalizationResult> result = estimator.relocalization()) {
@@ -152,12 +152,12 @@ void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator)
                    covarianceCsvLine(frame.stamp_ns, *covariance).c_str());
     }
   }
-  if (!frame.report.solve_failure.empty()) {
+  if (!frame.report.solve.failure.empty()) {
     ++summary_.solve_failures;
     char stamp[64];
     std::snprintf(stamp, sizeof(stamp), "window solve failed at t = %.2f s: ",
                   frame.stamp - bag_start_);
-    warn("solve failure", stamp + frame.report.solve_failure +
+    warn("solve failure", stamp + frame.report.solve.failure +
                               " (the window keeps its last good state)");
   }
   switch (frame.report.outcome) {

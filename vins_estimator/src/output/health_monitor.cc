@@ -148,14 +148,14 @@ void HealthMonitor::onProcessedFrame(double arrival, const ProcessedFrame& frame
   features_ = report.features_in_window;
   ++frames_;
   if (report.keyframe) ++keyframes_;
-  if (!report.solve_failure.empty()) {
+  if (!report.solve.failure.empty()) {
     note(arrival, "failed window solves", /*input=*/false);
-    last_solve_failure_ = report.solve_failure;
+    last_solve_failure_ = report.solve.failure;
   }
-  if (report.solver_iterations > 0) {
+  if (report.solve.iterations > 0) {
     solve_ms_ = report.solve_ms;
     solve_ms_max_ = std::max(0.9 * solve_ms_max_, report.solve_ms);  // decays: recent peaks
-    iterations_ = report.solver_iterations;
+    iterations_ = report.solve.iterations;
   }
   const Eigen::Matrix3d R = estimator.extrinsicRotation();
   rotation_drift_deg_ = Eigen::AngleAxisd(params_.R_bc.transpose() * R).angle() * 180.0 / M_PI;

@@ -32,7 +32,7 @@ struct RunSummary {
   size_t initialization_refusals = 0;  // attempts the initializer refused (too little motion...)
   size_t failure_resets = 0;       // the estimator's failure detection
   size_t input_resets = 0;         // IMU gaps, non-finite IMU, tracker restarts
-  size_t solve_failures = 0;       // window solves whose solver failed (FrameReport::solve_failure)
+  size_t solve_failures = 0;       // window solves whose solver failed (FrameReport::solve.failure)
   double final_td = 0.0;           // s, the estimator's camera-IMU time offset at the end
   double bag_duration_s = 0.0;
   double wall_s = 0.0;
