@@ -47,7 +47,7 @@ void writePose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, double* ou
   Eigen::Map<Eigen::Quaterniond>{out + 3} = q.normalized();
 }
 
-struct Feature {
+struct SimulatedLandmark {  // a 3-D point and its noisy observations
   Eigen::Vector3d world;
   std::vector<int> frames;                 // observing frames
   std::vector<Eigen::Vector3d> rays;       // normalized-plane observations (with noise)
@@ -58,7 +58,7 @@ struct Window {
   double pose[kFrames][7];
   double speed_bias[kFrames][9];
   double extrinsic[7];
-  std::vector<Feature> features;
+  std::vector<SimulatedLandmark> features;
   std::vector<std::shared_ptr<ImuFactor>> imu;  // imu[k]: frame k -> k + 1
   PoseManifold manifold;
   std::vector<double> saved;
@@ -93,7 +93,7 @@ struct Window {
       const Eigen::Quaterniond Qc = truth[birth].q * q_bc;
       const Eigen::Vector3d Pc = truth[birth].q * t_bc + truth[birth].p;
       const Eigen::Vector3d dir(0.6 * uniform(rng), 0.45 * uniform(rng), 1.0);
-      Feature feature;
+      SimulatedLandmark feature;
       feature.world = Qc * (dir * (5.5 + 2.5 * uniform(rng))) + Pc;
       for (int k = birth; k < kFrames; ++k) {
         const Eigen::Vector3d pc =
@@ -118,7 +118,7 @@ struct Window {
 
   // Inverse depth of `feature` in its first observation at or after `first_frame`, from the truth
   // with 10 % error (what triangulation would give).
-  static double initialInverseDepth(const Feature& feature, size_t obs, const double* extrinsic_block,
+  static double initialInverseDepth(const SimulatedLandmark& feature, size_t obs, const double* extrinsic_block,
                                     const testing_support::SmoothTrajectory& trajectory) {
     const auto s = trajectory.at(0.1 * feature.frames[obs]);
     const Eigen::Map<const Eigen::Vector3d> t_bc(extrinsic_block);
@@ -140,7 +140,7 @@ void runWindowBenchmark(int repetitions) {
   struct VisualTerm { size_t feature; int frame_i, frame_j; std::shared_ptr<ProjectionFactor> factor; };
   std::vector<VisualTerm> terms_a;
   for (size_t f = 0; f < w.features.size(); ++f) {
-    const Feature& feature = w.features[f];
+    const SimulatedLandmark& feature = w.features[f];
     if (feature.frames[0] > 10) continue;
     depth_a[f][0] = Window::initialInverseDepth(feature, 0, w.extrinsic, trajectory);
     for (size_t o = 1; o < feature.frames.size() && feature.frames[o] <= 10; ++o) {
@@ -191,7 +191,7 @@ void runWindowBenchmark(int repetitions) {
   std::vector<std::array<double, 1>> depth_b(w.features.size());
   std::vector<VisualTerm> terms_b;
   for (size_t f = 0; f < w.features.size(); ++f) {
-    const Feature& feature = w.features[f];
+    const SimulatedLandmark& feature = w.features[f];
     size_t first = 0;
     while (first < feature.frames.size() && feature.frames[first] < 1) ++first;
     if (feature.frames.size() - first < 2) continue;
