@@ -96,15 +96,15 @@ TEST(LoopVerification, PnpRansacRecoversTheBodyPoseDespiteOutliers) {
   std::uniform_real_distribution<double> lateral(-3.0, 3.0), depth(2.0, 10.0), noise(-0.3, 0.3);
   const Eigen::Matrix3d R_bc = yawPitchRoll(M_PI / 2, 0.02, -M_PI / 2);
   const Eigen::Vector3d t_bc(0.05, -0.02, 0.01);
-  const Eigen::Matrix3d R_w_b = yawPitchRoll(1.2, 0.05, -0.08);
-  const Eigen::Vector3d t_w_b(3.0, -1.0, 1.5);
-  const Eigen::Matrix3d R_w_c = R_w_b * R_bc;
-  const Eigen::Vector3d t_w_c = t_w_b + R_w_b * t_bc;
+  const Eigen::Matrix3d R_wb = yawPitchRoll(1.2, 0.05, -0.08);
+  const Eigen::Vector3d t_wb(3.0, -1.0, 1.5);
+  const Eigen::Matrix3d R_wc = R_wb * R_bc;
+  const Eigen::Vector3d t_wc = t_wb + R_wb * t_bc;
   std::vector<Eigen::Vector3d> points_w;
   std::vector<Eigen::Vector2d> observations;
   for (int i = 0; i < 100; ++i) {
     const Eigen::Vector3d P_c(lateral(rng), lateral(rng), depth(rng));
-    points_w.push_back(R_w_c * P_c + t_w_c);
+    points_w.push_back(R_wc * P_c + t_wc);
     Eigen::Vector2d n = P_c.head<2>() / P_c.z();
     if (i % 4 == 0) n += Eigen::Vector2d(noise(rng), noise(rng));  // 25 outliers
     observations.push_back(n);
@@ -112,15 +112,15 @@ TEST(LoopVerification, PnpRansacRecoversTheBodyPoseDespiteOutliers) {
   PnpSettings settings;
   const BodyPosePnpResult result =
       solveBodyPosePnpRansac(points_w, observations, yawPitchRoll(1.3, 0, 0),
-                             t_w_b + Eigen::Vector3d(0.3, -0.2, 0.1), R_bc, t_bc, settings);
+                             t_wb + Eigen::Vector3d(0.3, -0.2, 0.1), R_bc, t_bc, settings);
   ASSERT_TRUE(result.success);
   EXPECT_GE(result.inliers.size(), 74u);
   EXPECT_LE(result.inliers.size(), 77u);  // an outlier may fall within 10 px by chance
-  EXPECT_LT((result.t_w_b - t_w_b).norm(), 1e-6);
-  EXPECT_LT(Eigen::AngleAxisd(result.R_w_b.transpose() * R_w_b).angle(), 1e-6);
+  EXPECT_LT((result.t_wb - t_wb).norm(), 1e-6);
+  EXPECT_LT(Eigen::AngleAxisd(result.R_wb.transpose() * R_wb).angle(), 1e-6);
   EXPECT_FALSE(solveBodyPosePnpRansac({points_w.begin(), points_w.begin() + 5},
-                                      {observations.begin(), observations.begin() + 5}, R_w_b,
-                                      t_w_b, R_bc, t_bc, settings).success);
+                                      {observations.begin(), observations.begin() + 5}, R_wb,
+                                      t_wb, R_bc, t_bc, settings).success);
 }
 
 }  // namespace

@@ -22,22 +22,22 @@
 namespace {
 
 struct TruePose {
-  Eigen::Matrix3d R_w_b;
-  Eigen::Vector3d t_w_b;
+  Eigen::Matrix3d R_wb;
+  Eigen::Vector3d t_wb;
 };
 
 pose_graph::KeyframeInput readKeyframe(const std::string& stem, TruePose& pose) {
   std::ifstream file(stem + ".txt");
   if (!file) throw std::runtime_error(stem + ".txt: cannot open");
   int count = 0;
-  for (int k = 0; k < 9; ++k) file >> pose.R_w_b(k / 3, k % 3);
-  file >> pose.t_w_b.x() >> pose.t_w_b.y() >> pose.t_w_b.z() >> count;
+  for (int k = 0; k < 9; ++k) file >> pose.R_wb(k / 3, k % 3);
+  file >> pose.t_wb.x() >> pose.t_wb.y() >> pose.t_wb.z() >> count;
   pose_graph::KeyframeInput input;
   input.image = cv::imread(stem + ".png", cv::IMREAD_GRAYSCALE);
   if (!file || input.image.empty()) throw std::runtime_error(stem + ": bad keyframe files");
   input.timestamp = std::stod(std::filesystem::path(stem).filename().string()) * 1e-9;
-  input.p_vio = pose.t_w_b;
-  input.q_vio = Eigen::Quaterniond(pose.R_w_b);
+  input.p_vio = pose.t_wb;
+  input.q_vio = Eigen::Quaterniond(pose.R_wb);
   for (int k = 0; k < count; ++k) {
     pose_graph::KeyframePointObservation point;
     point.feature_id = k;
@@ -96,9 +96,9 @@ int main(int argc, char** argv) {
       verify_ms.push_back(d.timings.verify_ms);
       if (!d.loop) continue;
       const TruePose& old = truth[d.loop->old_index];
-      const Eigen::Vector3d t_true = old.R_w_b.transpose() * (truth[i].t_w_b - old.t_w_b);
+      const Eigen::Vector3d t_true = old.R_wb.transpose() * (truth[i].t_wb - old.t_wb);
       const double yaw_true =
-          pose_graph::wrapAngle(pose_graph::yawOf(truth[i].R_w_b) - pose_graph::yawOf(old.R_w_b));
+          pose_graph::wrapAngle(pose_graph::yawOf(truth[i].R_wb) - pose_graph::yawOf(old.R_wb));
       const double t_error = (d.loop->relative_t - t_true).norm();
       const double yaw_error =
           std::abs(pose_graph::wrapAngle(d.loop->relative_yaw - yaw_true)) * 180.0 / M_PI;

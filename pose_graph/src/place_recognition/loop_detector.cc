@@ -217,9 +217,9 @@ void LoopDetector::verify(const PlaceKeyframe& old, int current_index, const Key
   LoopConstraint loop;
   loop.current_index = current_index;
   loop.old_index = old.index;
-  loop.relative_t = pnp.R_w_b.transpose() * (input.p_vio - pnp.t_w_b);
-  loop.relative_q = Eigen::Quaterniond(pnp.R_w_b.transpose() * R_w_cur).normalized();
-  loop.relative_yaw = wrapAngle(yawOf(R_w_cur) - yawOf(pnp.R_w_b));
+  loop.relative_t = pnp.R_wb.transpose() * (input.p_vio - pnp.t_wb);
+  loop.relative_q = Eigen::Quaterniond(pnp.R_wb.transpose() * R_w_cur).normalized();
+  loop.relative_yaw = wrapAngle(yawOf(R_w_cur) - yawOf(pnp.R_wb));
   loop.inliers = detection.pnp_inliers;
   if (std::abs(loop.relative_yaw) >= params_.max_relative_yaw_deg * M_PI / 180.0) {
     detection.rejection = "relative yaw too large";

@@ -77,8 +77,8 @@ std::vector<bool> fundamentalInliers(const camera_model::Camera& camera,
 
 BodyPosePnpResult solveBodyPosePnpRansac(const std::vector<Eigen::Vector3d>& points_w,
                                          const std::vector<Eigen::Vector2d>& observations,
-                                         const Eigen::Matrix3d& R_w_b_guess,
-                                         const Eigen::Vector3d& t_w_b_guess,
+                                         const Eigen::Matrix3d& R_wb_guess,
+                                         const Eigen::Vector3d& t_wb_guess,
                                          const Eigen::Matrix3d& R_bc, const Eigen::Vector3d& t_bc,
                                          const PnpSettings& settings) {
   BodyPosePnpResult result;
@@ -93,10 +93,10 @@ BodyPosePnpResult solveBodyPosePnpRansac(const std::vector<Eigen::Vector3d>& poi
     image.emplace_back(observations[i].x(), observations[i].y());
   }
   // Guess as world -> camera for OpenCV.
-  const Eigen::Matrix3d R_w_c = R_w_b_guess * R_bc;
-  const Eigen::Vector3d t_w_c = t_w_b_guess + R_w_b_guess * t_bc;
-  const Eigen::Matrix3d R_c_w = R_w_c.transpose();
-  const Eigen::Vector3d t_c_w = -R_c_w * t_w_c;
+  const Eigen::Matrix3d R_wc = R_wb_guess * R_bc;
+  const Eigen::Vector3d t_wc = t_wb_guess + R_wb_guess * t_bc;
+  const Eigen::Matrix3d R_c_w = R_wc.transpose();
+  const Eigen::Vector3d t_c_w = -R_c_w * t_wc;
   cv::Mat R_cv, rvec, tvec;
   cv::eigen2cv(R_c_w, R_cv);
   cv::Rodrigues(R_cv, rvec);
@@ -114,12 +114,12 @@ BodyPosePnpResult solveBodyPosePnpRansac(const std::vector<Eigen::Vector3d>& poi
   Eigen::Vector3d t_c_w_solved;
   cv::cv2eigen(R_cv, R_c_w_solved);
   cv::cv2eigen(tvec, t_c_w_solved);
-  const Eigen::Matrix3d R_w_c_solved = R_c_w_solved.transpose();
-  const Eigen::Vector3d t_w_c_solved = -R_w_c_solved * t_c_w_solved;
-  result.R_w_b = R_w_c_solved * R_bc.transpose();
-  result.t_w_b = t_w_c_solved - result.R_w_b * t_bc;
+  const Eigen::Matrix3d R_wc_solved = R_c_w_solved.transpose();
+  const Eigen::Vector3d t_wc_solved = -R_wc_solved * t_c_w_solved;
+  result.R_wb = R_wc_solved * R_bc.transpose();
+  result.t_wb = t_wc_solved - result.R_wb * t_bc;
   result.inliers = std::move(inliers);
-  result.success = result.R_w_b.allFinite() && result.t_w_b.allFinite();
+  result.success = result.R_wb.allFinite() && result.t_wb.allFinite();
   return result;
 }
 

@@ -43,8 +43,8 @@ Eigen::Vector2d normalizedPoint(const camera_model::Camera& camera, const cv::Po
 // A keyframe's body pose from PnP RANSAC, with the inlier matches.
 struct BodyPosePnpResult {
   bool success = false;
-  Eigen::Matrix3d R_w_b = Eigen::Matrix3d::Identity();  // body pose of the observing keyframe
-  Eigen::Vector3d t_w_b = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_wb = Eigen::Matrix3d::Identity();  // body pose of the observing keyframe
+  Eigen::Vector3d t_wb = Eigen::Vector3d::Zero();
   std::vector<int> inliers;                              // indices into the inputs
 };
 
@@ -56,11 +56,11 @@ struct PnpSettings {
 
 // Body pose (in the points' world) of the keyframe that sees world points `points_w` at
 // normalized plane points `observations`: cv::solvePnPRansac started from the guessed body pose
-// R_w_b_guess, t_w_b_guess; camera-body extrinsic R_bc, t_bc (camera in body).
+// R_wb_guess, t_wb_guess; camera-body extrinsic R_bc, t_bc (camera in body).
 BodyPosePnpResult solveBodyPosePnpRansac(const std::vector<Eigen::Vector3d>& points_w,
                                          const std::vector<Eigen::Vector2d>& observations,
-                                         const Eigen::Matrix3d& R_w_b_guess,
-                                         const Eigen::Vector3d& t_w_b_guess,
+                                         const Eigen::Matrix3d& R_wb_guess,
+                                         const Eigen::Vector3d& t_wb_guess,
                                          const Eigen::Matrix3d& R_bc, const Eigen::Vector3d& t_bc,
                                          const PnpSettings& settings);
 
