@@ -2,6 +2,7 @@
 import os
 import sys
 
+import numpy as np
 import pytest
 
 # realpath: the workspace reaches the checkout through a symlink, shared/ sits beside the checkout.
@@ -24,3 +25,24 @@ def shared_data(relative_path):
 
 def figure(what, value, threshold):
     print(f"  figure: {what} = {value} (threshold {threshold})")
+
+
+def checkerboard_renderer(camera, square=0.1, texel=0.0025):
+    """Room 6 x 6 x 3 m whose +x wall is a checkerboard of `square` m (corners at multiples of
+    `square` from the room's corner), every other surface flat grey, seen through `camera`."""
+    from vins_sim.renderer import Renderer, RenderSettings
+    from vins_sim.scene import Scene
+    from vins_sim.textures import MipAtlas
+    scene = Scene(np.array([-3.0, -3.0, 0.0]), np.array([3.0, 3.0, 3.0]))
+    images = []
+    for surface in scene.surfaces:
+        if surface.name == "wall_x_max":
+            cols, rows = int(round(surface.width / texel)), int(round(surface.height / texel))
+            u = (np.arange(cols) + 0.5) * texel
+            v = (np.arange(rows) + 0.5) * texel
+            board = ((u[None, :] // square).astype(int) + (v[:, None] // square).astype(int)) % 2
+            images.append((40 + 170 * board).astype(np.uint8))
+        else:
+            images.append(np.full((4, 4), 128, np.uint8))
+    atlas = MipAtlas(images, [(s.width, s.height) for s in scene.surfaces])
+    return Renderer(camera, scene, atlas, RenderSettings(pixel_noise_sigma=2.0))

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from conftest import figure
+from conftest import checkerboard_renderer, figure
 from vins_sim.renderer import Renderer, RenderSettings
 from vins_sim.scene import Box, Scene
 from vins_sim.sensor_config import load_camera_rig
@@ -40,26 +40,8 @@ def test_camera_model_matches_opencv(rig):
         camera.project(np.array([[0.0, 0.0, -1.0]]))
 
 
-def _checkerboard_renderer(rig, square=0.1, texel=0.0025):
-    """Room 6 x 6 x 3 m whose +x wall is a checkerboard of `square` m (corners at multiples of
-    `square` from the room's corner), every other surface flat grey."""
-    scene = Scene(np.array([-3.0, -3.0, 0.0]), np.array([3.0, 3.0, 3.0]))
-    images = []
-    for surface in scene.surfaces:
-        if surface.name == "wall_x_max":
-            cols, rows = int(round(surface.width / texel)), int(round(surface.height / texel))
-            u = (np.arange(cols) + 0.5) * texel
-            v = (np.arange(rows) + 0.5) * texel
-            board = ((u[None, :] // square).astype(int) + (v[:, None] // square).astype(int)) % 2
-            images.append((40 + 170 * board).astype(np.uint8))
-        else:
-            images.append(np.full((4, 4), 128, np.uint8))
-    atlas = MipAtlas(images, [(s.width, s.height) for s in scene.surfaces])
-    return Renderer(rig.camera, scene, atlas, RenderSettings(pixel_noise_sigma=2.0))
-
-
 def test_checkerboard_corners_land_on_their_projections(rig):
-    renderer = _checkerboard_renderer(rig)
+    renderer = checkerboard_renderer(rig.camera)
     # Oblique view of the +x wall from 2.5 m: the board fills the image, corners included.
     rotation_wc = (Rotation.from_euler("zyx", [0.25, -0.12, 0.3])
                    * Rotation.from_matrix([[0, 0, 1], [-1, 0, 0], [0, -1, 0]])).as_matrix()

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from conftest import REPO_DIR, figure
+from conftest import REPO_DIR, checkerboard_renderer, figure
 from vins_sim.renderer import Renderer, RenderSettings
 from vins_sim.scene import Box, Scene
 from vins_sim.sensor_config import SensorConfigError, load_camera_rig, load_imu_noise
@@ -112,25 +112,9 @@ def test_mei_pixels_outside_the_image_disc_have_no_ray():
     assert np.all(np.isfinite(rays[:2])) and np.all(np.isnan(rays[2]))
 
 
-def _checkerboard_renderer(camera, square=0.1, texel=0.0025):
-    scene = Scene(np.array([-3.0, -3.0, 0.0]), np.array([3.0, 3.0, 3.0]))
-    images = []
-    for surface in scene.surfaces:
-        if surface.name == "wall_x_max":
-            cols, rows = int(round(surface.width / texel)), int(round(surface.height / texel))
-            u = (np.arange(cols) + 0.5) * texel
-            v = (np.arange(rows) + 0.5) * texel
-            board = ((u[None, :] // square).astype(int) + (v[:, None] // square).astype(int)) % 2
-            images.append((40 + 170 * board).astype(np.uint8))
-        else:
-            images.append(np.full((4, 4), 128, np.uint8))
-    atlas = MipAtlas(images, [(s.width, s.height) for s in scene.surfaces])
-    return Renderer(camera, scene, atlas, RenderSettings(pixel_noise_sigma=2.0))
-
-
 def test_checkerboard_corners_land_on_their_projections(wide_rig):
     camera = wide_rig.camera
-    renderer = _checkerboard_renderer(camera)
+    renderer = checkerboard_renderer(camera)
     rotation_wc = (Rotation.from_euler("zyx", [0.25, -0.12, 0.3])
                    * Rotation.from_matrix([[0, 0, 1], [-1, 0, 0], [0, -1, 0]])).as_matrix()
     position_wc = np.array([2.1, 0.2, 1.5])  # 0.9 m from the board: big squares far out
