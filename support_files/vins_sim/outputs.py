@@ -85,17 +85,23 @@ class BagWriter:
         self._bag.close()
 
 
+# The sensor-to-body transform block every sensor.yaml starts with; {t_bs}: 4 rows of 4 numbers.
+T_BS_YAML = """# Sensor extrinsics wrt. the body-frame.
+T_BS:
+  cols: 4
+  rows: 4
+  data: [{t_bs}]
+"""
+
+IDENTITY_T_BS = ",\n         ".join(["1.0, 0.0, 0.0, 0.0", "0.0, 1.0, 0.0, 0.0",
+                                      "0.0, 0.0, 1.0, 0.0", "0.0, 0.0, 0.0, 1.0"])
+
 CAMERA_SENSOR_YAML = """%YAML:1.0
 # General sensor definitions.
 sensor_type: camera
 comment: Simulated VI-Sensor cam0 (vins_sim), real EuRoC cam0 calibration
 
-# Sensor extrinsics wrt. the body-frame.
-T_BS:
-  cols: 4
-  rows: 4
-  data: [{t_bs}]
-
+""" + T_BS_YAML + """
 # Camera specific definitions.
 rate_hz: {rate:g}
 resolution: [{width}, {height}]
@@ -110,12 +116,7 @@ WIDE_CAMERA_SENSOR_YAML = """%YAML:1.0
 sensor_type: camera
 comment: Simulated cam0 (vins_sim), {model_type} model of the camera config
 
-# Sensor extrinsics wrt. the body-frame.
-T_BS:
-  cols: 4
-  rows: 4
-  data: [{t_bs}]
-
+""" + T_BS_YAML + """
 # Camera specific definitions (Kalibr's names; MEI = omni: xi, gamma1, gamma2, u0, v0).
 rate_hz: {rate:g}
 resolution: [{width}, {height}]
@@ -130,15 +131,7 @@ IMU_SENSOR_YAML = """%YAML:1.0
 sensor_type: imu
 comment: {comment}
 
-# Sensor extrinsics wrt. the body-frame.
-T_BS:
-  cols: 4
-  rows: 4
-  data: [1.0, 0.0, 0.0, 0.0,
-         0.0, 1.0, 0.0, 0.0,
-         0.0, 0.0, 1.0, 0.0,
-         0.0, 0.0, 0.0, 1.0]
-rate_hz: {rate:g}
+""" + T_BS_YAML + """rate_hz: {rate:g}
 
 # inertial sensor noise model parameters (static)
 gyroscope_noise_density: {gyro_n:.4e}     # [ rad / s / sqrt(Hz) ]   ( gyro "white noise" )
@@ -152,15 +145,7 @@ IDENTITY_SENSOR_YAML = """%YAML:1.0
 sensor_type: visual-inertial
 comment: {comment}
 
-# Sensor extrinsics wrt. the body-frame.
-T_BS:
-  cols: 4
-  rows: 4
-  data: [1.0, 0.0, 0.0, 0.0,
-         0.0, 1.0, 0.0, 0.0,
-         0.0, 0.0, 1.0, 0.0,
-         0.0, 0.0, 0.0, 1.0]
-"""
+""" + T_BS_YAML
 
 
 class AslWriter:
@@ -217,14 +202,14 @@ class AslWriter:
                     k2=float(camera.k2), p1=float(camera.p1), p2=float(camera.p2)))
         with open(os.path.join(self.mav0, "imu0", "sensor.yaml"), "w") as handle:
             handle.write(IMU_SENSOR_YAML.format(
-                comment=imu_comment, rate=imu_noise.rate_hz,
+                comment=imu_comment, t_bs=IDENTITY_T_BS, rate=imu_noise.rate_hz,
                 gyro_n=imu_noise.gyroscope_noise_density, gyro_w=imu_noise.gyroscope_random_walk,
                 acc_n=imu_noise.accelerometer_noise_density,
                 acc_w=imu_noise.accelerometer_random_walk))
         with open(os.path.join(self.mav0, "state_groundtruth_estimate0", "sensor.yaml"),
                   "w") as handle:
             handle.write(IDENTITY_SENSOR_YAML.format(
-                comment="Simulated ground truth: the smoothed trajectory (truth of all sensors)"))
+                t_bs=IDENTITY_T_BS, comment="Simulated ground truth: the smoothed trajectory (truth of all sensors)"))
         with open(os.path.join(self.mav0, "body.yaml"), "w") as handle:
             handle.write("%YAML:1.0\ncomment: Simulated VI-Sensor body (vins_sim)\n")
 
