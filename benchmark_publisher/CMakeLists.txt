@@ -22,7 +22,7 @@ target_include_directories(benchmark_publisher_core PUBLIC include ${EIGEN3_INCL
 target_link_libraries(benchmark_publisher_core PUBLIC camera_model)
 
 # Thin roscpp node (message conversion only).
-add_executable(benchmark_publisher src/benchmark_publisher_node.cc)
+add_executable(benchmark_publisher src/node/benchmark_publisher_node.cc)
 target_include_directories(benchmark_publisher PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(benchmark_publisher benchmark_publisher_core ${catkin_LIBRARIES})
 add_dependencies(benchmark_publisher ${catkin_EXPORTED_TARGETS})

@@ -36,7 +36,7 @@ set_source_files_properties(src/masked_corner_detector.cc src/clahe_equalizer.cc
   COMPILE_OPTIONS "-O3;-fno-math-errno")
 
 # Thin ROS node: converts messages, calls the core.
-add_executable(feature_tracker_node src/feature_tracker_node.cc)
+add_executable(feature_tracker_node src/node/feature_tracker_node.cc)
 set_target_properties(feature_tracker_node PROPERTIES OUTPUT_NAME feature_tracker)
 target_link_libraries(feature_tracker_node feature_tracker_core ${catkin_LIBRARIES})
 add_dependencies(feature_tracker_node ${catkin_EXPORTED_TARGETS})
