@@ -46,7 +46,7 @@ MAX_RELOCALIZATION_TRANSLATION_M = 0.05
 MAX_RELOCALIZATION_ROTATION_DEG = 1.0
 
 
-UNKNOWN_VARIANCE = 1e6  # vins_estimator/output/odometry_covariance.h: kUnknownVariance
+UNKNOWN_VARIANCE = 1e6  # vins_estimator/odometry_covariance.h: kUnknownVariance
 
 
 class EurocLaunch(unittest.TestCase):

@@ -1,6 +1,6 @@
 // The health statuses the node publishes on /diagnostics: each fault kind shows on its concern
 // while it lasts (and HealthMonitor::kRecentWindow after), then the status returns to OK.
-#include "vins_estimator/output/health_monitor.h"
+#include "vins_estimator/health_monitor.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
-// The IMU-only attitude published before the first initialization (output/imu_attitude_filter.h):
+// The IMU-only attitude published before the first initialization (imu_attitude_filter.h):
 // roll and pitch settle on gravity, yaw follows the gyro, a gap restarts it, bad samples are
 // ignored, and its stated tilt error grows while the vehicle accelerates.
-#include "vins_estimator/output/imu_attitude_filter.h"
+#include "vins_estimator/imu_attitude_filter.h"
 
 #include "vins_estimator/so3.h"
 

@@ -8,7 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "vins_estimator/output/imu_propagator.h"
+#include "vins_estimator/imu_propagator.h"
 #include "vins_estimator/so3.h"
 
 namespace vins_estimator {

@@ -1,7 +1,7 @@
-// The published odometry covariance (output/odometry_covariance.h) is the state covariance pushed
+// The published odometry covariance (odometry_covariance.h) is the state covariance pushed
 // through the Jacobian of the published quantities: checked against a central-difference Jacobian
 // of those quantities with respect to the error state, for both twist conventions.
-#include "vins_estimator/output/odometry_covariance.h"
+#include "vins_estimator/odometry_covariance.h"
 
 #include "vins_estimator/so3.h"
 

@@ -29,7 +29,7 @@
 #include "pose_graph/loop_closure.h"
 #include "pose_graph/pose_graph_files.h"
 #include "pose_graph/pose_graph_params.h"
-#include "vins_estimator/output/odometry_covariance.h"
+#include "vins_estimator/odometry_covariance.h"
 #include "vins_estimator/ros_io/markers.h"
 
 namespace pose_graph {

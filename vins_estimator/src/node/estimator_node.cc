@@ -31,9 +31,9 @@
 #include "vins_estimator/estimator_params.h"
 #include "vins_estimator/heap_retention.h"
 #include "vins_estimator/estimation_loop.h"
-#include "vins_estimator/output/health_monitor.h"
-#include "vins_estimator/output/imu_attitude_filter.h"
-#include "vins_estimator/output/imu_propagator.h"
+#include "vins_estimator/health_monitor.h"
+#include "vins_estimator/imu_attitude_filter.h"
+#include "vins_estimator/imu_propagator.h"
 
 namespace vins_estimator {
 namespace {

@@ -10,7 +10,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include "vins_estimator/estimation_loop.h"
-#include "vins_estimator/output/odometry_covariance.h"
+#include "vins_estimator/odometry_covariance.h"
 
 namespace vins_estimator {
 namespace ros_io {

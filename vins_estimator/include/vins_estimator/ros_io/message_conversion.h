@@ -17,7 +17,7 @@
 
 #include "vins_estimator/estimator_outputs.h"
 #include "vins_estimator/measurements.h"
-#include "vins_estimator/output/odometry_covariance.h"
+#include "vins_estimator/odometry_covariance.h"
 #include "vins_estimator/relocalization.h"
 
 namespace vins_estimator {

@@ -1,4 +1,4 @@
-#include "vins_estimator/output/odometry_covariance.h"
+#include "vins_estimator/odometry_covariance.h"
 
 #include "vins_estimator/so3.h"
 

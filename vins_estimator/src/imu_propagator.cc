@@ -1,4 +1,4 @@
-#include "vins_estimator/output/imu_propagator.h"
+#include "vins_estimator/imu_propagator.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "vins_estimator/output/imu_attitude_filter.h"
+#include "vins_estimator/imu_attitude_filter.h"
 
 #include <algorithm>
 #include <cmath>

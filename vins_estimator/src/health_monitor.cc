@@ -1,4 +1,4 @@
-#include "vins_estimator/output/health_monitor.h"
+#include "vins_estimator/health_monitor.h"
 
 #include <algorithm>
 #include <cmath>
