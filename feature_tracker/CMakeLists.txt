@@ -28,7 +28,6 @@ add_library(feature_tracker_core
 )
 target_include_directories(feature_tracker_core PUBLIC
   include ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
-target_include_directories(feature_tracker_core SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(feature_tracker_core PUBLIC camera_model ${OpenCV_LIBS})
 # The per-pixel loops (corner response, CLAHE blending) need full auto-vectorization (and sqrt
 # without errno).
@@ -38,6 +37,7 @@ set_source_files_properties(src/masked_corner_detector.cc src/clahe_equalizer.cc
 # Thin ROS node: converts messages, calls the core.
 add_executable(feature_tracker_node src/node/feature_tracker_node.cc)
 set_target_properties(feature_tracker_node PROPERTIES OUTPUT_NAME feature_tracker)
+target_include_directories(feature_tracker_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(feature_tracker_node feature_tracker_core ${catkin_LIBRARIES})
 add_dependencies(feature_tracker_node ${catkin_EXPORTED_TARGETS})
 

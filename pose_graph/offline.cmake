@@ -5,14 +5,17 @@ add_library(pose_graph_offline_runner
   src/offline/keyframe_from_estimator.cc
   src/offline/offline_pose_graph.cc
 )
+target_include_directories(pose_graph_offline_runner PRIVATE src)
 target_link_libraries(pose_graph_offline_runner PUBLIC pose_graph_ros vins_estimator_offline)
 
 add_executable(pose_graph_offline src/offline/pose_graph_offline.cc)
+target_include_directories(pose_graph_offline PRIVATE src)
 target_link_libraries(pose_graph_offline pose_graph_offline_runner)
 
 if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(pose_graph_test_keyframe_from_estimator
     test/offline/test_keyframe_from_estimator.cc LIBRARIES pose_graph_offline_runner)
+  target_include_directories(pose_graph_test_keyframe_from_estimator PRIVATE src)  # private headers
 
   # Whole runs on the estimator's short simulated bag (test/offline/test_pose_graph_offline.py):
   # the EuRoC config with output_path and pose_graph_save_path redirected into the build folder,
