@@ -36,11 +36,16 @@ install(DIRECTORY include/benchmark_publisher/
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(test_name ground_truth_loader ground_truth_trajectory frame_alignment
-                    aligned_ground_truth_tracker benchmark_parameters)
-    vins_add_gtest(benchmark_publisher_test_${test_name} test/test_${test_name}.cc
-      LIBRARIES benchmark_publisher_core)
-  endforeach()
+  vins_add_gtest(benchmark_publisher_test_ground_truth_loader test/test_ground_truth_loader.cc
+    LIBRARIES benchmark_publisher_core)
+  vins_add_gtest(benchmark_publisher_test_ground_truth_trajectory
+    test/test_ground_truth_trajectory.cc LIBRARIES benchmark_publisher_core)
+  vins_add_gtest(benchmark_publisher_test_frame_alignment test/test_frame_alignment.cc
+    LIBRARIES benchmark_publisher_core)
+  vins_add_gtest(benchmark_publisher_test_aligned_ground_truth_tracker
+    test/test_aligned_ground_truth_tracker.cc LIBRARIES benchmark_publisher_core)
+  vins_add_gtest(benchmark_publisher_test_benchmark_parameters test/test_benchmark_parameters.cc
+    LIBRARIES benchmark_publisher_core)
 
   find_package(rostest REQUIRED)
   add_rostest(test/publish_path.test DEPENDENCIES benchmark_publisher)

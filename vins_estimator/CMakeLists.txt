@@ -17,16 +17,49 @@ catkin_package(
 )
 
 # ---------------------------------------------------------------------------------------------
-# ROS-free core library (plain C++17 + Eigen/Ceres/OpenCV): every .cc directly in src/,
-# src/factor/ and src/initial/. Code that needs ROS goes to src/node/ (not part of the core).
-file(GLOB VINS_ESTIMATOR_CORE_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/factor/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/initial/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/output/*.cc
+# ROS-free core library (plain C++17 + Eigen/Ceres/OpenCV): src/, src/factor/, src/initial/ and
+# src/output/ (the files the estimator writes). Code that needs ROS goes to src/node/ (not part of
+# the core).
+add_library(vins_estimator_core
+  src/clock_jump_detector.cc
+  src/estimation_loop.cc
+  src/estimator.cc
+  src/estimator_params.cc
+  src/feature_manager.cc
+  src/health_monitor.cc
+  src/heap_retention.cc
+  src/imu_attitude_filter.cc
+  src/imu_preintegration.cc
+  src/imu_propagator.cc
+  src/marginalization.cc
+  src/measurement_buffer.cc
+  src/normal_equations.cc
+  src/odometry_covariance.cc
+  src/relocalization.cc
+  src/schur_dogleg_solver.cc
+  src/sliding_window.cc
+  src/triangulation.cc
+  src/window_initializer.cc
+  src/window_optimizer.cc
+  src/window_problem.cc
+  src/factor/imu_factor.cc
+  src/factor/marginalization_factor.cc
+  src/factor/pose_manifold.cc
+  src/factor/projection_factor.cc
+  src/factor/projection_geometry.cc
+  src/factor/projection_td_factor.cc
+  src/factor/standstill_factor.cc
+  src/initial/gravity_aligned_world.cc
+  src/initial/initial_extrinsic_rotation.cc
+  src/initial/initial_sfm.cc
+  src/initial/relative_pose.cc
+  src/initial/sfm_reprojection_cost.cc
+  src/initial/standstill.cc
+  src/initial/visual_inertial_alignment.cc
+  src/output/covariance_io.cc
+  src/output/extrinsic_writer.cc
+  src/output/result_writer.cc
 )
-
-add_library(vins_estimator_core ${VINS_ESTIMATOR_CORE_SOURCES})
 target_include_directories(vins_estimator_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(vins_estimator_core PUBLIC camera_model Ceres::ceres ${OpenCV_LIBS})
 target_link_libraries(vins_estimator_core PRIVATE Threads::Threads)
@@ -83,24 +116,68 @@ target_include_directories(vins_estimator_test_utils INTERFACE ${CMAKE_CURRENT_S
 target_link_libraries(vins_estimator_test_utils INTERFACE vins_estimator_core)
 
 # Benchmarks (not tests; figures go to docs/benchmarks.md).
-file(GLOB VINS_ESTIMATOR_BENCHMARKS CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/benchmark/benchmark_*.cc)
-foreach(benchmark_source ${VINS_ESTIMATOR_BENCHMARKS})
-  get_filename_component(benchmark_name ${benchmark_source} NAME_WE)
-  add_executable(vins_estimator_${benchmark_name} ${benchmark_source})
-  target_link_libraries(vins_estimator_${benchmark_name} vins_estimator_test_utils)
-endforeach()
+add_executable(vins_estimator_benchmark_factors benchmark/benchmark_factors.cc)
+target_link_libraries(vins_estimator_benchmark_factors vins_estimator_test_utils)
+add_executable(vins_estimator_benchmark_initialization benchmark/benchmark_initialization.cc)
+target_link_libraries(vins_estimator_benchmark_initialization vins_estimator_test_utils)
 
 # ---------------------------------------------------------------------------------------------
-# Tests: every test/test_<name>.cc is one gtest binary vins_estimator_test_<name>.
+# Tests: one gtest binary vins_estimator_test_<name> per test/test_<name>.cc.
 if(CATKIN_ENABLE_TESTING)
-  file(GLOB VINS_ESTIMATOR_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/test_*.cc)
-  foreach(test_source ${VINS_ESTIMATOR_TESTS})
-    get_filename_component(test_name ${test_source} NAME_WE)
-    string(REGEX REPLACE "^test_" "" test_name ${test_name})
-    vins_add_gtest(vins_estimator_test_${test_name} ${test_source}
-      LIBRARIES vins_estimator_core)
-  endforeach()
+  vins_add_gtest(vins_estimator_test_clock_jump_detector test/test_clock_jump_detector.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_covariance_io test/test_covariance_io.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_estimation_loop test/test_estimation_loop.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_estimator_params test/test_estimator_params.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_estimator_simulated test/test_estimator_simulated.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_extrinsic_writer test/test_extrinsic_writer.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_factors_allocation_free test/test_factors_allocation_free.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_feature_manager test/test_feature_manager.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_health_monitor test/test_health_monitor.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_heap_retention test/test_heap_retention.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_imu_attitude_filter test/test_imu_attitude_filter.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_imu_factor test/test_imu_factor.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_imu_preintegration test/test_imu_preintegration.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_imu_preintegration_euroc test/test_imu_preintegration_euroc.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_imu_propagator test/test_imu_propagator.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_initial_alignment test/test_initial_alignment.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_initial_extrinsic_rotation
+    test/test_initial_extrinsic_rotation.cc LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_initial_sfm test/test_initial_sfm.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_marginalization test/test_marginalization.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_measurement_buffer test/test_measurement_buffer.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_normal_equations test/test_normal_equations.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_odometry_covariance test/test_odometry_covariance.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_pose_manifold test/test_pose_manifold.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_projection_factors test/test_projection_factors.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_result_writer test/test_result_writer.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_schur_dogleg_solver test/test_schur_dogleg_solver.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_standstill test/test_standstill.cc
+    LIBRARIES vins_estimator_core)
   # WindowProblem (both window solvers behind one interface) is a private header.
   target_include_directories(vins_estimator_test_schur_dogleg_solver PRIVATE src)
 

@@ -9,7 +9,7 @@ fast_relocalization 1, refined by the estimator; two such runs are identical and
 keyframes score better than the VIO.
 
 Settings (paths of the build) come from the JSON file named by POSE_GRAPH_OFFLINE_TEST_SETTINGS
-(written by pose_graph/offline.cmake)."""
+(written by pose_graph/CMakeLists.txt)."""
 import filecmp
 import json
 import os

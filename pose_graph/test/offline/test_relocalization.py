@@ -8,7 +8,7 @@ keyframes gives an ATE close to session 2's own SE3-aligned ATE (see MAX_MAP_FRA
 estimator refined the loops (its window took the loop constraint).
 
 Settings (paths of the build) come from the JSON file named by POSE_GRAPH_OFFLINE_TEST_SETTINGS
-(written by pose_graph/offline.cmake)."""
+(written by pose_graph/CMakeLists.txt)."""
 import json
 import os
 import re
