@@ -1,7 +1,8 @@
-"""pose_graph_offline on the estimator's short simulated bag (20 s, test/short_bag.py): two runs
-give byte-identical vins_result_loop.csv and vins_result_no_loop.csv; the loop CSV has the
-original's format, one line per graph keyframe, and scores against the ground truth; with
-loop_closure 0 it is the VIO keyframe poses; a bad config and a missing vocabulary fail clearly.
+"""pose_graph_offline on the estimator's short simulated bag (20 s,
+support_files/test_utils/short_bag.py): two runs give byte-identical vins_result_loop.csv and
+vins_result_no_loop.csv; the loop CSV has the original's format, one line per graph keyframe, and
+scores against the ground truth; with loop_closure 0 it is the VIO keyframe poses; a bad config
+and a missing vocabulary fail clearly.
 Both runs save identical maps (--save-map); the map loaded into a third run (--load-map) is its
 fixed base session, which the new session closes loops into; a corrupt map fails clearly.
 On a 42 s bag that revisits its start (short_bag.py "loop"), loops are found and, with
