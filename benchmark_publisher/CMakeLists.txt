@@ -22,7 +22,7 @@ target_include_directories(benchmark_publisher_core PUBLIC include ${EIGEN3_INCL
 target_link_libraries(benchmark_publisher_core PUBLIC camera_model)
 
 # Thin roscpp node (message conversion only).
-add_executable(benchmark_publisher src/benchmark_publisher_node.cc)
+add_executable(benchmark_publisher src/node/benchmark_publisher_node.cc)
 target_include_directories(benchmark_publisher PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(benchmark_publisher benchmark_publisher_core ${catkin_LIBRARIES})
 add_dependencies(benchmark_publisher ${catkin_EXPORTED_TARGETS})
@@ -36,11 +36,16 @@ install(DIRECTORY include/benchmark_publisher/
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(test_name ground_truth_loader ground_truth_trajectory frame_alignment
-                    aligned_ground_truth_tracker benchmark_parameters)
-    vins_add_gtest(benchmark_publisher_test_${test_name} test/test_${test_name}.cc
-      LIBRARIES benchmark_publisher_core)
-  endforeach()
+  vins_add_gtest(benchmark_publisher_test_ground_truth_loader test/test_ground_truth_loader.cc
+    LIBRARIES benchmark_publisher_core)
+  vins_add_gtest(benchmark_publisher_test_ground_truth_trajectory
+    test/test_ground_truth_trajectory.cc LIBRARIES benchmark_publisher_core)
+  vins_add_gtest(benchmark_publisher_test_frame_alignment test/test_frame_alignment.cc
+    LIBRARIES benchmark_publisher_core)
+  vins_add_gtest(benchmark_publisher_test_aligned_ground_truth_tracker
+    test/test_aligned_ground_truth_tracker.cc LIBRARIES benchmark_publisher_core)
+  vins_add_gtest(benchmark_publisher_test_benchmark_parameters test/test_benchmark_parameters.cc
+    LIBRARIES benchmark_publisher_core)
 
   find_package(rostest REQUIRED)
   add_rostest(test/publish_path.test DEPENDENCIES benchmark_publisher)
