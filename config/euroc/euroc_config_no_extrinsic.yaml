@@ -58,15 +58,16 @@ window_solver: "schur_dogleg"  # "ceres" = Ceres DENSE_SCHUR + DOGLEG (the origi
 keyframe_parallax: 10.0 # mean rotation-compensated parallax (px) that makes a keyframe
 
 # --- IMU noise, in the original VINS-Mono's convention (vins_estimator/include/vins_estimator/imu_noise.h):
-# acc_n / gyr_n are per-sample standard deviations (ADIS16448 datasheet density * sqrt(200 Hz) =
-# 0.028 m/s^2 / 0.0024 rad/s, inflated ~3x / 1.7x for unmodelled effects); the biases take a
+# acc_n / gyr_n are the noise standard deviations of each of a mid-point step's two samples, which
+# matches a sample stream of acc_n / sqrt(2) per sample (ADIS16448 datasheet density *
+# sqrt(2 * 200 Hz) = 0.040 m/s^2 / 0.0034 rad/s, inflated ~2x / 1.2x for unmodelled effects); the biases take a
 # random-walk step of standard deviation acc_w * dt / gyr_w * dt per sample, so a datasheet bias
 # random walk sigma (m/s^3/sqrt(Hz)) is acc_w = sigma * sqrt(IMU rate). EuRoC imu0/sensor.yaml:
 # 3.0e-3 * sqrt(200) = 0.042 and 1.9393e-5 * sqrt(200) = 2.7e-4 (the original's 4e-5 / 2e-6 hold
 # the biases nearly constant; with them a slowly wandering accelerometer bias shows as drift:
 # MH_01_easy 0.088 m against 0.055 m, docs/benchmarks.md).
-acc_n: 0.08          # accelerometer white noise, per sample (m/s^2)
-gyr_n: 0.004         # gyroscope white noise, per sample (rad/s)
+acc_n: 0.08          # accelerometer white noise, per mid-point endpoint (m/s^2)
+gyr_n: 0.004         # gyroscope white noise, per mid-point endpoint (rad/s)
 acc_w: 0.042         # accelerometer bias random walk (m/s^3, see above)
 gyr_w: 2.7e-4        # gyroscope bias random walk (rad/s^2, see above)
 g_norm: 9.81007      # local gravity magnitude (m/s^2)

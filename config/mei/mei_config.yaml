@@ -67,10 +67,10 @@ keyframe_parallax: 10.0 # mean rotation-compensated parallax (px at the virtual 
                         # that makes a keyframe
 
 # --- IMU noise, in the original VINS-Mono's convention (vins_estimator/include/vins_estimator/imu_noise.h):
-# per-sample standard deviations at 200 Hz and bias random walks times sqrt(200 Hz); the EuRoC
-# ADIS16448 figures of config/euroc/euroc_config.yaml (the camera is mounted like EuRoC cam0).
-acc_n: 0.08          # accelerometer white noise, per sample (m/s^2)
-gyr_n: 0.004         # gyroscope white noise, per sample (rad/s)
+# mid-point endpoint noise (densities times sqrt(2 * 200 Hz)) and bias random walks times
+# sqrt(200 Hz); the EuRoC ADIS16448 figures of config/euroc/euroc_config.yaml (the camera is mounted like EuRoC cam0).
+acc_n: 0.08          # accelerometer white noise, per mid-point endpoint (m/s^2)
+gyr_n: 0.004         # gyroscope white noise, per mid-point endpoint (rad/s)
 acc_w: 0.042         # accelerometer bias random walk (m/s^3)
 gyr_w: 2.7e-4        # gyroscope bias random walk (rad/s^2)
 g_norm: 9.81007      # local gravity magnitude (m/s^2)

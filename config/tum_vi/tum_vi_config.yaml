@@ -64,13 +64,13 @@ keyframe_parallax: 10.0 # mean rotation-compensated parallax (px at the virtual 
                         # that makes a keyframe
 
 # --- IMU noise, in the original VINS-Mono's convention (vins_estimator/include/vins_estimator/imu_noise.h):
-# acc_n / gyr_n are per-sample standard deviations at 200 Hz, acc_w / gyr_w bias random walks
-# times sqrt(200 Hz) (see config/euroc/euroc_config.yaml). TUM VI's Bosch BMI160 (imu0
-# calibration): accelerometer 0.0028 m/s^2/sqrt(Hz), gyroscope 0.00016 rad/s/sqrt(Hz), bias
-# random walks 0.00086 m/s^3/sqrt(Hz) and 0.000022 rad/s^2/sqrt(Hz); times sqrt(200) = 0.040,
-# 0.0023, 0.012, 3.1e-4; the white noise inflated 2x / 1.7x for unmodelled effects as for EuRoC.
-acc_n: 0.08          # accelerometer white noise, per sample (m/s^2)
-gyr_n: 0.004         # gyroscope white noise, per sample (rad/s)
+# acc_n / gyr_n are each mid-point endpoint's noise, i.e. densities times sqrt(2 * 200 Hz);
+# acc_w / gyr_w bias random walks times sqrt(200 Hz) (see config/euroc/euroc_config.yaml). TUM
+# VI's Bosch BMI160 (imu0 calibration): accelerometer 0.0028 m/s^2/sqrt(Hz), gyroscope 0.00016
+# rad/s/sqrt(Hz), bias random walks 0.00086 m/s^3/sqrt(Hz) and 0.000022 rad/s^2/sqrt(Hz): 0.056,
+# 0.0032, 0.012, 3.1e-4; the white noise inflated 1.4x / 1.2x for unmodelled effects as for EuRoC.
+acc_n: 0.08          # accelerometer white noise, per mid-point endpoint (m/s^2)
+gyr_n: 0.004         # gyroscope white noise, per mid-point endpoint (rad/s)
 acc_w: 0.012         # accelerometer bias random walk (m/s^3, see above)
 gyr_w: 3.1e-4        # gyroscope bias random walk (rad/s^2, see above)
 g_norm: 9.80766      # local gravity magnitude in Munich (m/s^2)

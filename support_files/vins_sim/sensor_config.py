@@ -194,17 +194,20 @@ def _orthonormalized(rotation):
 
 def load_imu_noise(path):
     """Noise densities from an EuRoC imu0/sensor.yaml, or from an estimator config's acc_n,
-    gyr_n, acc_w, gyr_w. Those are per-sample figures at 200 Hz (the config comments: acc_n =
-    density * sqrt(200 Hz), acc_w = random walk * sqrt(200 Hz)), converted back to densities; the
-    simulated IMU then has the noise the estimator assumes."""
+    gyr_n, acc_w, gyr_w: then the noise the estimator's model assumes. Its bias walks take one
+    step of acc_w * dt per sample (density acc_w / sqrt(200 Hz)); its mid-point steps give each
+    of a step's two samples an independent noise of acc_n, which matches a stream whose samples
+    carry acc_n / sqrt(2) (vins_estimator/include/vins_estimator/imu_noise.h), so the white
+    noise densities are acc_n / sqrt(2) / sqrt(200 Hz) and gyr_n / sqrt(2) / sqrt(200 Hz)."""
     storage = _open(path)
     try:
         if not storage.getNode("acc_n").empty():
             root_rate = np.sqrt(ImuNoise().rate_hz)
+            white = root_rate * np.sqrt(2.0)  # see above: two mid-point endpoints per sample
             return ImuNoise(
-                gyroscope_noise_density=_real(storage, path, "gyr_n") / root_rate,
+                gyroscope_noise_density=_real(storage, path, "gyr_n") / white,
                 gyroscope_random_walk=_real(storage, path, "gyr_w") / root_rate,
-                accelerometer_noise_density=_real(storage, path, "acc_n") / root_rate,
+                accelerometer_noise_density=_real(storage, path, "acc_n") / white,
                 accelerometer_random_walk=_real(storage, path, "acc_w") / root_rate)
         return ImuNoise(
             gyroscope_noise_density=_real(storage, path, "gyroscope_noise_density"),

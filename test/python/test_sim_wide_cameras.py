@@ -38,8 +38,8 @@ def test_configs_load_the_wide_models():
     assert kb.mu == pytest.approx(190.97847715128717) and kb.k5 == pytest.approx(2.0293673e-4)
     assert isinstance(mei, MeiCamera) and mei.xi == 1.0 and mei.gamma2 == 400.5
     noise = load_imu_noise(TUM_VI_CONFIG)
-    # The config's per-sample acc_n = density * sqrt(200 Hz).
-    assert noise.accelerometer_noise_density * np.sqrt(200.0) == pytest.approx(0.08)
+    # What the estimator's model assumes: per-sample acc_n / sqrt(2), walk steps acc_w * dt.
+    assert noise.accelerometer_noise_density * np.sqrt(400.0) == pytest.approx(0.08)
     assert noise.gyroscope_random_walk * np.sqrt(200.0) == pytest.approx(3.1e-4)
 
 
