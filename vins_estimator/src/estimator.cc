@@ -254,7 +254,7 @@ void Estimator::Impl::reset() {
 
 Eigen::Vector3d Estimator::Impl::worldPoint(const FeatureTrack& track) const {
   const BodyState& f = window_.frame(track.start_frame);
-  const Eigen::Vector3d in_camera = track.observations.front().point * track.depth;
+  const Eigen::Vector3d in_camera = track.observations.front().normalized * track.depth;
   return f.R * (R_bc_ * in_camera + t_bc_) + f.p;
 }
 
@@ -598,7 +598,7 @@ void Estimator::Impl::rejectOutliers() {
         error_sum += 1e6;
       } else {
         const Eigen::Vector2d predicted = in_camera.head<2>() / in_camera.z();
-        error_sum += (predicted - track.observations[k].point.head<2>()).norm() *
+        error_sum += (predicted - track.observations[k].normalized.head<2>()).norm() *
                      params_.focal_length;
       }
       ++count;
@@ -648,7 +648,7 @@ void Estimator::Impl::collectKeyframe() {
     point.feature_id = track.id;
     point.world = worldPoint(track);
     const FeatureObservation& obs = track.observationIn(index);
-    point.normalized = obs.point.head<2>();
+    point.normalized = obs.normalized.head<2>();
     point.pixel = obs.pixel;
     keyframe.points.push_back(point);
   }

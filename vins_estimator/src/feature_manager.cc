@@ -83,7 +83,10 @@ bool FeatureManager::addFeaturesCheckParallax(
       ++skipped_measurement_count_;
       continue;
     }
-    const FeatureObservation observation{m.normalized / m.normalized.z(), m.pixel, m.velocity, td};
+    FeatureObservation observation;
+    static_cast<FeatureMeasurement&>(observation) = m;
+    observation.normalized /= m.normalized.z();
+    observation.td = td;
     const auto found = index_.find(id);
     if (found == index_.end()) {
       FeatureTrack track;
@@ -125,8 +128,8 @@ bool FeatureManager::addFeaturesCheckParallax(
 
 double FeatureManager::parallaxOf(const FeatureTrack& track, int frame_index,
                                   const std::optional<Eigen::Matrix3d>& R_cam_older_newer) const {
-  const Eigen::Vector3d& older = track.observationIn(frame_index - 2).point;
-  Eigen::Vector3d newer = track.observationIn(frame_index - 1).point;
+  const Eigen::Vector3d& older = track.observationIn(frame_index - 2).normalized;
+  Eigen::Vector3d newer = track.observationIn(frame_index - 1).normalized;
   if (R_cam_older_newer) {
     newer = *R_cam_older_newer * newer;
     // Rotated behind the older camera: no meaningful image displacement to compare.
@@ -141,7 +144,7 @@ std::vector<FeatureManager::PointPair> FeatureManager::getCorresponding(int fram
   std::vector<PointPair> pairs;
   for (const FeatureTrack& track : tracks_) {
     if (track.observedIn(frame_l) && track.observedIn(frame_r)) {
-      pairs.emplace_back(track.observationIn(frame_l).point, track.observationIn(frame_r).point);
+      pairs.emplace_back(track.observationIn(frame_l).normalized, track.observationIn(frame_r).normalized);
     }
   }
   return pairs;
@@ -190,7 +193,7 @@ void FeatureManager::triangulate(const std::vector<CameraPose>& cameras,
       TriangulationView view;
       view.R_cw = camera.R_wc.transpose() * first.R_wc;
       view.t_cw = camera.R_wc.transpose() * (first.p_wc - camera.p_wc);
-      view.ray = track.observations[k].point;
+      view.ray = track.observations[k].normalized;
       views.push_back(view);
     }
     const std::optional<Eigen::Vector3d> point = triangulateDlt(views);
@@ -300,7 +303,7 @@ void FeatureManager::removeOldestFrameShiftDepths(const CameraPose& removed_came
       ++it;
       continue;
     }
-    const Eigen::Vector3d removed_point = it->observations.front().point;
+    const Eigen::Vector3d removed_point = it->observations.front().normalized;
     it->observations.erase(it->observations.begin());
     if (it->observations.size() < 2) {
       it = eraseTrack(it);

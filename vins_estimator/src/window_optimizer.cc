@@ -21,7 +21,7 @@ namespace {
 TimedObservation timedObservation(const FeatureObservation& obs, double rolling_shutter_tr,
                                   int image_height) {
   TimedObservation t;
-  t.ray = obs.point;
+  t.ray = obs.normalized;
   t.velocity = Eigen::Vector3d(obs.velocity.x(), obs.velocity.y(), 0.0);
   t.td = obs.td;
   // Rows are read out top to bottom; the frame's stamp is taken as the middle row's time.
@@ -115,7 +115,7 @@ std::shared_ptr<ceres::CostFunction> WindowOptimizer::makeVisualFactor(
         timedObservation(obs_i, tr, options_.image_height),
         timedObservation(obs_j, tr, options_.image_height), options_.projection);
   }
-  return std::make_shared<ProjectionFactor>(obs_i.point, obs_j.point, options_.projection);
+  return std::make_shared<ProjectionFactor>(obs_i.normalized, obs_j.normalized, options_.projection);
 }
 
 std::shared_ptr<ceres::CostFunction> WindowOptimizer::zeroMotionFactor(const SlidingWindow& window,
@@ -262,7 +262,8 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
     problem->addBlock(relocalization_pose_block_, kPoseSize, &pose_manifold_);
     for (const RelocalizationObservation& o : relocalization_observations) {
       const Eigen::Vector3d old_ray(o.old_normalized.x(), o.old_normalized.y(), 1.0);
-      auto factor = std::make_shared<ProjectionFactor>(o.track->observations.front().point, old_ray,
+      auto factor = std::make_shared<ProjectionFactor>(o.track->observations.front().normalized,
+                                                       old_ray,
                                                        options_.projection);
       factors.push_back(factor);
       problem->addResidual(factor.get(), visual_loss_shared_.get(),

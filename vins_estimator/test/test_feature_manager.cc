@@ -71,7 +71,7 @@ TEST(FeatureManager, PointsEnterInIdOrderAndARepeatedIdCountsOnce) {
   std::vector<int> ids;
   for (const FeatureTrack& track : manager.tracks()) ids.push_back(track.id);
   const FeatureTrack& track3 = *std::next(manager.tracks().begin(), 3);
-  const double kept_shift_px = (track3.observations[0].point.x() - (-0.2)) * kFocal;
+  const double kept_shift_px = (track3.observations[0].normalized.x() - (-0.2)) * kFocal;
   std::printf("  figure: track count = %d (expected 6), id 3 kept at +%.3f px (expected +1)\n",
               manager.trackCount(), kept_shift_px);
   EXPECT_EQ(ids, (std::vector<int>{0, 1, 2, 3, 4, 5}));
@@ -237,7 +237,7 @@ TEST(FeatureManager, MarginalizingTheOldestFrameKeepsDepthsConsistent) {
   for (const FeatureTrack& track : manager.tracks()) {
     EXPECT_GE(track.observations.size(), 1u);
     for (int k = track.start_frame; k <= track.endFrame(); ++k) {
-      ASSERT_EQ(track.observationIn(k).point, window.frames[k + 1].find(track.id)->normalized);
+      ASSERT_EQ(track.observationIn(k).normalized, window.frames[k + 1].find(track.id)->normalized);
     }
     if (track.depth_status != DepthStatus::kOk) continue;
     const double truth = window.trueDepth(track.id, track.start_frame + 1);
@@ -273,7 +273,7 @@ TEST(FeatureManager, DroppingTheSecondNewestFrameShiftsTheNewest) {
   for (const FeatureTrack& track : manager.tracks()) {
     for (int k = track.start_frame; k <= track.endFrame(); ++k) {
       const int sim = k < kWindowSize - 1 ? k : kWindowSize;
-      ASSERT_EQ(track.observationIn(k).point, window.frames[sim].find(track.id)->normalized)
+      ASSERT_EQ(track.observationIn(k).normalized, window.frames[sim].find(track.id)->normalized)
           << "feature " << track.id << " window frame " << k;
     }
     EXPECT_LE(track.endFrame(), kWindowSize - 1);

@@ -20,12 +20,9 @@
 
 namespace vins_estimator {
 
-// A tracker measurement (FeaturePoint, measurements.h) as stored in the window, with the camera-IMU time offset the frame was added with
+// A tracker measurement (FeatureMeasurement, measurements.h) as stored in the window, with the camera-IMU time offset the frame was added with
 // (the td-aware projection factor needs it).
-struct FeatureObservation {
-  Eigen::Vector3d point = Eigen::Vector3d::UnitZ();
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
-  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+struct FeatureObservation : FeatureMeasurement {
   double td = 0.0;
 };
 

@@ -15,12 +15,16 @@ struct ImuSample {
   double bridged_gap = 0.0;
 };
 
-// One tracked feature of an image, as the feature tracker publishes it.
-struct FeaturePoint {
-  int id = -1;
+// One feature's measurement in one image.
+struct FeatureMeasurement {
   Eigen::Vector3d normalized = Eigen::Vector3d::UnitZ();  // undistorted (x, y, 1)
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();        // distorted pixel (u, v)
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();     // on the normalized plane (1/s)
+};
+
+// One tracked feature of an image, as the feature tracker publishes it.
+struct FeaturePoint : FeatureMeasurement {
+  int id = -1;
 };
 
 struct FeatureFrame {

@@ -28,7 +28,7 @@ std::vector<SfmFeature> sfmFeaturesFrom(const FeatureManager& features) {
     feature.id = track.id;
     for (size_t k = 0; k < track.observations.size(); ++k) {
       feature.observations.push_back(SfmObservation{track.start_frame + static_cast<int>(k),
-                                                    track.observations[k].point.head<2>()});
+                                                    track.observations[k].normalized.head<2>()});
     }
     out.push_back(std::move(feature));
   }
