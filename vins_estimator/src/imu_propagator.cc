@@ -105,7 +105,7 @@ void ImuPropagator::propagateCovariance(const Eigen::Vector3d& acc_body,
                                         const Eigen::Vector3d& rate, double dt) {
   // x_{k+1} = F x_k + noise for [dp, dtheta, dv, dba, dbg], at the state before the step:
   //   dp += dv dt;  dtheta = (I - [w]x dt) dtheta - dbg dt;  dv += -R [a]x dtheta dt - R dba dt.
-  // The noise: the discrete per-sample deviations of ImuNoise (as the preintegration), times dt.
+  // The noise: what ImuNoise's mid-point model adds per step (as the preintegration).
   Covariance F = Covariance::Identity();
   F.block<3, 3>(kOffsetP, kOffsetV) = Eigen::Matrix3d::Identity() * dt;
   F.block<3, 3>(kOffsetR, kOffsetR) -= skewSymmetric(rate) * dt;
@@ -114,8 +114,8 @@ void ImuPropagator::propagateCovariance(const Eigen::Vector3d& acc_body,
   F.block<3, 3>(kOffsetV, kOffsetBa) = -state_.R * dt;
   const double dt2 = dt * dt;
   Covariance Q = Covariance::Zero();
-  Q.block<3, 3>(kOffsetR, kOffsetR).diagonal().setConstant(noise_->gyr_n * noise_->gyr_n * dt2);
-  Q.block<3, 3>(kOffsetV, kOffsetV).diagonal().setConstant(noise_->acc_n * noise_->acc_n * dt2);
+  Q.block<3, 3>(kOffsetR, kOffsetR).diagonal().setConstant(noise_->attitudeStepVariance(dt));
+  Q.block<3, 3>(kOffsetV, kOffsetV).diagonal().setConstant(noise_->velocityStepVariance(dt));
   Q.block<3, 3>(kOffsetBa, kOffsetBa).diagonal().setConstant(noise_->acc_w * noise_->acc_w * dt2);
   Q.block<3, 3>(kOffsetBg, kOffsetBg).diagonal().setConstant(noise_->gyr_w * noise_->gyr_w * dt2);
   *covariance_ = F * *covariance_ * F.transpose() + Q;

@@ -218,6 +218,30 @@ TEST(ImuPreintegration, CovarianceIsConsistent) {
   EXPECT_NEAR(nees_full, 18.0, 1.8);
 }
 
+TEST(ImuPreintegration, OneStepAtRestAddsTheNoiseModelsStepVariance) {
+  // ImuNoise's per-step variances (what the IMU-rate propagation between solves adds) are the
+  // preintegration's own: one 5 ms step at rest, level, from a zero covariance.
+  const ImuNoise noise = configNoise();
+  const double dt = 0.005;
+  ImuPreintegration pre(-kGravity, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                        Eigen::Vector3d::Zero(), noise, kGravity);
+  pre.push(dt, -kGravity, Eigen::Vector3d::Zero());
+  const auto& P = pre.covariance();
+  std::printf("  figure: one step's vertical velocity / attitude variance = %.4e / %.4e "
+              "(ImuNoise: %.4e / %.4e, rel. 1e-9)\n",
+              P(kOffsetV + 2, kOffsetV + 2), P(kOffsetR, kOffsetR), noise.velocityStepVariance(dt),
+              noise.attitudeStepVariance(dt));
+  // Vertically exact; horizontally the gyro noise adds a little through the tilt of gravity.
+  EXPECT_NEAR(P(kOffsetV + 2, kOffsetV + 2), noise.velocityStepVariance(dt),
+              1e-9 * noise.velocityStepVariance(dt));
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_NEAR(P(kOffsetV + axis, kOffsetV + axis), noise.velocityStepVariance(dt),
+                1e-5 * noise.velocityStepVariance(dt));
+    EXPECT_NEAR(P(kOffsetR + axis, kOffsetR + axis), noise.attitudeStepVariance(dt),
+                1e-9 * noise.attitudeStepVariance(dt));
+  }
+}
+
 TEST(ImuPreintegration, RejectsBadInput) {
   const Eigen::Vector3d z = Eigen::Vector3d::Zero();
   const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::nan(""));

@@ -151,9 +151,10 @@ TEST(ImuPropagator, RestingImuStaysPut) {
 
 TEST(ImuPropagator, CovarianceGrowsWithTheImuNoise) {
   // At rest, level, from a zero covariance: over N steps of dt the attitude variance is
-  // N (gyr_n dt)^2 exactly (no rate, no gyro-bias variance yet beyond its own walk's tiny
-  // share), the vertical velocity's N (acc_n dt)^2 (tilt errors move only the horizontal), and
-  // the position's grows from the velocity's; without a covariance or noise nothing is given.
+  // N / 2 (gyr_n dt)^2 exactly (the mid-point model's per-step variance, as the
+  // preintegration's; no rate, no gyro-bias variance yet beyond its own walk's tiny share), the
+  // vertical velocity's N / 2 (acc_n dt)^2 (tilt errors move only the horizontal), and the
+  // position's grows from the velocity's; without a covariance or noise nothing is given.
   ImuNoise noise;
   noise.acc_n = 0.08;
   noise.gyr_n = 0.004;
@@ -175,8 +176,8 @@ TEST(ImuPropagator, CovarianceGrowsWithTheImuNoise) {
   }
   ASSERT_TRUE(propagator.covariance());
   const ImuPropagator::Covariance& P = *propagator.covariance();
-  const double attitude = kSteps * std::pow(noise.gyr_n * kDt, 2);
-  const double vertical = kSteps * std::pow(noise.acc_n * kDt, 2);
+  const double attitude = 0.5 * kSteps * std::pow(noise.gyr_n * kDt, 2);
+  const double vertical = 0.5 * kSteps * std::pow(noise.acc_n * kDt, 2);
   std::printf("  figure: attitude / vertical velocity variance after 0.1 s = %.3e / %.3e "
               "(expected %.3e / %.3e, rel. 1e-6)\n",
               P(kOffsetR, kOffsetR), P(kOffsetV + 2, kOffsetV + 2), attitude, vertical);

@@ -19,6 +19,13 @@ struct ImuNoise {
   double acc_w = 4e-5;   // accelerometer bias random walk (m/s^3)
   double gyr_w = 2e-6;   // gyroscope bias random walk (rad/s^2)
 
+  // What one mid-point step of dt adds to the variance of the velocity (m/s)^2 and of the
+  // attitude (rad^2) error, per axis, from the white noise: each endpoint's noise enters with
+  // half weight, 2 * (0.5 acc_n dt)^2. The preintegration's covariance grows by this per step at
+  // rest (test_imu_preintegration.cc); the IMU-rate propagation between solves adds the same.
+  double velocityStepVariance(double dt) const { return 0.5 * acc_n * acc_n * dt * dt; }
+  double attitudeStepVariance(double dt) const { return 0.5 * gyr_n * gyr_n * dt * dt; }
+
   // Throws std::invalid_argument unless every magnitude is finite and > 0 (a zero noise makes
   // the preintegrated covariance singular and the IMU factor's information infinite).
   void validate() const {
