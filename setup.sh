@@ -3,7 +3,7 @@
 #   ./setup.sh            install dependencies, build the workspace (Release), generate the default
 #                         bag and run the main job on it (support_files/scripts/run_default.sh)
 #   ./setup.sh --deps     only install dependencies
-#   ./setup.sh --build    only (re)build the workspace
+#   ./setup.sh --build    install dependencies and (re)build the workspace (no default run)
 # Idempotent: re-running skips what is already there.
 set -euo pipefail
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"

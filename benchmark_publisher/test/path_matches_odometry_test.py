@@ -12,6 +12,8 @@ import rostest
 from nav_msgs.msg import Odometry, Path
 from scipy.spatial.transform import Rotation
 
+# The estimate's world frame, as euroc_rep105.launch names it: the ground truth must follow it.
+ESTIMATE_FRAME = "odom"
 POSITION_THRESHOLD = 0.01   # m
 ANGLE_THRESHOLD_DEG = 0.5
 
@@ -70,7 +72,7 @@ class PathMatchesOdometry(unittest.TestCase):
         for stamp, position, orientation in estimates:
             message = Odometry()
             message.header.stamp = rospy.Time.from_sec(stamp)
-            message.header.frame_id = "world"
+            message.header.frame_id = ESTIMATE_FRAME
             message.pose.pose.position.x, message.pose.pose.position.y, \
                 message.pose.pose.position.z = position
             qx, qy, qz, qw = orientation.as_quat()
@@ -85,7 +87,8 @@ class PathMatchesOdometry(unittest.TestCase):
             f"expected {len(estimates)}")
 
         path = self.latest_path
-        self.assertEqual(path.header.frame_id, "world")
+        self.assertEqual(path.header.frame_id, ESTIMATE_FRAME)
+        self.assertTrue(all(pose.header.frame_id == ESTIMATE_FRAME for pose in path.poses))
         by_stamp = {round(stamp, 4): (position, orientation)
                     for stamp, position, orientation in estimates}
         max_position, max_angle = 0.0, 0.0
@@ -104,7 +107,7 @@ class PathMatchesOdometry(unittest.TestCase):
         self.assertLess(max_position, POSITION_THRESHOLD)
         self.assertLess(max_angle, ANGLE_THRESHOLD_DEG)
         self.assertTrue(self._wait_for(lambda: len(self.odometry_messages) > 0, 2.0))
-        self.assertTrue(all(m.header.frame_id == "world" for m in self.odometry_messages))
+        self.assertTrue(all(m.header.frame_id == ESTIMATE_FRAME for m in self.odometry_messages))
 
 
 if __name__ == "__main__":

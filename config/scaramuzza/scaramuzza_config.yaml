@@ -1,7 +1,7 @@
 %YAML:1.0
 # VINS config for an omnidirectional (fisheye) camera with the SCARAMUZZA / OCamCalib model: the
 # same keys as config/euroc/euroc_config.yaml; the camera block and `fisheye` differ. Features are
-# tracked within 80 deg of the axis (the fisheye mask; the normalized plane (x/z, y/z) that carries
+# tracked within 70 deg of the axis (the fisheye mask; the normalized plane (x/z, y/z) that carries
 # them to the estimator ends at 90 deg); the estimator and pose graph weigh reprojection errors at
 # their virtual focal length of 460 px, as for every camera model (neither reads a focal length of
 # the camera).
@@ -78,7 +78,7 @@ F_threshold: 1.0        # fundamental-matrix RANSAC threshold (px at a virtual f
 show_track: 1           # publish /feature_tracker/feature_img with the tracks drawn
 equalize: 1             # CLAHE histogram equalization (helps dark or washed-out images)
 fisheye: 1              # 1 = mask the rim: <vins_folder>/config/fisheye_mask.jpg if present, else a
-                        # mask generated from the camera model (rays within 80 deg of the axis; the
+                        # mask generated from the camera model (rays within fisheye_mask_angle, default 70 deg, of the axis; the
                         # dark corners outside the lens' image circle are masked with it)
 
 # --- sliding-window optimization ---

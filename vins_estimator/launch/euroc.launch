@@ -1,4 +1,4 @@
-<!-- Visual-inertial odometry on EuRoC data (bags or live): feature tracker + estimator.
+<!-- Visual-inertial odometry on EuRoC data (bags or live): feature tracker + estimator + pose graph.
      roslaunch vins_estimator euroc.launch [config_path:=...] ; then rosbag play <bag> -->
 <launch>
   <!-- The package vins_mono is the repository root in a source/devel space and share/vins_mono

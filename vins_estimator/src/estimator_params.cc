@@ -114,7 +114,6 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
   p.frames.twist_in_child_frame = cfg.getBool("odometry_twist_in_child_frame", false);
   p.publish_covariance = cfg.getBool("publish_covariance", true);
 
-  p.visualize_imu_forward = cfg.getBool("visualize_imu_forward", false);
   p.visualize_camera_size = cfg.getDoubleInRange("visualize_camera_size", 0.0, 100.0);
   return p;
 }

@@ -34,7 +34,7 @@ from short_bag import ensure_short_bag  # noqa: E402
 
 FAULT_AT = 8.0             # s after the first image: the CI bag initializes at ~1.1 s
 # Thresholds from measured runs (docs/benchmarks.md, "Faults"): the largest excess step was
-# 0.05 m (2 s image gap) and the worst post-fault ATE ratio 0.95-1.3, at 1x through the launch
+# 0.05 m (2 s image gap) and the worst post-fault ATE ratio 0.95-1.37, at 1x through the launch
 # files (load moves them): 2x the step, and the 1.5x bound the faults must keep.
 MAX_STEP_EXCESS_M = 0.1
 MAX_ATE_RATIO = 1.5

@@ -1,5 +1,5 @@
 // ROS node: converts nav_msgs/Odometry of the estimator into calls of the ROS-free tracker and
-// publishes the aligned ground truth as nav_msgs/Odometry and nav_msgs/Path in frame `world`.
+// publishes the aligned ground truth as nav_msgs/Odometry and nav_msgs/Path in the estimate's frame.
 #include <memory>
 #include <string>
 
@@ -16,7 +16,7 @@ namespace benchmark_publisher {
 namespace {
 
 constexpr double kLogThrottlePeriod = 5.0;  // s, for per-message problems
-const char* const kWorldFrame = "world";
+const char* const kDefaultWorldFrame = "world";  // until the first estimate names its frame
 const char* const kBodyFrame = "body";
 
 geometry_msgs::Pose toPoseMessage(const GroundTruthSample& sample) {
@@ -36,7 +36,7 @@ class BenchmarkPublisherNode {
   explicit BenchmarkPublisherNode(ros::NodeHandle& node) {
     odometry_publisher_ = node.advertise<nav_msgs::Odometry>("odometry", 100);
     path_publisher_ = node.advertise<nav_msgs::Path>("path", 10, true);
-    path_.header.frame_id = kWorldFrame;
+    path_.header.frame_id = kDefaultWorldFrame;
   }
 
   // Loads the ground truth; on failure logs why and stays up (every odometry is then reported).
@@ -96,9 +96,17 @@ class BenchmarkPublisherNode {
         return;
     }
 
+    // The ground truth is aligned to the estimate, so it lives in the estimate's world frame
+    // (world_frame_id of the estimator's config: "world", or "odom" with euroc_rep105.launch).
+    const std::string& world_frame =
+        message->header.frame_id.empty() ? path_.header.frame_id : message->header.frame_id;
+    if (world_frame != path_.header.frame_id) {
+      path_.header.frame_id = world_frame;
+      for (geometry_msgs::PoseStamped& pose : path_.poses) pose.header.frame_id = world_frame;
+    }
     for (const GroundTruthSample& sample : update.new_path_samples) {
       geometry_msgs::PoseStamped pose;
-      pose.header.frame_id = kWorldFrame;
+      pose.header.frame_id = world_frame;
       pose.header.stamp.fromSec(sample.time);
       pose.pose = toPoseMessage(sample);
       path_.poses.push_back(pose);
@@ -108,7 +116,7 @@ class BenchmarkPublisherNode {
 
     nav_msgs::Odometry odometry;
     odometry.header.stamp = message->header.stamp;
-    odometry.header.frame_id = kWorldFrame;
+    odometry.header.frame_id = world_frame;
     odometry.child_frame_id = kBodyFrame;
     odometry.pose.pose = toPoseMessage(update.odometry);
     // World-frame velocity, as the estimator publishes its own.

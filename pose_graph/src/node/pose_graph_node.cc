@@ -492,7 +492,10 @@ int main(int argc, char** argv) {
   std::string config_file, vins_folder;
   int skip_cnt = 0;
   double skip_dis = 0.0, shift_x = 0.0, shift_y = 0.0;
-  private_nh.param<std::string>("config_file", config_file, "");
+  if (!private_nh.getParam("config_file", config_file)) {
+    ROS_FATAL("pose_graph: private parameter ~config_file (the VINS YAML config) is not set");
+    return 1;
+  }
   private_nh.param<std::string>("vins_folder", vins_folder, "");
   private_nh.param("skip_cnt", skip_cnt, 0);
   private_nh.param("skip_dis", skip_dis, 0.0);

@@ -92,8 +92,7 @@ struct EstimatorParams {
   // offline runner computes it only for --covariance-log.
   bool publish_covariance = true;
 
-  // Visualization.
-  bool visualize_imu_forward = false;
+  // Visualization (visualize_imu_forward is the pose graph's: pose_graph_params.h).
   double visualize_camera_size = 0.4;
 
   // Run-time options (not config keys). A wall-clock solver budget makes results depend on the

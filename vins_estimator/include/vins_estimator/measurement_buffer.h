@@ -41,7 +41,7 @@ struct ImuInputLimits {
   double acc_range = 160.0;       // m/s^2 per axis (16 g: MEMS accelerometers' common maximum)
   double gyr_range = 35.0;        // rad/s per axis (2000 deg/s)
   // Longer gaps reset the estimator. Up to it the images carry the motion through the gap while
-  // the bridged interval's covariance grows with the interpolation error (bridgedGapError: 0.1 m
+  // the bridged interval's covariance grows with the interpolation error (bridgedGapError: 0.024 m
   // and 0.04 rad at 0.2 s, 1 m and 0.2 rad at 1 s, no information left beyond 5 s); a longer
   // loss of the IMU is treated as the end of the stream.
   double max_bridged_gap = 30.0;  // s

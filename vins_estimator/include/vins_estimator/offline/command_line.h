@@ -1,6 +1,6 @@
 // The command line the offline executables share (vins_offline, pose_graph_offline):
 //   <program> <config.yaml> <bag> [--output-dir D] [--vins-folder F] [--wall-clock-budget]
-//             [--single-thread] [--progress S] [--initialization-log F]
+//             [--single-thread] [--progress S] [--initialization-log F] [--covariance-log F]
 #pragma once
 
 #include <cstdio>
