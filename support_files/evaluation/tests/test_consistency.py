@@ -50,6 +50,9 @@ def test_consistent_covariance_gives_nees_one_per_dof():
 
 def test_overconfident_covariance_is_seen():
     report = consistency(*synthetic_run(4, stated_scale=4.0))
+    print("  figure: covariance stated 4x too small: velocity NEES/dof %.2f, tilt %.2f (threshold "
+          "3..5)" % (report["velocity_body"]["mean_nees_per_dof"],
+                     report["tilt"]["mean_nees_per_dof"]))
     assert 3.0 < report["velocity_body"]["mean_nees_per_dof"] < 5.0
     assert 3.0 < report["tilt"]["mean_nees_per_dof"] < 5.0
 
@@ -74,4 +77,6 @@ def test_matches_stamps_that_went_through_float64():
     result, covariances, truth = synthetic_run(6, first_ns=1413393213680760001)
     assert any(int(round(float(t))) != t for t in covariances)
     report = consistency(result, covariances, truth)
+    print("  figure: float64-rounded EuRoC stamps: frames matched %d of %d (threshold %d)"
+          % (report["tilt"]["frames"], FRAMES, FRAMES))
     assert report["tilt"]["frames"] == FRAMES
