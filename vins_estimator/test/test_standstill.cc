@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <random>
 
@@ -121,6 +122,48 @@ TEST(StandstillDetector, ImuChangeOrMissingViewEndsTheRest) {
     std::printf("  figure: variant %d ends the rest = %d (expected 1): %s\n", variant,
                 !detector.atRest(), detector.reason().c_str());
     EXPECT_FALSE(detector.atRest()) << "variant " << variant;
+  }
+}
+
+// A hand-held sensor sways (here 2 cm and 0.4 deg at 0.5-1 Hz, the image moving by the rotation's
+// 3 px plus the translation's at 2 m): at each turning point the velocity is zero for a moment
+// but the acceleration is not (0.2-0.8 m/s^2 sideways, i.e. 1-5 deg of false tilt). The
+// detector must not call any of it rest. (A sway of half that or less can pass at its turning
+// points, as the image then moves < 1 px in 0.3 s; its false tilt, <= 0.6 deg, is what the
+// accelerometer-bias prior allows at any start at rest.)
+TEST(StandstillDetector, AHandHeldSwayIsNeverRest) {
+  constexpr double kFocal = 460.0, kDepth = 2.0, kGravity = 9.81;
+  for (const double hz : {0.5, 0.7, 1.0}) {
+    const double w = 2.0 * M_PI * hz;
+    const double sway_m = 0.02, sway_rad = 0.4 * M_PI / 180.0;
+    StandstillDetector detector;
+    int frames_at_rest = 0, frames = 0;
+    std::string last_reason;
+    detector.addFrame(0.0, {}, grid(Eigen::Vector2d::Zero()));
+    for (int k = 1; k <= 60; ++k) {  // 6 s
+      const double t_end = k * kFrameInterval;
+      std::vector<ImuSample> imu;
+      for (int j = 0; j <= kSamplesPerFrame; ++j) {
+        ImuSample s;
+        s.t = t_end - kFrameInterval + j * kFrameInterval / kSamplesPerFrame;
+        const double phase = w * s.t;
+        // Sideways (x) sway and a roll about the viewing direction's y axis, in step.
+        const double accel_x = -sway_m * w * w * std::sin(phase);
+        const double roll = sway_rad * std::sin(phase);
+        s.acc = Eigen::Vector3d(accel_x + kGravity * std::sin(roll), 0.0,
+                                kGravity * std::cos(roll));
+        s.gyr = kGyroBias + Eigen::Vector3d(0.0, sway_rad * w * std::cos(phase), 0.0);
+        imu.push_back(s);
+      }
+      const double shift_px = kFocal * (sway_rad + sway_m / kDepth) * std::sin(w * t_end);
+      detector.addFrame(t_end, imu, grid(Eigen::Vector2d(shift_px, 0.0)));
+      ++frames;
+      if (detector.atRest()) ++frames_at_rest;
+      else last_reason = detector.reason();
+    }
+    std::printf("  figure: %.1f Hz sway: frames called rest = %d of %d (threshold 0); last "
+                "reason: %s\n", hz, frames_at_rest, frames, last_reason.c_str());
+    EXPECT_EQ(frames_at_rest, 0) << hz << " Hz";
   }
 }
 
