@@ -209,7 +209,8 @@ class AslWriter:
         with open(os.path.join(self.mav0, "state_groundtruth_estimate0", "sensor.yaml"),
                   "w") as handle:
             handle.write(IDENTITY_SENSOR_YAML.format(
-                t_bs=IDENTITY_T_BS, comment="Simulated ground truth: the smoothed trajectory (truth of all sensors)"))
+                t_bs=IDENTITY_T_BS,
+                comment="Simulated ground truth: the smoothed trajectory (truth of all sensors)"))
         with open(os.path.join(self.mav0, "body.yaml"), "w") as handle:
             handle.write("%YAML:1.0\ncomment: Simulated VI-Sensor body (vins_sim)\n")
 

@@ -118,7 +118,8 @@ struct Window {
 
   // Inverse depth of `feature` in its first observation at or after `first_frame`, from the truth
   // with 10 % error (what triangulation would give).
-  static double initialInverseDepth(const SimulatedLandmark& feature, size_t obs, const double* extrinsic_block,
+  static double initialInverseDepth(const SimulatedLandmark& feature, size_t obs,
+                                    const double* extrinsic_block,
                                     const testing_support::SmoothTrajectory& trajectory) {
     const auto s = trajectory.at(0.1 * feature.frames[obs]);
     const Eigen::Map<const Eigen::Vector3d> t_bc(extrinsic_block);

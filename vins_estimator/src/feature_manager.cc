@@ -83,10 +83,8 @@ bool FeatureManager::addFeaturesCheckParallax(
       ++skipped_measurement_count_;
       continue;
     }
-    FeatureObservation observation;
-    static_cast<FeatureMeasurement&>(observation) = m;
+    FeatureObservation observation{m, td};  // the measurement without its id
     observation.normalized /= m.normalized.z();
-    observation.td = td;
     const auto found = index_.find(id);
     if (found == index_.end()) {
       FeatureTrack track;
@@ -144,7 +142,8 @@ std::vector<FeatureManager::PointPair> FeatureManager::getCorresponding(int fram
   std::vector<PointPair> pairs;
   for (const FeatureTrack& track : tracks_) {
     if (track.observedIn(frame_l) && track.observedIn(frame_r)) {
-      pairs.emplace_back(track.observationIn(frame_l).normalized, track.observationIn(frame_r).normalized);
+      pairs.emplace_back(track.observationIn(frame_l).normalized,
+                         track.observationIn(frame_r).normalized);
     }
   }
   return pairs;

@@ -115,7 +115,8 @@ std::shared_ptr<ceres::CostFunction> WindowOptimizer::makeVisualFactor(
         timedObservation(obs_i, tr, options_.image_height),
         timedObservation(obs_j, tr, options_.image_height), options_.projection);
   }
-  return std::make_shared<ProjectionFactor>(obs_i.normalized, obs_j.normalized, options_.projection);
+  return std::make_shared<ProjectionFactor>(obs_i.normalized, obs_j.normalized,
+                                            options_.projection);
 }
 
 std::shared_ptr<ceres::CostFunction> WindowOptimizer::zeroMotionFactor(const SlidingWindow& window,

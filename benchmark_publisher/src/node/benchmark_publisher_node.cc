@@ -1,5 +1,6 @@
 // ROS node: converts nav_msgs/Odometry of the estimator into calls of the ROS-free tracker and
-// publishes the aligned ground truth as nav_msgs/Odometry and nav_msgs/Path in the estimate's frame.
+// publishes the aligned ground truth as nav_msgs/Odometry and nav_msgs/Path in the estimate's
+// frame.
 #include <memory>
 #include <string>
 

@@ -20,8 +20,8 @@
 
 namespace vins_estimator {
 
-// A tracker measurement (FeatureMeasurement, measurements.h) as stored in the window, with the camera-IMU time offset the frame was added with
-// (the td-aware projection factor needs it).
+// A tracker measurement (FeatureMeasurement, measurements.h) as stored in the window, with the
+// camera-IMU time offset the frame was added with (the td-aware projection factor needs it).
 struct FeatureObservation : FeatureMeasurement {
   double td = 0.0;
 };
