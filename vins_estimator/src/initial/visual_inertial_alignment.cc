@@ -291,9 +291,11 @@ AlignmentResult alignVisualInertial(std::vector<AlignmentFrame>& frames,
     return result;
   }
   if (!(result.scale_relative_std <= options.max_scale_relative_std)) {
-    result.reason = "scale poorly observable (too little acceleration): relative std " +
-                    std::to_string(result.scale_relative_std) + " > " +
-                    std::to_string(options.max_scale_relative_std);
+    // The std is scaled by the residual: noisy vision (blur, dim light) needs more acceleration.
+    result.reason = "scale poorly observable (too little acceleration for the window's noise): "
+                    "relative std " + std::to_string(result.scale_relative_std) + " > " +
+                    std::to_string(options.max_scale_relative_std) + " at a whitened residual RMS "
+                    "of " + std::to_string(result.residual_rms);
     return result;
   }
   result.success = true;
