@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <map>
+#include <cstdio>
 #include <random>
 
 namespace vins_estimator {
