@@ -57,26 +57,6 @@ void SfmOptions::validate() const {
           "max_outlier_ratio must be in [0, 1]");
 }
 
-namespace {
-
-// 2-D/3-D matches as OpenCV's PnP takes them.
-struct CvMatches {
-  std::vector<cv::Point3d> object;
-  std::vector<cv::Point2d> image;
-};
-
-CvMatches toOpenCv(const std::vector<Eigen::Vector3d>& points,
-                   const std::vector<Eigen::Vector2d>& observations) {
-  CvMatches matches;
-  for (size_t i = 0; i < points.size(); ++i) {
-    matches.object.emplace_back(points[i].x(), points[i].y(), points[i].z());
-    matches.image.emplace_back(observations[i].x(), observations[i].y());
-  }
-  return matches;
-}
-
-}  // namespace
-
 PnpResult solvePnpFromGuess(const std::vector<Eigen::Vector3d>& points_l,
                             const std::vector<Eigen::Vector2d>& observations,
                             const Eigen::Matrix3d& R_lc_guess, const Eigen::Vector3d& p_lc_guess,
@@ -92,7 +72,12 @@ PnpResult solvePnpFromGuess(const std::vector<Eigen::Vector3d>& points_l,
                     std::to_string(min_points) + ")";
     return result;
   }
-  const CvMatches matches = toOpenCv(points_l, observations);
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (size_t i = 0; i < points_l.size(); ++i) {
+    object.emplace_back(points_l[i].x(), points_l[i].y(), points_l[i].z());
+    image.emplace_back(observations[i].x(), observations[i].y());
+  }
   // OpenCV wants the reference -> camera transform.
   const Eigen::Matrix3d R_cl_guess = R_lc_guess.transpose();
   const Eigen::Vector3d t_cl_guess = -R_cl_guess * p_lc_guess;
@@ -102,8 +87,8 @@ PnpResult solvePnpFromGuess(const std::vector<Eigen::Vector3d>& points_l,
   cv::eigen2cv(t_cl_guess, tvec);
   bool solved = false;
   try {
-    solved = cv::solvePnP(matches.object, matches.image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(),
-                          rvec, tvec, true, cv::SOLVEPNP_ITERATIVE);
+    solved = cv::solvePnP(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, true,
+                          cv::SOLVEPNP_ITERATIVE);
   } catch (const cv::Exception& e) {
     result.reason = std::string("PnP: solvePnP threw: ") + e.what();
     return result;
@@ -213,15 +198,20 @@ class Reconstruction {
   PnpResult solveRobustly(const std::vector<Eigen::Vector3d>& points,
                           const std::vector<Eigen::Vector2d>& observations) const {
     PnpResult result;
-    const CvMatches matches = toOpenCv(points, observations);
+    std::vector<cv::Point3d> object;
+    std::vector<cv::Point2d> image;
+    for (size_t i = 0; i < points.size(); ++i) {
+      object.emplace_back(points[i].x(), points[i].y(), points[i].z());
+      image.emplace_back(observations[i].x(), observations[i].y());
+    }
     cv::Mat rvec, tvec;
     std::vector<int> inliers;
     constexpr int kIterations = 200;
     constexpr double kConfidence = 0.99;
     bool found = false;
     try {
-      found = cv::solvePnPRansac(matches.object, matches.image, cv::Mat::eye(3, 3, CV_64F),
-                                 cv::Mat(), rvec, tvec, false, kIterations,
+      found = cv::solvePnPRansac(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec,
+                                 false, kIterations,
                                  options_.max_triangulation_error_px / options_.focal_length,
                                  kConfidence, inliers, cv::SOLVEPNP_EPNP);
     } catch (const cv::Exception& e) {
