@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <map>
 #include <cstdio>
 #include <random>
 
@@ -31,13 +30,11 @@ std::vector<SfmFeature> sfmInput(const SimulatedWindow& window) {
 
 struct SfmErrors {
   double max_rotation_deg = 0.0;
-  double max_position_relative = 0.0;  // |s p - p_true| / the largest |p_true|
+  double max_position_relative = 0.0;  // |s p - p_true| / |p_true(newest)|
   double max_point_relative = 0.0;
 };
 
-// Compares the SfM (in camera l, up to scale) with the truth. The scale s is the least-squares
-// fit of all camera positions, as the alignment with the IMU fits it; errors are relative to
-// the window's extent (the largest distance of a camera from camera l).
+// Compares the SfM (in camera l, unit baseline to the newest frame) with the truth.
 SfmErrors compareWithTruth(const SimulatedWindow& window, const SfmResult& sfm) {
   SfmErrors e;
   const int l = sfm.reference_frame;
@@ -46,20 +43,15 @@ SfmErrors compareWithTruth(const SimulatedWindow& window, const SfmResult& sfm) 
   auto inReference = [&](const Eigen::Vector3d& world) {
     return Eigen::Vector3d(ref.R_wc.transpose() * (world - ref.p_wc));
   };
-  double dot = 0.0, squared = 0.0, extent = 0.0;
-  for (int k = 0; k <= newest; ++k) {
-    const Eigen::Vector3d truth = inReference(window.camera(k).p_wc);
-    dot += sfm.p_lc[k].dot(truth);
-    squared += sfm.p_lc[k].squaredNorm();
-    extent = std::max(extent, truth.norm());
-  }
-  const double scale = dot / squared;
+  const double baseline = inReference(window.camera(newest).p_wc).norm();
+  const double scale = baseline / sfm.p_lc[newest].norm();
   for (int k = 0; k <= newest; ++k) {
     const CameraPose c = window.camera(k);
     e.max_rotation_deg = std::max(
         e.max_rotation_deg, rotationErrorDeg(sfm.R_lc[k], ref.R_wc.transpose() * c.R_wc));
-    e.max_position_relative = std::max(
-        e.max_position_relative, (scale * sfm.p_lc[k] - inReference(c.p_wc)).norm() / extent);
+    e.max_position_relative =
+        std::max(e.max_position_relative,
+                 (scale * sfm.p_lc[k] - inReference(c.p_wc)).norm() / baseline);
   }
   for (const auto& [id, X] : sfm.points) {
     const Eigen::Vector3d truth = inReference(window.landmarks.at(id));
@@ -78,7 +70,7 @@ TEST(InitialSfM, NoiseFreeWindowIsRecoveredUpToScale) {
               sfm.reference_frame, sfm.points.size(), sfm.observation_count);
   std::printf("  figure: final reprojection RMS = %.2e px (threshold 1e-4)\n", sfm.final_rms_px);
   std::printf("  figure: max rotation error = %.2e deg (threshold 1e-4)\n", e.max_rotation_deg);
-  std::printf("  figure: max position error / window extent = %.2e (threshold 1e-5)\n",
+  std::printf("  figure: max position error / baseline = %.2e (threshold 1e-5)\n",
               e.max_position_relative);
   EXPECT_LT(sfm.final_rms_px, 1e-4);
   EXPECT_LT(e.max_rotation_deg, 1e-4);
@@ -102,156 +94,10 @@ TEST(InitialSfM, NoisyWindowMatchesTruthUpToScale) {
               sfm.observation_count);
   std::printf("  figure: max relative rotation error = %.3f deg (threshold 0.5 deg)\n",
               e.max_rotation_deg);
-  std::printf("  figure: max position error / window extent = %.4f (threshold 0.05)\n",
+  std::printf("  figure: max position error / baseline = %.4f (threshold 0.05)\n",
               e.max_position_relative);
   EXPECT_LT(sfm.final_rms_px, 0.7);  // ~ the 0.5 px noise
   EXPECT_LE(sfm.final_rms_px, sfm.initial_rms_px);
-  EXPECT_LT(e.max_rotation_deg, 0.5);
-  EXPECT_LT(e.max_position_relative, 0.05);
-}
-
-// Blur and dim light cut tracks short: each track is split into runs of 3-5 frames (random
-// phases, a new id per run). Frames far from the anchor pair then share no feature with it, and
-// the PnP chain needs the points of the frames between.
-struct ShortTracks {
-  std::vector<SfmFeature> features;
-  std::map<int, int> track_of_piece;  // new id -> id of the track it was cut from
-};
-
-ShortTracks cutIntoShortTracks(const std::vector<SfmFeature>& tracks, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_int_distribution<int> first_run(1, 5), run_length(3, 5);
-  ShortTracks out;
-  int next_id = 0;
-  for (const SfmFeature& track : tracks) {
-    size_t k = 0;
-    for (int run = first_run(rng); k < track.observations.size(); run = run_length(rng)) {
-      SfmFeature piece;
-      piece.id = next_id++;
-      for (int n = 0; n < run && k < track.observations.size(); ++n) {
-        piece.observations.push_back(track.observations[k++]);
-      }
-      if (piece.observations.size() < 2) continue;
-      out.track_of_piece[piece.id] = track.id;
-      out.features.push_back(piece);
-    }
-  }
-  return out;
-}
-
-TEST(InitialSfM, ShortTracksAreChainedThroughTheWindow) {
-  SimulationOptions options;
-  options.pixel_noise = 0.5;
-  options.landmarks_per_frame = 120;
-  options.seed = 5;
-  const SimulatedWindow window = simulateWindow(options);
-  const ShortTracks input = cutIntoShortTracks(sfmInput(window), 3);
-  const SfmResult sfm = InitialSfM().reconstruct(kWindowFrames, input.features);
-  ASSERT_TRUE(sfm.success) << sfm.reason;
-  SfmResult by_track = sfm;  // points under the ids of the simulation's tracks
-  by_track.points.clear();
-  for (const auto& [id, X] : sfm.points) by_track.points[input.track_of_piece.at(id)] = X;
-  const SfmErrors e = compareWithTruth(window, by_track);
-  std::printf("  figure: anchor pair = frames %d and %d (newest %d), points = %zu\n",
-              sfm.reference_frame, sfm.partner_frame, kWindowSize, sfm.points.size());
-  std::printf("  figure: reprojection RMS after BA = %.3f px (threshold 0.7 px)\n",
-              sfm.final_rms_px);
-  std::printf("  figure: max relative rotation error = %.3f deg (threshold 0.5 deg)\n",
-              e.max_rotation_deg);
-  std::printf("  figure: max position error / window extent = %.4f (threshold 0.05)\n",
-              e.max_position_relative);
-  EXPECT_LT(sfm.final_rms_px, 0.7);
-  EXPECT_LT(e.max_rotation_deg, 0.5);
-  EXPECT_LT(e.max_position_relative, 0.05);
-}
-
-// A blur burst in the newest frames: at frame kLossFrame all tracks end but kSurvivors, so the
-// newest frame shares fewer than min_correspondences features with any other frame. The anchor
-// pair ends before the loss and the frames after it are posed by PnP on the survivors.
-TEST(InitialSfM, TrackLossInTheNewestFramesAnchorsOnAnOlderPartner) {
-  constexpr int kLossFrame = 9;
-  constexpr int kSurvivors = 20;
-  SimulationOptions options;
-  options.pixel_noise = 0.5;
-  options.seed = 7;
-  const SimulatedWindow window = simulateWindow(options);
-  std::vector<SfmFeature> input;
-  std::map<int, int> track_of_piece;
-  int next_id = 100000;
-  int survivors = 0;
-  for (const SfmFeature& track : sfmInput(window)) {
-    const bool spans_loss = track.observations.front().frame < kLossFrame &&
-                            track.observations.back().frame >= kLossFrame;
-    if (!spans_loss || survivors++ < kSurvivors) {
-      input.push_back(track);
-      track_of_piece[track.id] = track.id;
-      continue;
-    }
-    SfmFeature before{track.id, {}}, after{next_id++, {}};
-    for (const SfmObservation& o : track.observations) {
-      (o.frame < kLossFrame ? before : after).observations.push_back(o);
-    }
-    for (const SfmFeature* piece : {&before, &after}) {
-      if (piece->observations.size() < 2) continue;
-      input.push_back(*piece);
-      track_of_piece[piece->id] = track.id;
-    }
-  }
-  const SfmResult sfm = InitialSfM().reconstruct(kWindowFrames, input);
-  ASSERT_TRUE(sfm.success) << sfm.reason;
-  SfmResult by_track = sfm;
-  by_track.points.clear();
-  for (const auto& [id, X] : sfm.points) by_track.points[track_of_piece.at(id)] = X;
-  const SfmErrors e = compareWithTruth(window, by_track);
-  std::printf("  figure: anchor pair = frames %d and %d (newest %d, track loss at %d)\n",
-              sfm.reference_frame, sfm.partner_frame, kWindowSize, kLossFrame);
-  std::printf("  figure: max relative rotation error = %.3f deg (threshold 0.5 deg)\n",
-              e.max_rotation_deg);
-  std::printf("  figure: max position error / window extent = %.4f (threshold 0.05)\n",
-              e.max_position_relative);
-  EXPECT_LT(sfm.partner_frame, kLossFrame);
-  EXPECT_NEAR(sfm.p_lc[sfm.partner_frame].norm(), 1.0, 1e-9);  // the gauge moves with it
-  EXPECT_LT(sfm.final_rms_px, 0.7);
-  EXPECT_LT(e.max_rotation_deg, 0.5);
-  EXPECT_LT(e.max_position_relative, 0.05);
-}
-
-// Mistracks in one frame (blur): 12 % of its features 20 px off. Their share of a plain
-// least-squares PnP's RMS alone is ~7 px, above max_pnp_rms_px; RANSAC sets them aside.
-TEST(InitialSfM, MistracksInOneFrameDoNotFailItsPnp) {
-  constexpr int kFrame = 5;
-  SimulationOptions options;
-  options.pixel_noise = 0.5;
-  options.seed = 11;
-  const SimulatedWindow window = simulateWindow(options);
-  std::vector<SfmFeature> input = sfmInput(window);
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  int corrupted = 0, in_frame = 0;
-  for (SfmFeature& f : input) {
-    for (SfmObservation& o : f.observations) {
-      if (o.frame != kFrame) continue;
-      ++in_frame;
-      if (uniform(rng) < 0.12) {
-        const double angle = 2.0 * M_PI * uniform(rng);
-        o.point += 20.0 / 460.0 * Eigen::Vector2d(std::cos(angle), std::sin(angle));
-        ++corrupted;
-      }
-    }
-  }
-  const SfmResult sfm = InitialSfM().reconstruct(kWindowFrames, input);
-  ASSERT_TRUE(sfm.success) << sfm.reason;
-  const SfmErrors e = compareWithTruth(window, sfm);
-  std::printf("  figure: %d of frame %d's %d observations 20 px off; reprojection RMS after BA "
-              "= %.3f px (threshold 0.7 px), outliers %d of %d\n",
-              corrupted, kFrame, in_frame, sfm.final_rms_px, sfm.outlier_count,
-              sfm.observation_count);
-  std::printf("  figure: max relative rotation error = %.3f deg (threshold 0.5 deg)\n",
-              e.max_rotation_deg);
-  std::printf("  figure: max position error / window extent = %.4f (threshold 0.05)\n",
-              e.max_position_relative);
-  EXPECT_GE(corrupted, 0.09 * in_frame);
-  EXPECT_LT(sfm.final_rms_px, 0.7);
   EXPECT_LT(e.max_rotation_deg, 0.5);
   EXPECT_LT(e.max_position_relative, 0.05);
 }

@@ -44,7 +44,6 @@ void SfmOptions::validate() const {
   require(min_correspondences >= 8, "min_correspondences must be >= 8");
   require(std::isfinite(min_reference_parallax_px) && min_reference_parallax_px >= 0.0,
           "min_reference_parallax_px must be finite and >= 0");
-  require(max_relative_pose_solves >= 1, "max_relative_pose_solves must be >= 1");
   require(min_pnp_points >= 6, "min_pnp_points must be >= 6");
   require(positive(max_pnp_rms_px), "max_pnp_rms_px must be finite and > 0");
   require(positive(max_triangulation_error_px), "max_triangulation_error_px must be finite and > 0");
@@ -178,13 +177,6 @@ class Reconstruction {
     PnpResult pnp = solvePnpFromGuess(points, observations, R_lc_[guess_frame],
                                       p_lc_[guess_frame], options_.min_pnp_points);
     if (pnp.success && pnp.rms * options_.focal_length > options_.max_pnp_rms_px) {
-      // Mistracked features (blur, dim light) pull the least-squares pose from the neighbour's
-      // guess into a wrong minimum (on hard images often 5 of 32 points within 3 px where
-      // RANSAC finds 25): solve again by RANSAC.
-      const PnpResult robust = solveRobustly(points, observations);
-      if (robust.success) pnp = robust;
-    }
-    if (pnp.success && pnp.rms * options_.focal_length > options_.max_pnp_rms_px) {
       pnp.success = false;
       pnp.reason = "PnP: reprojection RMS " + std::to_string(pnp.rms * options_.focal_length) +
                    " px above " + std::to_string(options_.max_pnp_rms_px) + " px";
@@ -192,56 +184,8 @@ class Reconstruction {
     return pnp;
   }
 
-  // The PnP by RANSAC (EPnP on minimal samples, points within max_triangulation_error_px as
-  // inliers), then refined by the iterative PnP on its inliers. Fails (success = false) when
-  // fewer than min_pnp_points or half the points are inliers.
-  PnpResult solveRobustly(const std::vector<Eigen::Vector3d>& points,
-                          const std::vector<Eigen::Vector2d>& observations) const {
-    PnpResult result;
-    std::vector<cv::Point3d> object;
-    std::vector<cv::Point2d> image;
-    for (size_t i = 0; i < points.size(); ++i) {
-      object.emplace_back(points[i].x(), points[i].y(), points[i].z());
-      image.emplace_back(observations[i].x(), observations[i].y());
-    }
-    cv::Mat rvec, tvec;
-    std::vector<int> inliers;
-    constexpr int kIterations = 200;
-    constexpr double kConfidence = 0.99;
-    bool found = false;
-    try {
-      found = cv::solvePnPRansac(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec,
-                                 false, kIterations,
-                                 options_.max_triangulation_error_px / options_.focal_length,
-                                 kConfidence, inliers, cv::SOLVEPNP_EPNP);
-    } catch (const cv::Exception& e) {
-      result.reason = std::string("PnP: solvePnPRansac threw: ") + e.what();
-      return result;
-    }
-    if (!found || 2 * inliers.size() < points.size() ||
-        static_cast<int>(inliers.size()) < options_.min_pnp_points) {
-      result.reason = "PnP: RANSAC found " + std::to_string(inliers.size()) + " inliers of " +
-                      std::to_string(points.size());
-      return result;
-    }
-    cv::Mat R_cv;
-    cv::Rodrigues(rvec, R_cv);
-    Eigen::Matrix3d R_cl;
-    Eigen::Vector3d t_cl;
-    cv::cv2eigen(R_cv, R_cl);
-    cv::cv2eigen(tvec, t_cl);
-    std::vector<Eigen::Vector3d> inlier_points;
-    std::vector<Eigen::Vector2d> inlier_observations;
-    for (const int i : inliers) {
-      inlier_points.push_back(points[i]);
-      inlier_observations.push_back(observations[i]);
-    }
-    return solvePnpFromGuess(inlier_points, inlier_observations, R_cl.transpose(),
-                             -R_cl.transpose() * t_cl, options_.min_pnp_points);
-  }
-
   // Bundle adjustment of all poses and points; fills the result's pose/point/error fields.
-  bool bundleAdjust(int reference, int partner, SfmResult* result) const;
+  bool bundleAdjust(int reference, int newest, SfmResult* result) const;
 
  private:
   static const Eigen::Vector2d* observationIn(const SfmFeature& feature, int frame) {
@@ -279,7 +223,7 @@ class Reconstruction {
   std::vector<std::optional<Eigen::Vector3d>> points_;  // per feature index
 };
 
-bool Reconstruction::bundleAdjust(int reference, int partner, SfmResult* result) const {
+bool Reconstruction::bundleAdjust(int reference, int newest, SfmResult* result) const {
   const int n = frameCount();
   std::vector<Eigen::Quaterniond> q(n);
   std::vector<Eigen::Vector3d> p(p_lc_);
@@ -310,13 +254,13 @@ bool Reconstruction::bundleAdjust(int reference, int partner, SfmResult* result)
     if (!problem.HasParameterBlock(q[k].coeffs().data())) continue;
     problem.SetManifold(q[k].coeffs().data(), new QuaternionRightManifold());
   }
-  // Gauge: the reference camera is the frame, the partner camera's distance from it the unit.
+  // Gauge: the reference camera is the frame, the newest camera's distance from it the unit.
   if (problem.HasParameterBlock(q[reference].coeffs().data())) {
     problem.SetParameterBlockConstant(q[reference].coeffs().data());
     problem.SetParameterBlockConstant(p[reference].data());
   }
-  if (problem.HasParameterBlock(p[partner].data())) {
-    problem.SetManifold(p[partner].data(), new ceres::SphereManifold<3>());
+  if (problem.HasParameterBlock(p[newest].data())) {
+    problem.SetManifold(p[newest].data(), new ceres::SphereManifold<3>());
   }
 
   // RMS over the observations within max_triangulation_error_px (the Huber loss already
@@ -394,35 +338,6 @@ std::vector<SfmFeature> sanitized(int frame_count, const std::vector<SfmFeature>
   return out;
 }
 
-struct PairCorrespondences {
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> rays;  // (frame a, frame b), z = 1
-  double mean_parallax = 0.0;  // raw displacement, normalized units
-};
-
-PairCorrespondences correspondencesBetween(const std::vector<SfmFeature>& features, int frame_a,
-                                           int frame_b) {
-  PairCorrespondences out;
-  double parallax_sum = 0.0;
-  for (const SfmFeature& f : features) {
-    const SfmObservation *a = nullptr, *b = nullptr;
-    for (const SfmObservation& o : f.observations) {
-      if (o.frame == frame_a) a = &o;
-      if (o.frame == frame_b) b = &o;
-    }
-    if (a == nullptr || b == nullptr) continue;
-    out.rays.emplace_back(a->point.homogeneous(), b->point.homogeneous());
-    parallax_sum += (a->point - b->point).norm();
-  }
-  if (!out.rays.empty()) out.mean_parallax = parallax_sum / out.rays.size();
-  return out;
-}
-
-struct AnchorPair {
-  int reference = -1;
-  int partner = -1;
-  RelativePoseResult relative;  // X_partner = R X_reference + t, |t| = 1
-};
-
 }  // namespace
 
 InitialSfM::InitialSfM(const SfmOptions& options) : options_(options) { options_.validate(); }
@@ -436,97 +351,76 @@ SfmResult InitialSfM::reconstruct(int frame_count, const std::vector<SfmFeature>
   const std::vector<SfmFeature> features = sanitized(frame_count, input);
   const int newest = frame_count - 1;
 
-  // 1. The anchor pair: reference frame l and partner frame b (l < b), the first pair found
-  //    with enough correspondences and parallax and a valid five-point pose. The partner is the
-  //    newest frame where it can be; with short tracks (blur, dim light) the newest frame shares
-  //    too few features with any frame far enough back, and an older partner still gives a
-  //    reconstruction instead of a refusal until the tracks recover.
-  std::optional<AnchorPair> anchor;
+  // 1. Reference frame and its relative pose to the newest frame.
+  int reference = -1;
+  RelativePoseResult relative;
   std::ostringstream rejected;
-  int pose_solves = 0;
-  int older_partner_pairs = 0;
-  for (int b = newest; b >= 1 && !anchor && pose_solves < options_.max_relative_pose_solves; --b) {
-    for (int l = 0; l < b && !anchor && pose_solves < options_.max_relative_pose_solves; ++l) {
-      const PairCorrespondences pair = correspondencesBetween(features, l, b);
-      const double parallax_px = pair.mean_parallax * options_.focal_length;
-      if (b < newest) ++older_partner_pairs;
-      if (static_cast<int>(pair.rays.size()) < options_.min_correspondences ||
-          parallax_px < options_.min_reference_parallax_px) {
-        if (b == newest) {
-          rejected << " frame " << l << ": " << pair.rays.size() << " correspondences, parallax "
-                   << parallax_px << " px;";
-        }
-        continue;
+  for (int l = 0; l < newest && reference < 0; ++l) {
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> pairs;
+    double parallax_sum = 0.0;
+    for (const SfmFeature& f : features) {
+      const SfmObservation *a = nullptr, *b = nullptr;
+      for (const SfmObservation& o : f.observations) {
+        if (o.frame == l) a = &o;
+        if (o.frame == newest) b = &o;
       }
-      ++pose_solves;
-      RelativePoseResult relative = estimateRelativePose(pair.rays, options_.relative_pose);
-      if (relative.success) {
-        anchor = AnchorPair{l, b, relative};
-      } else if (b == newest) {
-        rejected << " frame " << l << ": " << relative.reason << ";";
-      }
+      if (a == nullptr || b == nullptr) continue;
+      pairs.emplace_back(a->point.homogeneous(), b->point.homogeneous());
+      parallax_sum += (a->point - b->point).norm();
+    }
+    const double parallax_px =
+        pairs.empty() ? 0.0 : parallax_sum / pairs.size() * options_.focal_length;
+    if (static_cast<int>(pairs.size()) < options_.min_correspondences ||
+        parallax_px < options_.min_reference_parallax_px) {
+      rejected << " frame " << l << ": " << pairs.size() << " correspondences, parallax "
+               << parallax_px << " px;";
+      continue;
+    }
+    relative = estimateRelativePose(pairs, options_.relative_pose);
+    if (relative.success) {
+      reference = l;
+    } else {
+      rejected << " frame " << l << ": " << relative.reason << ";";
     }
   }
-  if (!anchor) {
+  if (reference < 0) {
     result.reason = "no reference frame with >= " + std::to_string(options_.min_correspondences) +
                     " correspondences and " + std::to_string(options_.min_reference_parallax_px) +
                     " px parallax to the newest frame and a valid five-point pose:" +
-                    rejected.str() + " (and none among " + std::to_string(older_partner_pairs) +
-                    " pairs with an older partner; " + std::to_string(pose_solves) +
-                    " five-point solves)";
+                    rejected.str();
     return result;
   }
-  const int reference = anchor->reference;
-  const int partner = anchor->partner;
   result.reference_frame = reference;
-  result.partner_frame = partner;
 
-  // 2. Incremental reconstruction: frames between the pair, then before it, then after it, each
-  //    by PnP from its posed neighbour and followed by triangulation.
+  // 2. Incremental reconstruction.
   Reconstruction rec(frame_count, features, options_);
   rec.setPose(reference, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero());
-  // relative: X_b = R X_l + t  ->  camera b in l: R_lc = R^T, p_lc = -R^T t.
-  const RelativePoseResult& relative = anchor->relative;
-  rec.setPose(partner, relative.R.transpose(), -relative.R.transpose() * relative.t);
-  rec.triangulatePair(reference, partner);
-  // PnP of frame i from the pose of `guess`. Short tracks may leave too few of the points
-  // triangulated so far in view: then every feature is triangulated from all its posed views and
-  // the PnP tried once more.
-  auto pose = [&](int i, int guess) {
-    PnpResult pnp = rec.solvePnp(i, guess);
-    if (!pnp.success) {
-      rec.triangulateFromAllViews(false);
-      pnp = rec.solvePnp(i, guess);
-    }
-    if (pnp.success) rec.setPose(i, pnp.R_lc, pnp.p_lc);
-    return pnp;
-  };
+  // relative: X_newest = R X_l + t  ->  camera newest in l: R_lc = R^T, p_lc = -R^T t.
+  rec.setPose(newest, relative.R.transpose(), -relative.R.transpose() * relative.t);
+  rec.triangulatePair(reference, newest);
   auto pnpFailure = [&](int frame, const PnpResult& pnp) {
     result.reason = "frame " + std::to_string(frame) + ": " + pnp.reason;
     return result;
   };
-  for (int i = reference + 1; i < partner; ++i) {
-    const PnpResult pnp = pose(i, i - 1);
+  for (int i = reference + 1; i < newest; ++i) {
+    const PnpResult pnp = rec.solvePnp(i, i - 1);
     if (!pnp.success) return pnpFailure(i, pnp);
-    rec.triangulatePair(i, partner);
+    rec.setPose(i, pnp.R_lc, pnp.p_lc);
+    rec.triangulatePair(i, newest);
   }
-  for (int i = reference + 1; i < partner; ++i) rec.triangulatePair(reference, i);
+  for (int i = reference + 1; i < newest; ++i) rec.triangulatePair(reference, i);
   for (int i = reference - 1; i >= 0; --i) {
-    const PnpResult pnp = pose(i, i + 1);
+    const PnpResult pnp = rec.solvePnp(i, i + 1);
     if (!pnp.success) return pnpFailure(i, pnp);
+    rec.setPose(i, pnp.R_lc, pnp.p_lc);
     rec.triangulatePair(i, reference);
-  }
-  for (int i = partner + 1; i <= newest; ++i) {
-    const PnpResult pnp = pose(i, i - 1);
-    if (!pnp.success) return pnpFailure(i, pnp);
-    rec.triangulatePair(i, partner);
   }
   // Every point again from all its views: a much better start for the adjustment than the
   // two-view points of the incremental stage.
   rec.triangulateFromAllViews(true);
 
   // 3. Global bundle adjustment.
-  if (!rec.bundleAdjust(reference, partner, &result)) return result;
+  if (!rec.bundleAdjust(reference, newest, &result)) return result;
   result.success = true;
   return result;
 }

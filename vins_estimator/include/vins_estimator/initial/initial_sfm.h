@@ -2,23 +2,17 @@
 // graph of camera poses and feature positions in the frame of a reference camera l (the paper's
 // c0), the input of the visual-inertial alignment.
 //
-//  1. Anchor pair (l, b), l < b: reference frame l and partner frame b, the first pair with
-//     >= min_correspondences shared features, a mean parallax >= min_reference_parallax_px (raw
-//     displacement at the virtual focal length) and a five-point relative pose with enough
-//     inliers. Partners are tried from the newest frame back (b = newest whenever such a pair
-//     exists), references from the oldest frame on; at most max_relative_pose_solves five-point
-//     solves per call. Scale: |p_b| = 1.
-//  2. Triangulate the features of l and b; PnP (iterative, initialized with the neighbour's
-//     pose) for frames l+1 .. b-1, each followed by triangulation with b; triangulate l with
-//     l+1 .. b-1; PnP backwards for l-1 .. 0, each followed by triangulation with l; PnP forwards
-//     for b+1 .. newest, each followed by triangulation with b. A PnP whose RMS exceeds
-//     max_pnp_rms_px is solved again by RANSAC; one that still fails is tried once more after
-//     triangulating every feature from all its posed views (short tracks see few of the points
-//     of l and b). Finally (re-)triangulate every feature from all its views.
+//  1. Reference frame l: the earliest frame with >= min_correspondences features shared with the
+//     newest frame, a mean parallax >= min_reference_parallax_px (raw displacement at the virtual
+//     focal length), and a five-point relative pose with enough inliers. Scale: |p_newest| = 1.
+//  2. Triangulate the features of l and the newest frame; PnP (iterative, initialized with the
+//     neighbour's pose) for frames l+1 .. newest-1, each followed by triangulation with the
+//     newest frame; triangulate l with l+1 .. newest-1; PnP backwards for l-1 .. 0, each followed
+//     by triangulation with l; finally (re-)triangulate every feature from all its views.
 //     A point is kept only when it lies in front of, and reprojects within
 //     max_triangulation_error_px in, every view used.
 //  3. Bundle adjustment (Ceres, analytic Jacobians, rotations on QuaternionRightManifold, Huber
-//     loss): frame l fixed, camera b's position kept on the unit sphere around l
+//     loss): frame l fixed, the newest camera's position kept on the unit sphere around l
 //     (removes exactly the 7-DOF similarity gauge).
 //  4. Accepted when the inlier reprojection RMS <= max_final_rms_px and at most
 //     max_outlier_ratio of the observations reproject beyond max_triangulation_error_px.
@@ -54,12 +48,9 @@ struct SfmOptions {
   double focal_length = 460.0;  // virtual focal length: converts the px thresholds below
   int min_correspondences = 30;
   double min_reference_parallax_px = 30.0;
-  int max_relative_pose_solves = 16;  // five-point RANSAC runs per call: bounds its cost
   RelativePoseOptions relative_pose;
   int min_pnp_points = 10;
-  // A PnP whose reprojection RMS exceeds this is solved again by RANSAC (inliers within
-  // max_triangulation_error_px; mistracks); it has failed if its inlier RMS still exceeds it.
-  double max_pnp_rms_px = 5.0;
+  double max_pnp_rms_px = 5.0;  // a PnP whose inlier reprojection RMS exceeds this has failed
   double max_triangulation_error_px = 3.0;
   double robust_loss_px = 3.0;  // Huber threshold of the bundle adjustment (0: plain squares)
   int ba_max_iterations = 50;
@@ -74,7 +65,6 @@ struct SfmResult {
   bool success = false;
   std::string reason;
   int reference_frame = -1;
-  int partner_frame = -1;  // the anchor pair's second frame (the newest frame when it can be)
   // Camera k in the reference camera frame: X_l = R_lc[k] X_ck + p_lc[k] (index = frame).
   std::vector<Eigen::Matrix3d> R_lc;
   std::vector<Eigen::Vector3d> p_lc;
