@@ -20,6 +20,10 @@ def build_parser():
                                          "(default: builtin procedural trajectory)")
     io.add_argument("--real-imu", help="EuRoC imu0/data.csv to use instead of a synthesized IMU "
                                        "(images then at the ground truth's stamps)")
+    io.add_argument("--real-imu-noise-only", type=float, metavar="HZ",
+                    help="with --real-imu: keep the real stream's noise above HZ (vibration, "
+                         "white noise) and take its motion below HZ, and its biases, from the "
+                         "ground truth, so that images and IMU agree on the motion")
     io.add_argument("--start", type=float, default=0.0, help="start offset (s)")
     io.add_argument("--duration", type=float, help=f"length (s); default: the whole trajectory "
                                                    f"(builtin: {DEFAULT_BUILTIN_DURATION:g} s)")
@@ -140,6 +144,7 @@ def options_from_args(args):
         start_offset=args.start,
         duration=args.duration,
         real_imu_path=args.real_imu,
+        real_imu_noise_cutoff_hz=args.real_imu_noise_only,
         imu_noise_path=args.imu_noise_yaml,
         imu_noise_scale=0.0 if no_noise else args.imu_noise_scale,
         initial_gyro_bias=(0.0, 0.0, 0.0) if no_noise else args.gyro_bias,

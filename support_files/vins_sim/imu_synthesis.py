@@ -78,6 +78,32 @@ def synthesize_imu(trajectory, stamps_ns, noise, rng, gravity=DEFAULT_GRAVITY,
                            accel_true + accel_bias + accel_noise, gyro_bias, accel_bias)
 
 
+def real_noise_on_trajectory(trajectory, real, cutoff_hz, gyro_bias, accel_bias,
+                             gravity=DEFAULT_GRAVITY):
+    """A real stream's noise on the trajectory's own motion: the ideal IMU of `trajectory` at the
+    real stamps, plus the part of (real - ideal) above cutoff_hz (rotor vibration, white noise),
+    plus the given biases (N x 3, e.g. the ground truth's estimate). What the real stream says
+    about the motion below cutoff_hz, where it disagrees with a ground truth (the truth's own
+    errors and timing), is replaced by the trajectory's: images rendered along the trajectory
+    then agree with the IMU's motion, and the IMU keeps its real noise."""
+    from scipy.signal import butter, sosfiltfilt  # only this hybrid needs the filter
+
+    stamps = real.stamps_ns
+    rate_hz = 1e9 / np.median(np.diff(stamps))
+    if not 0.0 < cutoff_hz < 0.5 * rate_hz:
+        raise ValueError(f"cutoff {cutoff_hz} Hz must lie between 0 and the stream's Nyquist "
+                         f"frequency ({0.5 * rate_hz:.1f} Hz)")
+    gyro_ideal, accel_ideal = ideal_imu(trajectory.evaluate_ns(stamps), gravity)
+    # Zero-phase high-pass: the kept noise is not delayed against the motion.
+    high_pass = butter(4, cutoff_hz, btype="highpass", fs=rate_hz, output="sos")
+    gyro_noise = sosfiltfilt(high_pass, real.gyro - gyro_ideal, axis=0)
+    accel_noise = sosfiltfilt(high_pass, real.accel - accel_ideal, axis=0)
+    gyro_bias = np.asarray(gyro_bias, dtype=float)
+    accel_bias = np.asarray(accel_bias, dtype=float)
+    return ImuMeasurements(stamps, gyro_ideal + gyro_bias + gyro_noise,
+                           accel_ideal + accel_bias + accel_noise, gyro_bias, accel_bias)
+
+
 def read_imu_csv(path):
     """EuRoC imu0/data.csv: ns, w_x, w_y, w_z, a_x, a_y, a_z."""
     stamps, values = [], []

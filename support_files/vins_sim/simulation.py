@@ -21,7 +21,8 @@ from scipy.spatial.transform import Rotation
 from . import builtin_trajectory
 from . import hard_imaging
 from .hard_imaging import HardFrames, HardImaging, SceneLighting, weaken_textures
-from .imu_synthesis import DEFAULT_GRAVITY, ImuMeasurements, read_imu_csv, synthesize_imu
+from .imu_synthesis import (DEFAULT_GRAVITY, ImuMeasurements, read_imu_csv,
+                            real_noise_on_trajectory, synthesize_imu)
 from .outputs import GROUND_TRUTH_RATES_HZ, AslWriter, BagWriter, write_tum_ground_truth
 from .renderer import Renderer, RenderSettings
 from .scene import build_scene
@@ -49,6 +50,9 @@ class SimulationOptions:
     start_offset: float = 0.0  # s after the first usable trajectory time
     duration: Optional[float] = None  # s; None = to the end (builtin: 50 s)
     real_imu_path: Optional[str] = None  # EuRoC imu0/data.csv to use instead of synthesis
+    # With real_imu_path: keep only the real stream's noise above this frequency (Hz) and take
+    # its motion from the ground truth (imu_synthesis.real_noise_on_trajectory). None = as is.
+    real_imu_noise_cutoff_hz: Optional[float] = None
     imu_noise_path: Optional[str] = None  # EuRoC imu0/sensor.yaml (default: ADIS16448 figures)
     imu_noise_scale: float = 1.0  # scales white noise and random walks (0 = perfect IMU)
     initial_gyro_bias: Optional[Sequence[float]] = None  # None = random, sigma below
@@ -78,6 +82,12 @@ class SimulationOptions:
     def validate(self):
         if self.trajectory_path is None and self.real_imu_path is not None:
             raise SimulationError("--real-imu needs the matching --trajectory (its ground truth)")
+        if self.real_imu_noise_cutoff_hz is not None:
+            if self.real_imu_path is None:
+                raise SimulationError("--real-imu-noise-only needs --real-imu")
+            if not self.real_imu_noise_cutoff_hz > 0:
+                raise SimulationError(f"--real-imu-noise-only: cutoff must be positive, got "
+                                      f"{self.real_imu_noise_cutoff_hz}")
         if self.duration is not None and not self.duration > 0:
             raise SimulationError(f"duration must be positive, got {self.duration}")
         if not self.start_offset >= 0:
@@ -220,19 +230,40 @@ def _imu(options, trajectory, imu_stamps):
     return imu, noise
 
 
+def _estimated_biases(trajectory, poses, stamps_ns):
+    """The biases a ground-truth file estimated, at the stamps (zero where it has none)."""
+    if not poses.has_biases():
+        return np.zeros((len(stamps_ns), 3)), np.zeros((len(stamps_ns), 3))
+    source = trajectory.relative_seconds(poses.stamps_ns)
+    target = trajectory.relative_seconds(stamps_ns)
+    gyro_biases = np.stack([np.interp(target, source, poses.gyro_biases[:, a])
+                            for a in range(3)], axis=1)
+    accel_biases = np.stack([np.interp(target, source, poses.accel_biases[:, a])
+                             for a in range(3)], axis=1)
+    return gyro_biases, accel_biases
+
+
+def _real_imu(options, trajectory, poses, imu):
+    """The real stream as recorded, or its noise on the ground truth's motion."""
+    if options.real_imu_noise_cutoff_hz is None:
+        return imu
+    if not poses.has_biases():
+        raise SimulationError(f"--real-imu-noise-only needs the ground truth's bias estimates "
+                              f"(a EuRoC state csv); '{options.trajectory_path}' has none")
+    gyro_biases, accel_biases = _estimated_biases(trajectory, poses, imu.stamps_ns)
+    try:
+        return real_noise_on_trajectory(trajectory, imu, options.real_imu_noise_cutoff_hz,
+                                        gyro_biases, accel_biases, options.gravity)
+    except ValueError as error:
+        raise SimulationError(f"--real-imu-noise-only: {error}") from error
+
+
 def _ground_truth(trajectory, imu, poses):
     sample = trajectory.evaluate_ns(imu.stamps_ns)
     if imu.gyro_bias is not None:
         gyro_biases, accel_biases = imu.gyro_bias, imu.accel_bias
-    elif poses.has_biases():  # real IMU: the biases the ground-truth file estimated
-        source = trajectory.relative_seconds(poses.stamps_ns)
-        target = trajectory.relative_seconds(imu.stamps_ns)
-        gyro_biases = np.stack([np.interp(target, source, poses.gyro_biases[:, a])
-                                for a in range(3)], axis=1)
-        accel_biases = np.stack([np.interp(target, source, poses.accel_biases[:, a])
-                                 for a in range(3)], axis=1)
-    else:
-        gyro_biases = accel_biases = np.zeros((len(imu), 3))
+    else:  # real IMU: the biases the ground-truth file estimated
+        gyro_biases, accel_biases = _estimated_biases(trajectory, poses, imu.stamps_ns)
     return GroundTruth(imu.stamps_ns, sample.positions, sample.rotations, sample.velocities,
                        gyro_biases, accel_biases)
 
@@ -293,6 +324,7 @@ def prepare(options, log=print):
         except ValueError as error:
             raise SimulationError(str(error)) from error
         imu, camera_stamps = _real_imu_timelines(poses, real_imu, begin_ns, end_ns, rig.rate_hz)
+        imu = _real_imu(options, trajectory, poses, imu)
         noise = (load_imu_noise(options.imu_noise_path) if options.imu_noise_path
                  else ImuNoise())
     else:
@@ -453,8 +485,12 @@ def run(options, log=print):
         asl.write_ground_truth(ground_truth.stamps_ns, ground_truth.positions,
                                ground_truth.rotations, ground_truth.velocities,
                                ground_truth.gyro_biases, ground_truth.accel_biases)
-        imu_comment = ("Real EuRoC IMU stream (" + os.path.basename(options.real_imu_path) + ")"
-                       if options.real_imu_path else "Simulated ADIS16448-like IMU (vins_sim)")
+        imu_comment = "Simulated ADIS16448-like IMU (vins_sim)"
+        if options.real_imu_path:
+            imu_comment = "Real EuRoC IMU stream (" + os.path.basename(options.real_imu_path) + ")"
+            if options.real_imu_noise_cutoff_hz is not None:
+                imu_comment += (f": its noise above {options.real_imu_noise_cutoff_hz:g} Hz on "
+                                f"the ground truth's motion")
         asl.write_sensor_yamls(simulation.rig, simulation.imu_noise, imu_comment)
     tum_path = os.path.join(options.output_dir, "groundtruth.tum")
     write_tum_ground_truth(tum_path, ground_truth.stamps_ns, ground_truth.positions,

@@ -6,8 +6,10 @@ from scipy.spatial.transform import Rotation
 
 from conftest import figure, shared_data
 from vins_sim import builtin_trajectory
-from vins_sim.imu_synthesis import ideal_imu, read_imu_csv, synthesize_imu
+from vins_sim.imu_synthesis import (ImuMeasurements, ideal_imu, read_imu_csv,
+                                   real_noise_on_trajectory, synthesize_imu)
 from vins_sim.sensor_config import ImuNoise
+from vins_sim.simulation import SimulationError, SimulationOptions
 from vins_sim.smooth_trajectory import SmoothTrajectory
 from vins_sim.trajectory_io import (TimedPoses, TrajectoryFormatError, read_trajectory,
                                     seconds_text_to_ns, write_tum)
@@ -226,6 +228,35 @@ def test_real_imu_agrees_with_corrected_ground_truth_through_the_spline():
     figure("real V1_01 gyro vs ground truth + spline, median 1 s mean error",
            f"{gyro_error:.4f} rad/s", "0.01 rad/s")
     assert accel_error < 0.25 and gyro_error < 0.01
+
+
+def test_real_noise_on_trajectory_keeps_the_noise_and_takes_the_motion(builtin_smooth):
+    """A "real" stream = ideal IMU + a slow disagreement (0.5 Hz, what a ground truth's errors
+    look like) + fast vibration (40 Hz) + a bias: the hybrid drops the slow part, keeps the
+    vibration, and carries the given bias instead of the stream's."""
+    begin = builtin_smooth.origin_ns + 1_500_000_000
+    stamps = begin + np.arange(2001, dtype=np.int64) * 5_000_000  # 10 s at 200 Hz
+    t = (stamps - begin) * 1e-9
+    gyro, accel = ideal_imu(builtin_smooth.evaluate_ns(stamps), GRAVITY)
+    slow = 0.1 * np.sin(2 * np.pi * 0.5 * t)[:, None] * np.array([1.0, -0.5, 0.3])
+    fast = 0.5 * np.sin(2 * np.pi * 40.0 * t)[:, None] * np.array([0.2, 1.0, -0.6])
+    recorded_bias, given_bias = np.array([0.05, -0.02, 0.08]), np.array([-0.03, 0.04, 0.01])
+    real = ImuMeasurements(stamps, gyro + 0.02 * slow + 0.05 * fast,
+                           accel + slow + fast + recorded_bias)
+    hybrid = real_noise_on_trajectory(builtin_smooth, real, 10.0, np.zeros((len(t), 3)),
+                                      np.tile(given_bias, (len(t), 1)), GRAVITY)
+    middle = (t > 1.0) & (t < 9.0)  # away from the filter's edge transients
+    accel_error = np.abs(hybrid.accel - (accel + fast + given_bias))[middle].max()
+    gyro_error = np.abs(hybrid.gyro - (gyro + 0.05 * fast))[middle].max()
+    figure("real-noise hybrid: max error against ideal + vibration + given bias",
+           f"accel {accel_error:.1e} m/s^2, gyro {gyro_error:.1e} rad/s",
+           "1e-3 m/s^2 (slow part 0.1), 1e-4 rad/s")
+    assert accel_error < 1e-3 and gyro_error < 1e-4
+    with pytest.raises(ValueError, match="Nyquist"):
+        real_noise_on_trajectory(builtin_smooth, real, 150.0, np.zeros(3), np.zeros(3), GRAVITY)
+    with pytest.raises(SimulationError, match="needs --real-imu"):
+        SimulationOptions(output_dir="unused", trajectory_path="t.csv",
+                          real_imu_noise_cutoff_hz=10.0).validate()
 
 
 def test_bad_trajectories_are_rejected():
