@@ -59,6 +59,9 @@ def format_summary(report):
         f"ATE SE3   RMSE  : {metres('ate_se3_rmse')}",
         f"ATE SE3 first {report['first_seconds']:g} s / rest: {metres('ate_se3_first_rmse')} / "
         f"{metres('ate_se3_rest_rmse')}",
+        f"ATE SE3 first / last {report['first_seconds']:g} s / between: "
+        f"{metres('ate_se3_first_rmse')} / {metres('ate_se3_last_rmse')} / "
+        f"{metres('ate_se3_between_rmse')}",
         f"ATE 4-DOF RMSE  : {metres('ate_4dof_rmse')} (yaw {report['alignment_4dof_yaw_deg']:.2f} deg)",
     ]
     if report.get("ate_sim3_rmse") is not None:

@@ -136,10 +136,17 @@ def evaluate(ground_truth, estimate, options=None):
 
     # The start-up against the rest, both under the whole run's SE3 alignment: an error made while
     # initializing (scale, gravity) stays in the trajectory, so it shows in both, but most here.
-    start_up = reference.timestamps - reference.timestamps[0] < options.first_seconds
+    # The alignment fits a drifting run best in its middle, so both of its ends carry the drift:
+    # the last seconds, where the start plays no part, against the run between the two ends tell
+    # that edge effect from the start-up's own error.
+    stamps = reference.timestamps
+    start_up = stamps - stamps[0] < options.first_seconds
+    end = stamps[-1] - stamps < options.first_seconds
     report["first_seconds"] = options.first_seconds
     report["ate_se3_first_rmse"] = _rmse(errors["se3"][start_up])
     report["ate_se3_rest_rmse"] = _rmse(errors["se3"][~start_up])
+    report["ate_se3_last_rmse"] = _rmse(errors["se3"][end])
+    report["ate_se3_between_rmse"] = _rmse(errors["se3"][~start_up & ~end])
 
     # RPE is invariant to the rigid alignment; use the SE3-aligned copy for clarity.
     report.update(_relative_pose_error(reference, aligned["se3"], options))

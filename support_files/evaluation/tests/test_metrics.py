@@ -136,3 +136,21 @@ def test_start_up_error_is_reported_apart_from_the_rest(ground_truth, figure):
     figure("ATE after the start-up", report["ate_se3_rest_rmse"], "0.01 m +-15 %")
     assert report["ate_se3_first_rmse"] == pytest.approx(0.05, rel=0.15)
     assert report["ate_se3_rest_rmse"] == pytest.approx(0.01, rel=0.15)
+
+
+def test_both_ends_are_reported_apart_from_the_run_between(ground_truth, figure):
+    # 5 cm in the first 10 s, 3 cm in the last 10 s, 1 cm between: the end is the alignment
+    # edge a drifting run has at both ends, the start adds what the start-up did.
+    rng = np.random.default_rng(11)
+    t = ground_truth.timestamps - ground_truth.timestamps[0]
+    sigma = np.where(t < 10.0, 0.05, np.where(t[-1] - t < 10.0, 0.03, 0.01))[:, None] / np.sqrt(3.0)
+    noisy = make_trajectory(ground_truth.timestamps,
+                            ground_truth.positions_xyz + sigma * rng.standard_normal((t.size, 3)),
+                            Rotation.from_quat(ground_truth.orientations_quat_wxyz[:, [1, 2, 3, 0]]))
+    report = evaluate(ground_truth, noisy, EvaluationOptions(first_seconds=10.0)).report
+    figure("ATE of the last 10 s", report["ate_se3_last_rmse"], "0.03 m +-15 %")
+    figure("ATE between the first and the last 10 s", report["ate_se3_between_rmse"],
+           "0.01 m +-15 %")
+    assert report["ate_se3_first_rmse"] == pytest.approx(0.05, rel=0.15)
+    assert report["ate_se3_last_rmse"] == pytest.approx(0.03, rel=0.15)
+    assert report["ate_se3_between_rmse"] == pytest.approx(0.01, rel=0.15)
