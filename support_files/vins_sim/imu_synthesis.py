@@ -85,7 +85,9 @@ def real_noise_on_trajectory(trajectory, real, cutoff_hz, gyro_bias, accel_bias,
     plus the given biases (N x 3, e.g. the ground truth's estimate). What the real stream says
     about the motion below cutoff_hz, where it disagrees with a ground truth (the truth's own
     errors and timing), is replaced by the trajectory's: images rendered along the trajectory
-    then agree with the IMU's motion, and the IMU keeps its real noise."""
+    then agree with the IMU's motion, and the IMU keeps its real noise. The filter takes the
+    stream as evenly sampled at its median rate (EuRoC imu0 is, to within jitter); a stream with
+    gaps should be cut at them first."""
     from scipy.signal import butter, sosfiltfilt  # only this hybrid needs the filter
 
     stamps = real.stamps_ns
