@@ -54,6 +54,7 @@ add_library(vins_estimator_core
   src/initial/initial_sfm.cc
   src/initial/relative_pose.cc
   src/initial/sfm_reprojection_cost.cc
+  src/initial/rest_start_pose.cc
   src/initial/standstill.cc
   src/initial/visual_inertial_alignment.cc
   src/output/covariance_io.cc
@@ -171,6 +172,8 @@ if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(vins_estimator_test_pose_manifold test/test_pose_manifold.cc
     LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_projection_factors test/test_projection_factors.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_rest_start_pose test/test_rest_start_pose.cc
     LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_result_writer test/test_result_writer.cc
     LIBRARIES vins_estimator_core)

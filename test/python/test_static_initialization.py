@@ -1,8 +1,11 @@
-"""Static initialization end to end: a 10 s bag rendered along the real V2_01_easy ground truth,
-which rests for ~3 s before it moves, run through vins_offline with static_initialization 0 and 1.
-The visual start has to wait for the motion; the static one starts at rest, holds still while
-at rest and stays as accurate. Measured (AMD EPYC VM): first pose 4.2 s / 0.5 s after the bag
-start, SE3 ATE 0.0042 / 0.0051 m, the rest estimate within 1.1 mm over its first 1.5 s."""
+"""Starts at rest end to end: a 10 s bag rendered along the real V2_01_easy ground truth, which
+rests for ~3 s before it moves, run through vins_offline three ways: the visual start alone
+(publish_rest_pose 0, the original's behaviour), the default (the pose from the rest published
+until the visual start, which continues it) and static_initialization 1 (the window starts at
+rest). The visual start has to wait for the motion; the other two publish from the rest, hold
+still while at rest and stay as accurate; the default's hand-over to vision is continuous.
+Measured (AMD EPYC VM): first pose 4.2 / 0.5 / 0.5 s after the bag start; SE3 ATE figures are
+printed by the test."""
 import os
 import re
 import subprocess
@@ -21,6 +24,9 @@ MIN_VISUAL_START_S = 3.0   # the bag rests until ~3 s: no visual start before th
 MAX_STATIC_START_S = 0.6   # 0.3 s of rest are needed, frames at 10 Hz
 MAX_REST_MOTION_M = 0.003  # over the first 1.5 s of output, while the ground truth rests
 MAX_STATIC_ATE_M = 0.012   # ~2.4x the measured 0.0051 m
+# Between two output poses, the estimate may move this much more than the ground truth did
+# (the issue's continuity bound for a hand-over to a refined state).
+MAX_OUTPUT_STEP_M = 0.05
 
 
 @pytest.fixture(scope="module")
@@ -35,44 +41,75 @@ def bag(tmp_path_factory):
     return out
 
 
-def run_offline(bag, tmp_path, static):
+def run_offline(bag, tmp_path, name, keys):
+    """vins_offline with the default config plus `keys`: (first pose, initialization) times after
+    the bag start and the trajectory CSV."""
     text = open(os.path.join(REPO_DIR, "config", "euroc", "euroc_config.yaml")).read()
     text = re.sub(r'output_path: *"[^"]*"', f'output_path: "{tmp_path}/out/"', text)
     text = re.sub(r'pose_graph_save_path: *"[^"]*"',
                   f'pose_graph_save_path: "{tmp_path}/out/pose_graph/"', text)
-    config = tmp_path / f"static_{static}.yaml"
-    config.write_text(text + f"\nstatic_initialization: {static}\n")
-    output = tmp_path / f"out_{static}"
+    config = tmp_path / f"{name}.yaml"
+    config.write_text(text + "".join(f"\n{key}: {value}" for key, value in keys.items()) + "\n")
+    output = tmp_path / f"out_{name}"
     result = subprocess.run([find_built_executable("vins_estimator", "vins_offline"), str(config),
                              str(bag / "bag.bag"), "--output-dir", str(output), "--progress", "0",
                              "--vins-folder", REPO_DIR], capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stdout + result.stderr
-    start = re.search(r"initialized at: ([0-9.]+) s after the bag start", result.stdout)
-    assert start, result.stdout
-    return float(start.group(1)), str(output / "vins_result_no_loop.csv")
+    first_pose = re.search(r"first pose at: ([0-9.]+) s after the bag start", result.stdout)
+    initialized = re.search(r"initialized at: ([0-9.]+) s after the bag start", result.stdout)
+    assert first_pose and initialized, result.stdout
+    return (float(first_pose.group(1)), float(initialized.group(1)),
+            str(output / "vins_result_no_loop.csv"))
+
+
+def largest_move_at_rest(csv):
+    rows = np.loadtxt(csv, delimiter=",", usecols=range(4))
+    t = (rows[:, 0] - rows[0, 0]) * 1e-9
+    rest = rows[t <= 1.5, 1:4]
+    return float(np.max(np.linalg.norm(rest - rest[0], axis=1)))
+
+
+def largest_step_beyond_truth(csv, ground_truth_tum):
+    """Between consecutive output poses: how much further the estimate moved than the truth."""
+    rows = np.loadtxt(csv, delimiter=",", usecols=range(4))
+    truth = np.loadtxt(ground_truth_tum, usecols=range(4))
+    t = rows[:, 0] * 1e-9
+    truth_p = np.column_stack([np.interp(t, truth[:, 0], truth[:, k]) for k in (1, 2, 3)])
+    est_step = np.linalg.norm(np.diff(rows[:, 1:4], axis=0), axis=1)
+    true_step = np.linalg.norm(np.diff(truth_p, axis=0), axis=1)
+    return float(np.max(est_step - true_step))
 
 
 def test_a_start_at_rest_is_immediate_still_and_accurate(bag, tmp_path):
-    visual_start, visual_csv = run_offline(bag, tmp_path, 0)
-    static_start, static_csv = run_offline(bag, tmp_path, 1)
+    runs = {name: run_offline(bag, tmp_path, name, keys) for name, keys in (
+        ("visual", {"publish_rest_pose": 0}),
+        ("default", {}),
+        ("static", {"static_initialization": 1}))}
+    visual_start, visual_init, _ = runs["visual"]
     figure("first pose after the bag start, visual start, s", visual_start,
            f">= {MIN_VISUAL_START_S}")
-    figure("first pose after the bag start, static start, s", static_start,
-           f"<= {MAX_STATIC_START_S}")
     assert visual_start >= MIN_VISUAL_START_S
-    assert static_start <= MAX_STATIC_START_S
-
-    rows = np.loadtxt(static_csv, delimiter=",", usecols=range(4))
-    t = (rows[:, 0] - rows[0, 0]) * 1e-9
-    rest = rows[t <= 1.5, 1:4]
-    motion = float(np.max(np.linalg.norm(rest - rest[0], axis=1)))
-    figure("static start: largest move over the first 1.5 s at rest, m", f"{motion:.5f}",
-           MAX_REST_MOTION_M)
-    assert motion <= MAX_REST_MOTION_M
+    assert visual_init == visual_start
+    for name in ("default", "static"):
+        start, _, csv = runs[name]
+        figure(f"first pose after the bag start, {name}, s", start, f"<= {MAX_STATIC_START_S}")
+        assert start <= MAX_STATIC_START_S
+        motion = largest_move_at_rest(csv)
+        figure(f"{name}: largest move over the first 1.5 s at rest, m", f"{motion:.5f}",
+               MAX_REST_MOTION_M)
+        assert motion <= MAX_REST_MOTION_M
+    # The default still initializes vision at the motion, as the visual start does.
+    assert runs["default"][1] == visual_init
+    step = largest_step_beyond_truth(runs["default"][2], str(bag / "groundtruth.tum"))
+    figure("default: largest output step beyond the true motion, m", f"{step:.4f}",
+           f"<= {MAX_OUTPUT_STEP_M}")
+    assert step <= MAX_OUTPUT_STEP_M
 
     ground_truth = read_trajectory(str(bag / "groundtruth.tum"), "tum")
-    ates = {name: evaluate(ground_truth, read_trajectory(csv, "vins")).report["ate_se3_rmse"]
-            for name, csv in (("visual", visual_csv), ("static", static_csv))}
-    figure("SE3 ATE visual / static start, m", f"{ates['visual']:.4f} / {ates['static']:.4f}",
-           f"static <= {MAX_STATIC_ATE_M}")
+    ates = {name: evaluate(ground_truth, read_trajectory(run[2], "vins")).report["ate_se3_rmse"]
+            for name, run in runs.items()}
+    figure("SE3 ATE visual / default / static start, m",
+           " / ".join(f"{ates[name]:.4f}" for name in ("visual", "default", "static")),
+           f"default and static <= {MAX_STATIC_ATE_M}")
+    assert ates["default"] <= MAX_STATIC_ATE_M
     assert ates["static"] <= MAX_STATIC_ATE_M

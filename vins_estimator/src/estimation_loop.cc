@@ -197,8 +197,10 @@ void EstimationLoop::processReadyFrames() {
     recent_stamps_.emplace_back(out.stamp, out.stamp_ns);
     if (recent_stamps_.size() > kRecentStamps) recent_stamps_.pop_front();
 
-    if (estimator_->initialized()) {
+    if (estimator_->hasPose()) {
       if (!result_writer_.write(out.stamp_ns, estimator_->latestState())) ++write_failures_;
+    }
+    if (estimator_->initialized()) {
       if (params_.extrinsic_mode != ExtrinsicMode::kFixed) {
         try {
           writeExtrinsic(params_.extrinsic_csv, estimator_->extrinsicRotation(),

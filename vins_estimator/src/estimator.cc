@@ -12,6 +12,7 @@
 #include "vins_estimator/feature_manager.h"
 #include "vins_estimator/initial/gravity_aligned_world.h"
 #include "vins_estimator/initial/initial_extrinsic_rotation.h"
+#include "vins_estimator/initial/rest_start_pose.h"
 #include "vins_estimator/initial/standstill.h"
 #include "vins_estimator/sliding_window.h"
 #include "vins_estimator/window_initializer.h"
@@ -106,10 +107,18 @@ StateCovariance withWorldRotated(const StateCovariance& covariance, const Eigen:
 
 // Continuity across a reset: the last trusted state, carried forward through the frames that
 // follow until the estimator is initialized again, with the pose it predicts for each frame.
+struct AnchorPrediction {
+  double timestamp = 0.0;  // of a window frame
+  BodyState state;         // predicted there
+  double weight = 1.0;     // in the placement of the initialized window (0: not used)
+};
+
 struct ContinuityAnchor {
   BodyState state;        // carried forward to state.timestamp
   double reset_time = 0.0;  // when the carried state was last trusted
-  std::deque<std::pair<double, BodyState>> at_frames;  // (window timestamp, predicted state)
+  std::deque<AnchorPrediction> at_frames;
+  // What the initialization continues, for the log.
+  const char* continues = "the trajectory from before the reset";
 };
 
 }  // namespace
@@ -131,6 +140,7 @@ class Estimator::Impl {
   WindowInitializer initializer_;
   InitialExtrinsicRotation extrinsic_calibration_;
   StandstillDetector standstill_;
+  RestStartPose rest_pose_;  // before the first initialization (publish_rest_pose)
 
   Eigen::Matrix3d R_bc_;
   Eigen::Vector3d t_bc_;
@@ -161,6 +171,14 @@ class Estimator::Impl {
   // translation; gravity fixes the rest). Returns a description for the log, empty if none.
   std::string applyAnchor();
   void markTrusted() { last_trusted_ = window_.frame(window_.newest()); }
+  // The pose from a start at rest is kept up to date while nothing else gives one.
+  bool restPoseActive() const {
+    return params_.publish_rest_pose && !params_.static_initialization && !initialized_ &&
+           !anchor_;
+  }
+  // Places an initialization in the frame of the pose published from the rest (the anchor), and
+  // says how far that moved the output. Empty when there was no such pose.
+  std::string continueRestPose();
   // Flags the window's frames at rest from the standstill detector.
   void updateRestFlags(const SynchronizedMeasurement& m, double t);
   bool staticInitializationReady() const;
@@ -207,6 +225,12 @@ SfmOptions sfmOptions(const EstimatorParams& p) {
   return o;
 }
 
+RestStartPoseOptions restStartPoseOptions(const EstimatorParams& p) {
+  RestStartPoseOptions o;
+  o.min_rest_duration = p.static_initialization_duration;
+  return o;
+}
+
 AlignmentOptions alignmentOptions(const EstimatorParams& p) {
   AlignmentOptions o;
   o.g_norm = p.g_norm;
@@ -221,6 +245,7 @@ Estimator::Impl::Impl(const EstimatorParams& params)
       features_(featureManagerOptions(params)),
       optimizer_(optimizerOptions(params)),
       initializer_(sfmOptions(params), alignmentOptions(params)),
+      rest_pose_(window_.gravity(), params.imuNoise(), restStartPoseOptions(params)),
       R_bc_(params.R_bc),
       t_bc_(params.t_bc),
       td_(params.td),
@@ -238,6 +263,8 @@ void Estimator::Impl::reset() {
   if (initialized_ && last_trusted_ && !anchor_) {
     anchor_ = ContinuityAnchor{*last_trusted_, last_trusted_->timestamp, {}};
   }
+  // Before the first initialization the pose from the rest is the IMU's alone: it carries on.
+  if (initialized_) rest_pose_.reset();
   window_.clear();
   features_.clear();
   optimizer_.clearPrior();
@@ -288,6 +315,9 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
     // The first frame in motion keeps the last one at rest in the window: the rest's end is then
     // known, instead of the IMU bridging back to an earlier rest frame.
     if (slot >= 1 && window_.atRest(slot - 1) && !window_.atRest(slot)) keyframe = true;
+  } else if (restPoseActive()) {
+    standstill_.addFrame(t, m.imu, m.frame.points);
+    rest_pose_.addFrame(t, m.imu, standstill_);
   }
   report.keyframe = keyframe;
 
@@ -349,7 +379,8 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
           } else {
             report.outcome = FrameOutcome::kInitialized;
             const Eigen::Matrix3d R_before_anchor = window_.frame(window_.newest()).R;
-            const std::string anchored = applyAnchor();
+            std::string anchored = continueRestPose();
+            if (anchored.empty()) anchored = applyAnchor();
             if (!anchored.empty()) msg << "; " << anchored;
             report.message = "initialized: " + msg.str();
             latest_covariance_ = solve.newest_covariance;
@@ -370,6 +401,9 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
         features_.removeFailures();
         markTrusted();
       }
+    }
+    if (!initialized_ && rest_pose_.pose() && on_solved_) {
+      on_solved_(*rest_pose_.pose(), rest_pose_.covariance());
     }
   } else {
     triangulateFeatures();
@@ -513,8 +547,34 @@ void Estimator::Impl::carryAnchor(const SynchronizedMeasurement& m, double t) {
     propagateState(s, from, m.imu[k], window_.gravity());
   }
   s.timestamp = std::max(s.timestamp, t);
-  anchor_->at_frames.emplace_back(t, s);
+  anchor_->at_frames.push_back(AnchorPrediction{t, s, 1.0});
   if (anchor_->at_frames.size() > kAnchorPoses) anchor_->at_frames.pop_front();
+}
+
+std::string Estimator::Impl::continueRestPose() {
+  if (!rest_pose_.started() || anchor_) return "";
+  const std::optional<BodyState> published = rest_pose_.pose();
+  ContinuityAnchor anchor{rest_pose_.predictions().back().state, rest_pose_.restEnd(), {},
+                          "the pose published from the rest"};
+  // Weighted by the prediction's certainty: the frames at rest (known to a millimetre) place the
+  // window, the dead reckoning after them counts less the longer it ran, a held position not at
+  // all.
+  for (const RestStartPose::Prediction& p : rest_pose_.predictions()) {
+    anchor.at_frames.push_back(AnchorPrediction{
+        p.timestamp, p.state, std::isfinite(p.position_variance) ? 1.0 / p.position_variance : 0.0});
+  }
+  anchor_ = std::move(anchor);
+  rest_pose_.reset();
+  standstill_.reset();
+  std::string anchored = applyAnchor();
+  if (!anchored.empty() && published) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << anchored << ", which moved the output by "
+        << (window_.frame(window_.newest()).p - published->p).norm() << " m";
+    anchored = msg.str();
+  }
+  return anchored;
 }
 
 std::string Estimator::Impl::applyAnchor() {
@@ -522,28 +582,38 @@ std::string Estimator::Impl::applyAnchor() {
   const ContinuityAnchor anchor = std::move(*anchor_);
   anchor_.reset();
   // Yaw and translation that best map the new window onto the poses the anchor predicts for its
-  // frames: the mean yaw difference, then the mean position difference.
-  std::vector<std::pair<const BodyState*, const BodyState*>> pairs;  // (estimated, predicted)
+  // frames: the weighted mean yaw difference, then the weighted mean position difference.
+  struct Pair {
+    const BodyState* estimated;
+    const BodyState* predicted;
+    double weight;
+  };
+  std::vector<Pair> pairs;
+  double weight_sum = 0.0;
   for (int i = 0; i <= window_.newest(); ++i) {
-    for (const auto& [frame_time, predicted] : anchor.at_frames) {
-      if (std::abs(frame_time - window_.frame(i).timestamp) <= 1e-6) {
-        pairs.emplace_back(&window_.frame(i), &predicted);
+    for (const AnchorPrediction& prediction : anchor.at_frames) {
+      if (prediction.weight > 0.0 &&
+          std::abs(prediction.timestamp - window_.frame(i).timestamp) <= 1e-6) {
+        pairs.push_back(Pair{&window_.frame(i), &prediction.state, prediction.weight});
+        weight_sum += prediction.weight;
       }
     }
   }
   if (pairs.empty()) return "";
   double sin_sum = 0.0, cos_sum = 0.0;
-  for (const auto& [estimated, predicted] : pairs) {
-    const Eigen::Matrix3d relative = predicted->R * estimated->R.transpose();
+  for (const Pair& pair : pairs) {
+    const Eigen::Matrix3d relative = pair.predicted->R * pair.estimated->R.transpose();
     const double yaw = std::atan2(relative(1, 0), relative(0, 0));
-    sin_sum += std::sin(yaw);
-    cos_sum += std::cos(yaw);
+    sin_sum += pair.weight * std::sin(yaw);
+    cos_sum += pair.weight * std::cos(yaw);
   }
   const Eigen::Matrix3d Rz =
       Eigen::AngleAxisd(std::atan2(sin_sum, cos_sum), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  for (const auto& [estimated, predicted] : pairs) translation += predicted->p - Rz * estimated->p;
-  translation /= static_cast<double>(pairs.size());
+  for (const Pair& pair : pairs) {
+    translation += pair.weight * (pair.predicted->p - Rz * pair.estimated->p);
+  }
+  translation /= weight_sum;
   for (int k = 0; k <= window_.newest(); ++k) {
     BodyState& f = window_.frame(k);
     f.p = Rz * f.p + translation;
@@ -552,7 +622,7 @@ std::string Estimator::Impl::applyAnchor() {
   }
   std::ostringstream msg;
   msg.precision(3);
-  msg << "continues the trajectory from before the reset (predicted over "
+  msg << "continues " << anchor.continues << " (predicted over "
       << window_.frame(window_.newest()).timestamp - anchor.reset_time << " s)";
   return msg.str();
 }
@@ -676,13 +746,19 @@ void Estimator::restartTracks() {
 }
 bool Estimator::initialized() const { return impl_->initialized_; }
 
+bool Estimator::hasPose() const {
+  return impl_->initialized_ || impl_->rest_pose_.pose().has_value();
+}
+
 BodyState Estimator::latestState() const {
+  if (!impl_->initialized_ && impl_->rest_pose_.pose()) return *impl_->rest_pose_.pose();
   if (impl_->window_.newest() < 0) return BodyState();
   return impl_->window_.frame(impl_->window_.newest());
 }
 
 std::optional<StateCovariance> Estimator::latestCovariance() const {
-  return impl_->initialized_ ? impl_->latest_covariance_ : std::nullopt;
+  if (impl_->initialized_) return impl_->latest_covariance_;
+  return impl_->rest_pose_.covariance();
 }
 
 std::vector<BodyState> Estimator::windowStates() const {

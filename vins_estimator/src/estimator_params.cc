@@ -102,6 +102,7 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
   if (!(p.static_initialization_duration >= 0.1 && p.static_initialization_duration <= 10.0)) {
     cfg.fail("static_initialization_duration", "must be between 0.1 and 10 s");
   }
+  p.publish_rest_pose = cfg.getBool("publish_rest_pose", p.publish_rest_pose);
 
   p.frames.world = cfg.getFrameId("world_frame_id", p.frames.world);
   p.frames.body = cfg.getFrameId("body_frame_id", p.frames.body);

@@ -144,6 +144,7 @@ void HealthMonitor::onProcessedFrame(double arrival, const ProcessedFrame& frame
     uninitialized_since_ = arrival;
   }
   initialized_ = initialized;
+  rest_pose_ = !initialized && estimator.hasPose();
   if (!report.message.empty()) init_message_ = report.message;
   features_ = report.features_in_window;
   ++frames_;
@@ -215,12 +216,15 @@ std::vector<HealthStatus> HealthMonitor::report(double now) const {
     init.message = std::string(initializations_ > 0 ? "re-initializing" : "initializing") +
                    " for " + fixed(now - uninitialized_since_, 1) + " s" +
                    (init_message_.empty() ? "" : ": " + init_message_);
-    if (attitude_only_) {
+    if (rest_pose_) {
+      init.message += "; publishing the pose from the rest (IMU only until vision initializes)";
+    } else if (attitude_only_) {
       init.message += "; imu_propagate: attitude only (position and yaw unknown)";
     }
   }
   init.values = {{"initialized", initialized_ ? "yes" : "no"},
                  {"output", initialized_     ? "visual-inertial state"
+                            : rest_pose_     ? "pose from the rest (IMU; vision not initialized)"
                             : attitude_only_ ? "attitude only (IMU; position and yaw unknown)"
                                              : "none"},
                  {"initializations", std::to_string(initializations_)},

@@ -53,11 +53,16 @@ class Estimator {
   // IMU until new ones are triangulated (a restart before initialization is a reset).
   void restartTracks();
 
+  // The window is initialized (visual-inertial state).
   bool initialized() const;
-  // The newest frame's state (valid when initialized()).
+  // There is a pose to publish for the newest frame: initialized(), or before that a start at
+  // rest (publish_rest_pose: the pose at rest, then its IMU dead reckoning for a short while).
+  bool hasPose() const;
+  // The newest frame's state (valid when hasPose()).
   BodyState latestState() const;
-  // Its marginal covariance from the last window solve (unset before the first solve, after a
-  // reset, or when the solve could not give one).
+  // Its covariance: the window's marginal from the last window solve (unset before the first
+  // solve, after a reset, or when the solve could not give one); before initialization that of
+  // the pose from the rest.
   std::optional<StateCovariance> latestCovariance() const;
   // States of all frames currently in the window, oldest first.
   std::vector<BodyState> windowStates() const;

@@ -85,6 +85,12 @@ struct EstimatorParams {
   // default until it is no less accurate than the SfM start (docs/benchmarks.md).
   bool static_initialization = false;
   double static_initialization_duration = 0.3;  // s
+  // publish_rest_pose (optional, default 1; ignored with static_initialization): before the first
+  // initialization a start at rest publishes its pose (world origin, yaw zero, tilt from gravity,
+  // initial/rest_start_pose.h) from static_initialization_duration seconds at rest, then its IMU
+  // dead reckoning for up to 1 s once it moves; vision initializes at the motion as with 0 and
+  // continues that trajectory. 0 publishes nothing before initialization, as the original.
+  bool publish_rest_pose = true;
 
   OutputFrames frames;
   // publish_covariance (optional, default 1): the odometry's covariance, from the window after

@@ -84,6 +84,7 @@ class HealthMonitor {
   double last_clock_jump_ = 0.0;
   bool initialized_ = false;
   bool attitude_only_ = false;
+  bool rest_pose_ = false;  // not initialized, publishing the pose from a start at rest
   double initialized_since_ = -std::numeric_limits<double>::infinity();
   double uninitialized_since_ = -std::numeric_limits<double>::infinity();
   size_t initializations_ = 0;

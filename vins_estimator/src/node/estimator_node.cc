@@ -391,7 +391,7 @@ class EstimatorNode {
       ROS_ERROR_THROTTLE(5.0, "vins_estimator: writing %s failed (%zu lines lost)",
                          params_.result_csv.c_str(), reported_write_failures_);
     }
-    if (!estimator.initialized()) {
+    if (!estimator.hasPose()) {
       resetPropagator();
       return;
     }

@@ -73,7 +73,7 @@ void EstimatorPublisher::publishOdometry(int64_t stamp_ns, const BodyState& body
 
 void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const EstimationLoop& loop) {
   const Estimator& estimator = loop.estimator();
-  if (!estimator.initialized()) return;
+  if (!estimator.hasPose()) return;
   const ros::Time stamp = fromNanoseconds(frame.stamp_ns);
   const BodyState body = estimator.latestState();
   const Eigen::Matrix3d R_bc = estimator.extrinsicRotation();
@@ -101,6 +101,8 @@ void EstimatorPublisher::publishFrame(const ProcessedFrame& frame, const Estimat
   }
 
   publishCamera(body, R_bc, t_bc, stamp);
+  // Before initialization (the pose from a start at rest) the window has no states to show.
+  if (!estimator.initialized()) return;
   publishKeyPoses(estimator.windowStates(), stamp);
   point_cloud_pub_.publish(worldPointCloud(estimator.windowPoints(), stamp, params_.frames.world));
   history_cloud_pub_.publish(

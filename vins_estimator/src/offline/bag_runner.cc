@@ -146,7 +146,10 @@ void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator)
     ++summary_.initialization_refusals;
   }
   if (initialization_log_) logInitialization(frame, estimator);
-  if (covariance_log_ && estimator.initialized()) {
+  if (!summary_.first_pose_at && estimator.hasPose()) {
+    summary_.first_pose_at = frame.stamp - bag_start_;
+  }
+  if (covariance_log_ && estimator.hasPose()) {
     if (const std::optional<StateCovariance> covariance = estimator.latestCovariance()) {
       std::fprintf(covariance_log_.get(), "%s\n",
                    covarianceCsvLine(frame.stamp_ns, *covariance).c_str());
@@ -164,8 +167,8 @@ void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator)
     case FrameOutcome::kInitialized:
       ++summary_.initializations;
       if (!summary_.initialized_at) summary_.initialized_at = frame.stamp - bag_start_;
-      std::fprintf(options_.log, "[vins_offline] initialized at t = %.2f s\n",
-                   frame.stamp - bag_start_);
+      std::fprintf(options_.log, "[vins_offline] initialized at t = %.2f s: %s\n",
+                   frame.stamp - bag_start_, frame.report.message.c_str());
       break;
     case FrameOutcome::kFailureReset:
       std::fprintf(options_.log, "[vins_offline] failure reset at t = %.2f s: %s\n",

@@ -34,6 +34,9 @@ void printSummary(const RunSummary& s, std::FILE* out) {
                s.images, s.images_skipped, s.feature_frames, s.imu_samples);
   std::fprintf(out, "  frames processed: %zu; poses written: %zu; inputs dropped: %zu\n",
                s.frames_processed, s.poses_written, s.input_problems);
+  if (s.first_pose_at) {
+    std::fprintf(out, "  first pose at: %.2f s after the bag start\n", *s.first_pose_at);
+  }
   if (s.initialized_at) {
     std::fprintf(out,
                  "  initialized at: %.2f s after the bag start (%zu initialization%s, %zu "

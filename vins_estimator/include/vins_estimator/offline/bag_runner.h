@@ -125,8 +125,8 @@ class BagRunner {
   std::mutex warnings_mutex_;
   std::map<std::string, size_t> warnings_;  // per kind: only the first few are printed
   // Written by the reading thread: images, images_skipped, images_not_tracked, feature_frames,
-  // imu_samples; by the estimator thread: input_problems, initializations, initialized_at; the
-  // rest after both end.
+  // imu_samples; by the estimator thread: input_problems, initializations, initialized_at,
+  // first_pose_at; the rest after both end.
   RunSummary summary_;
   double next_progress_ = 0.0;  // estimator thread
   std::chrono::steady_clock::time_point wall_start_;

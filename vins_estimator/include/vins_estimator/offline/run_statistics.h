@@ -28,6 +28,7 @@ struct RunSummary {
   size_t imu_samples = 0;
   size_t input_problems = 0;       // IMU / frames dropped by the measurement buffer
   std::optional<double> initialized_at;  // s after the first message of the bag
+  std::optional<double> first_pose_at;   // the first pose written (a start at rest: before that)
   size_t initializations = 0;      // successful initializations (1 + re-initializations)
   size_t initialization_refusals = 0;  // attempts the initializer refused (too little motion...)
   size_t failure_resets = 0;       // the estimator's failure detection
