@@ -61,6 +61,13 @@ constexpr double kMaxInitializationScaleChange = 0.1;
 constexpr double kMaxInitializationGravityChangeDeg = 3.0;
 // A static initialization needs this many frames at rest in the window (two IMU intervals).
 constexpr int kMinStaticInitializationFrames = 3;
+// After a start at rest, vision initializes 0.5-2 s after the platform starts to move when the
+// images are good. When it has not this long (s) after the rest ended (blur, dark or bare
+// images keep the visual alignment refusing), the window starts from the rest pose's dead
+// reckoning instead, whose position is still good to centimetres (RestStartPose), and its own
+// vision takes over from there as after a static initialization; waiting longer would leave
+// the published rest pose and the later trajectory in two unrelated frames.
+constexpr double kRestPoseVisionWait = 2.5;
 // While frames at rest are in the window, a feature enters the optimization only once its
 // observing cameras subtend this angle at it (~12 px of parallax at a 460 px focal length, the
 // keyframe parallax): before that its depth is unobservable.
@@ -105,14 +112,15 @@ StateCovariance withWorldRotated(const StateCovariance& covariance, const Eigen:
   return J * covariance * J.transpose();
 }
 
-// Continuity across a reset: the last trusted state, carried forward through the frames that
-// follow until the estimator is initialized again, with the pose it predicts for each frame.
 struct AnchorPrediction {
   double timestamp = 0.0;  // of a window frame
   BodyState state;         // predicted there
   double weight = 1.0;     // in the placement of the initialized window (0: not used)
 };
 
+// Continuity across a reset: the last trusted state, carried forward through the frames that
+// follow until the estimator is initialized again, with the pose it predicts for each frame.
+// The pose published from a start at rest hands its predictions over the same way.
 struct ContinuityAnchor {
   BodyState state;        // carried forward to state.timestamp
   double reset_time = 0.0;  // when the carried state was last trusted
@@ -179,6 +187,12 @@ class Estimator::Impl {
   // Places an initialization in the frame of the pose published from the rest (the anchor), and
   // says how far that moved the output. Empty when there was no such pose.
   std::string continueRestPose();
+  // Vision is late after a start at rest (kRestPoseVisionWait) and the rest pose predicts every
+  // window frame.
+  bool restPoseInitializationReady(double t) const;
+  // Sets the window from the rest pose's predictions (pose, velocity, biases); returns the
+  // description for the log.
+  std::string initializeFromRestPose();
   // Flags the window's frames at rest from the standstill detector.
   void updateRestFlags(const SynchronizedMeasurement& m, double t);
   bool staticInitializationReady() const;
@@ -333,10 +347,13 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
     }
   }
 
-  bool initialized_at_rest = false;
+  bool initialized_without_vision = false;
   if (!initialized_ && staticInitializationReady()) {
     report.message = "initialized at rest: " + initializeAtRest();
-    initialized_at_rest = true;
+    initialized_without_vision = true;
+  } else if (!initialized_ && restPoseActive() && restPoseInitializationReady(t)) {
+    report.message = "initialized from the pose at rest: " + initializeFromRestPose();
+    initialized_without_vision = true;
   }
 
   if (!initialized_) {
@@ -425,7 +442,8 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
       report.outcome = FrameOutcome::kFailureReset;
       report.message = "failure detected (" + failure + "): estimator reset";
     } else {
-      report.outcome = initialized_at_rest ? FrameOutcome::kInitialized : FrameOutcome::kTracking;
+      report.outcome =
+          initialized_without_vision ? FrameOutcome::kInitialized : FrameOutcome::kTracking;
       latest_covariance_ = solve.newest_covariance;
       if (on_solved_) on_solved_(window_.frame(window_.newest()), latest_covariance_);
       rejectOutliers();
@@ -498,6 +516,50 @@ std::string Estimator::Impl::initializeAtRest() {
   return msg.str();
 }
 
+bool Estimator::Impl::restPoseInitializationReady(double t) const {
+  if (!rest_pose_.started() || t - rest_pose_.restEnd() < kRestPoseVisionWait ||
+      !window_.full() || !extrinsic_rotation_known_) {
+    return false;
+  }
+  for (int i = 0; i <= window_.newest(); ++i) {
+    const double stamp = window_.frame(i).timestamp;
+    const auto& predictions = rest_pose_.predictions();
+    const bool predicted = std::any_of(
+        predictions.begin(), predictions.end(), [&](const RestStartPose::Prediction& p) {
+          return std::abs(p.timestamp - stamp) <= 1e-6 && std::isfinite(p.position_variance);
+        });
+    if (!predicted) return false;
+  }
+  return true;
+}
+
+std::string Estimator::Impl::initializeFromRestPose() {
+  for (int k = 0; k <= window_.newest(); ++k) {
+    BodyState& f = window_.frame(k);
+    for (const RestStartPose::Prediction& p : rest_pose_.predictions()) {
+      if (std::abs(p.timestamp - f.timestamp) > 1e-6) continue;
+      const double timestamp = f.timestamp;
+      f = p.state;
+      f.timestamp = timestamp;
+    }
+    if (k > 0) {
+      const BodyState& previous = window_.frame(k - 1);
+      window_.preintegration(k)->repropagate(previous.ba, previous.bg);
+    }
+  }
+  std::ostringstream msg;
+  msg.precision(3);
+  msg << "vision did not initialize within " << kRestPoseVisionWait
+      << " s of the rest's end: the window starts from the IMU dead reckoning since the rest ("
+      << window_.frame(window_.newest()).timestamp - rest_pose_.restEnd() << " s)";
+  features_.clearDepths();
+  rest_pose_.reset();
+  standstill_.reset();
+  initialized_ = true;
+  markTrusted();
+  return msg.str();
+}
+
 void Estimator::Impl::triangulateFeatures() {
   features_.triangulate(window_.cameraPoses(R_bc_, t_bc_),
                         window_.anyAtRest() ? kRestMinParallaxAngle : 0.0);
@@ -554,19 +616,29 @@ void Estimator::Impl::carryAnchor(const SynchronizedMeasurement& m, double t) {
 std::string Estimator::Impl::continueRestPose() {
   if (!rest_pose_.started() || anchor_) return "";
   const std::optional<BodyState> published = rest_pose_.pose();
-  ContinuityAnchor anchor{rest_pose_.predictions().back().state, rest_pose_.restEnd(), {},
-                          "the pose published from the rest"};
+  const auto anchorFromRest = [&](bool weighted) {
+    ContinuityAnchor anchor{rest_pose_.predictions().back().state, rest_pose_.restEnd(), {},
+                            "the pose published from the rest"};
+    for (const RestStartPose::Prediction& p : rest_pose_.predictions()) {
+      const double weight = !weighted                            ? 1.0
+                            : std::isfinite(p.position_variance) ? 1.0 / p.position_variance
+                                                                 : 0.0;
+      anchor.at_frames.push_back(AnchorPrediction{p.timestamp, p.state, weight});
+    }
+    return anchor;
+  };
   // Weighted by the prediction's certainty: the frames at rest (known to a millimetre) place the
   // window, the dead reckoning after them counts less the longer it ran, a held position not at
-  // all.
-  for (const RestStartPose::Prediction& p : rest_pose_.predictions()) {
-    anchor.at_frames.push_back(AnchorPrediction{
-        p.timestamp, p.state, std::isfinite(p.position_variance) ? 1.0 / p.position_variance : 0.0});
+  // all. When vision comes so late that only held positions are left, they place it as after a
+  // reset: the output continues where it stopped instead of jumping to a new origin and yaw.
+  anchor_ = anchorFromRest(true);
+  std::string anchored = applyAnchor();
+  if (anchored.empty()) {
+    anchor_ = anchorFromRest(false);
+    anchored = applyAnchor();
   }
-  anchor_ = std::move(anchor);
   rest_pose_.reset();
   standstill_.reset();
-  std::string anchored = applyAnchor();
   if (!anchored.empty() && published) {
     std::ostringstream msg;
     msg.precision(3);

@@ -135,6 +135,10 @@ TEST(EstimatorParams, StaticInitializationFollowsItsKeys) {
       "static_initialization: 1\nstatic_initialization_duration: 0.5\nacc_n: "));
   EXPECT_TRUE(on.static_initialization);
   EXPECT_DOUBLE_EQ(on.static_initialization_duration, 0.5);
+  EXPECT_TRUE(defaults.publish_rest_pose);
+  EXPECT_FALSE(loadEstimatorParams(variantConfig("rest_pose_off", "acc_n: ",
+                                                 "publish_rest_pose: 0\nacc_n: "))
+                   .publish_rest_pose);
   expectKeyError(variantConfig("static_bad", "acc_n: ",
                                "static_initialization_duration: 0.01\nacc_n: "),
                  "static_initialization_duration");

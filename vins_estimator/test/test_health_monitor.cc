@@ -6,6 +6,9 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
+
+#include "vins_estimator/estimator.h"
 
 namespace vins_estimator {
 namespace {
@@ -133,6 +136,73 @@ TEST(HealthMonitor, ReportsFailedWindowSolvesWhileRecent) {
     if (key == "failed window solves (total)") total_shown = value == "1";
   }
   EXPECT_TRUE(total_shown);
+}
+
+// A platform at rest before vision initializes: the estimator has a pose (publish_rest_pose),
+// and /diagnostics says where it comes from.
+TEST(HealthMonitor, NamesThePoseFromTheRest) {
+  EstimatorParams params;
+  HealthMonitor monitor(params);
+  Estimator estimator(params);
+  const Eigen::Vector3d specific_force(9.7, 0.5, -1.2);  // tilted, at rest
+  std::vector<FeaturePoint> points;
+  for (int i = 0; i < 60; ++i) {
+    FeaturePoint p;
+    p.id = i;
+    p.pixel = Eigen::Vector2d(12.0 * (i % 10) + 100.0, 20.0 * (i / 10) + 100.0);
+    p.normalized = Eigen::Vector3d((p.pixel.x() - 376.0) / 460.0, (p.pixel.y() - 240.0) / 460.0, 1.0);
+    points.push_back(p);
+  }
+  double first_pose = -1.0;
+  for (int f = 0; f <= 6; ++f) {
+    SynchronizedMeasurement m;
+    m.frame.timestamp = 0.1 * f;
+    m.frame.points = points;
+    for (int k = 0; k <= 20 && f > 0; ++k) {
+      ImuSample s;
+      s.t = 0.1 * (f - 1) + 0.005 * k;
+      s.acc = specific_force;
+      s.gyr = Eigen::Vector3d(0.002, -0.001, 0.003);
+      m.imu.push_back(s);
+    }
+    ProcessedFrame frame;
+    frame.stamp = m.frame.timestamp;
+    frame.report = estimator.process(m);
+    monitor.onProcessedFrame(frame.stamp, frame, estimator);
+    if (first_pose < 0.0 && estimator.hasPose()) first_pose = frame.stamp;
+  }
+  std::printf("pose from the rest after %.1f s of frames\n", first_pose);
+  ASSERT_TRUE(estimator.hasPose());
+  EXPECT_FALSE(estimator.initialized());
+  EXPECT_LE(first_pose, 0.5);
+  const BodyState pose = estimator.latestState();
+  EXPECT_LT(pose.p.norm(), 1e-9);
+  EXPECT_LT((pose.R * specific_force).normalized().head<2>().norm(), 1e-9) << "level";
+  ASSERT_TRUE(estimator.latestCovariance());
+  const HealthStatus init = find(monitor.report(0.6), "initialization");
+  EXPECT_NE(init.message.find("pose from the rest"), std::string::npos) << init.message;
+  bool output_named = false;
+  for (const auto& [key, value] : init.values) {
+    if (key == "output") output_named = value.find("pose from the rest") != std::string::npos;
+  }
+  EXPECT_TRUE(output_named);
+
+  // Switched off: nothing before initialization, as the original.
+  params.publish_rest_pose = false;
+  Estimator silent(params);
+  for (int f = 0; f <= 6; ++f) {
+    SynchronizedMeasurement m;
+    m.frame.timestamp = 0.1 * f;
+    m.frame.points = points;
+    for (int k = 0; k <= 20 && f > 0; ++k) {
+      ImuSample s;
+      s.t = 0.1 * (f - 1) + 0.005 * k;
+      s.acc = specific_force;
+      m.imu.push_back(s);
+    }
+    silent.process(m);
+  }
+  EXPECT_FALSE(silent.hasPose());
 }
 
 // Frames the estimator skipped because it fell behind show on the input status (they arrived:

@@ -171,8 +171,10 @@ void RestStartPose::addFrame(double timestamp, const std::vector<ImuSample>& imu
     covariance = propagator_.covariance();
   } else {
     // Hold the last position: a longer IMU-only prediction drifts further than the platform
-    // moves while vision initializes.
+    // moves while vision initializes. The attitude keeps following the gyro, which stays good
+    // far longer.
     reckoning_ = false;
+    if (propagator_.hasState()) last_.R = propagator_.state().R;
     last_.timestamp = timestamp;
     last_.v.setZero();
   }

@@ -58,7 +58,7 @@ class RestStartPose {
  public:
   using Covariance = ImuPropagator::Covariance;
   // The state predicted for one frame, with the variance of its position (m^2 per axis;
-  // infinite once the position is only held).
+  // infinite once the position is only held; the attitude still follows the gyro then).
   struct Prediction {
     double timestamp = 0.0;
     BodyState state;
