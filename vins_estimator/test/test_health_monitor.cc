@@ -153,8 +153,8 @@ TEST(HealthMonitor, NamesThePoseFromTheRest) {
     p.normalized = Eigen::Vector3d((p.pixel.x() - 376.0) / 460.0, (p.pixel.y() - 240.0) / 460.0, 1.0);
     points.push_back(p);
   }
-  double first_pose = -1.0;
-  for (int f = 0; f <= 6; ++f) {
+  // Frame f at 10 Hz with the IMU since the previous one (200 Hz), nothing moving.
+  const auto atRest = [&](int f) {
     SynchronizedMeasurement m;
     m.frame.timestamp = 0.1 * f;
     m.frame.points = points;
@@ -165,6 +165,11 @@ TEST(HealthMonitor, NamesThePoseFromTheRest) {
       s.gyr = Eigen::Vector3d(0.002, -0.001, 0.003);
       m.imu.push_back(s);
     }
+    return m;
+  };
+  double first_pose = -1.0;
+  for (int f = 0; f <= 6; ++f) {
+    const SynchronizedMeasurement m = atRest(f);
     ProcessedFrame frame;
     frame.stamp = m.frame.timestamp;
     frame.report = estimator.process(m);
@@ -190,18 +195,7 @@ TEST(HealthMonitor, NamesThePoseFromTheRest) {
   // Switched off: nothing before initialization, as the original.
   params.publish_rest_pose = false;
   Estimator silent(params);
-  for (int f = 0; f <= 6; ++f) {
-    SynchronizedMeasurement m;
-    m.frame.timestamp = 0.1 * f;
-    m.frame.points = points;
-    for (int k = 0; k <= 20 && f > 0; ++k) {
-      ImuSample s;
-      s.t = 0.1 * (f - 1) + 0.005 * k;
-      s.acc = specific_force;
-      m.imu.push_back(s);
-    }
-    silent.process(m);
-  }
+  for (int f = 0; f <= 6; ++f) silent.process(atRest(f));
   EXPECT_FALSE(silent.hasPose());
 }
 
