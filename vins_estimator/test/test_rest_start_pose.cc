@@ -226,6 +226,31 @@ TEST(RestStartPose, ANewStreamStartsOver) {
   EXPECT_LT(run.rest_pose.predictions().size(), 20u);
 }
 
+TEST(RestStartPose, AnImuGapEndsTheDeadReckoning) {
+  const Scenario scenario;
+  RestRun run;
+  double t = kFrameInterval;
+  for (; t <= scenario.rest_end + 1e-9; t += kFrameInterval) run.frame(scenario, t);
+  ASSERT_TRUE(run.rest_pose.pose());
+  const Eigen::Vector3d at_rest = run.rest_pose.pose()->p;
+  // The next frame's samples bridge a gap (interpolated ends, MeasurementBuffer): they are not
+  // motion the IMU measured.
+  std::vector<ImuSample> bridged = scenario.interval(t);
+  for (ImuSample& s : bridged) {
+    s.bridged_gap = 0.6;
+    s.acc += Eigen::Vector3d(1.0, 0.0, 0.0);  // an interpolation between vibrating ends
+  }
+  run.standstill.addFrame(t, bridged, scenario.points(t));
+  run.rest_pose.addFrame(t, bridged, run.standstill);
+  EXPECT_FALSE(run.rest_pose.pose()) << "published across an IMU gap";
+  t += kFrameInterval;
+  run.frame(scenario, t);
+  EXPECT_FALSE(run.rest_pose.pose()) << "dead reckoning resumed after an IMU gap";
+  const RestStartPose::Prediction& held = run.rest_pose.predictions().back();
+  EXPECT_TRUE(std::isinf(held.position_variance));
+  EXPECT_LT((held.state.p - at_rest).norm(), 1e-12);
+}
+
 TEST(RestStartPose, NoPoseForAStartInMotion) {
   Scenario scenario;
   scenario.rest_end = -1.0;

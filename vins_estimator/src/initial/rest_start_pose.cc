@@ -135,18 +135,27 @@ void RestStartPose::addFrame(double timestamp, const std::vector<ImuSample>& imu
                              const StandstillDetector& standstill) {
   // Time went back: a new stream.
   if (previous_frame_time_ && timestamp < *previous_frame_time_) reset();
+  // A gap in the IMU stream, bridged by interpolating its ends, says nothing of what the platform
+  // did meanwhile: neither the dead reckoning nor the tilt may use it (left out, the propagator
+  // sees the gap and drops its state), and the rest cannot be trusted across it.
+  bool bridged = false;
   for (const ImuSample& sample : imu) {
+    if (sample.bridged_gap > 0.0) {
+      bridged = true;
+      continue;
+    }
     propagator_.addImu(sample);
     const bool usable = std::isfinite(sample.t) && sample.acc.allFinite();
     if (usable && (recent_.empty() || sample.t > recent_.back().t)) recent_.push_back(sample);
   }
+  if (bridged) reckoning_ = false;
   while (!recent_.empty() && recent_.front().t < timestamp - options_.tilt_window - 1.0) {
     recent_.pop_front();
   }
   double position_variance = std::numeric_limits<double>::infinity();
   std::optional<Covariance> covariance;
-  const bool at_rest =
-      standstill.atRest() && standstill.restDuration() >= options_.min_rest_duration;
+  const bool at_rest = !bridged && standstill.atRest() &&
+                       standstill.restDuration() >= options_.min_rest_duration;
   // Up to the previous frame: the newest interval may already hold the first motion, which the
   // detector sees only a frame later.
   const double tilt_end = previous_frame_time_.value_or(timestamp);

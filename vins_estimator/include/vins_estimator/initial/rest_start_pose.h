@@ -69,7 +69,9 @@ class RestStartPose {
                 const RestStartPoseOptions& options = RestStartPoseOptions());
 
   // One frame at `timestamp` (IMU clock) with the IMU samples since the previous frame, after
-  // `standstill` has seen it. A timestamp older than the newest frame starts over (a new stream).
+  // `standstill` has seen it. A timestamp older than the newest frame starts over (a new stream);
+  // bridged samples (an IMU gap) end the dead reckoning: the position is held and nothing is
+  // published until the next rest.
   void addFrame(double timestamp, const std::vector<ImuSample>& imu,
                 const StandstillDetector& standstill);
   void reset();
