@@ -522,13 +522,8 @@ bool Estimator::Impl::restPoseInitializationReady(double t) const {
     return false;
   }
   for (int i = 0; i <= window_.newest(); ++i) {
-    const double stamp = window_.frame(i).timestamp;
-    const auto& predictions = rest_pose_.predictions();
-    const bool predicted = std::any_of(
-        predictions.begin(), predictions.end(), [&](const RestStartPose::Prediction& p) {
-          return std::abs(p.timestamp - stamp) <= 1e-6 && std::isfinite(p.position_variance);
-        });
-    if (!predicted) return false;
+    const RestStartPose::Prediction* p = rest_pose_.predictionAt(window_.frame(i).timestamp);
+    if (!p || !std::isfinite(p->position_variance)) return false;
   }
   return true;
 }
@@ -536,10 +531,9 @@ bool Estimator::Impl::restPoseInitializationReady(double t) const {
 std::string Estimator::Impl::initializeFromRestPose() {
   for (int k = 0; k <= window_.newest(); ++k) {
     BodyState& f = window_.frame(k);
-    for (const RestStartPose::Prediction& p : rest_pose_.predictions()) {
-      if (std::abs(p.timestamp - f.timestamp) > 1e-6) continue;
+    if (const RestStartPose::Prediction* p = rest_pose_.predictionAt(f.timestamp)) {
       const double timestamp = f.timestamp;
-      f = p.state;
+      f = p->state;
       f.timestamp = timestamp;
     }
     if (k > 0) {

@@ -61,6 +61,13 @@ void RestStartPose::reset() {
   predictions_.clear();
 }
 
+const RestStartPose::Prediction* RestStartPose::predictionAt(double timestamp) const {
+  for (const Prediction& p : predictions_) {
+    if (std::abs(p.timestamp - timestamp) <= 1e-6) return &p;
+  }
+  return nullptr;
+}
+
 RestStartPose::SpecificForce RestStartPose::recentSpecificForce(double from, double to) const {
   SpecificForce out;
   for (const ImuSample& sample : recent_) {

@@ -87,6 +87,8 @@ class RestStartPose {
   // The state predicted for each recent frame, for placing the initialized window in this frame.
   // At most kPredictions.
   const std::deque<Prediction>& predictions() const { return predictions_; }
+  // The prediction for the frame at `timestamp` (within 1 us), if one was made.
+  const Prediction* predictionAt(double timestamp) const;
 
   static constexpr size_t kPredictions = 64;
 
