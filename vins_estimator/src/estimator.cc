@@ -63,10 +63,11 @@ constexpr double kMaxInitializationGravityChangeDeg = 3.0;
 constexpr int kMinStaticInitializationFrames = 3;
 // After a start at rest, vision initializes 0.5-2 s after the platform starts to move when the
 // images are good. When it has not this long (s) after the rest ended (blur, dark or bare
-// images keep the visual alignment refusing), the window starts from the rest pose's dead
-// reckoning instead, whose position is still good to centimetres (RestStartPose), and its own
-// vision takes over from there as after a static initialization; waiting longer would leave
-// the published rest pose and the later trajectory in two unrelated frames.
+// images keep the visual alignment refusing), the window started at rest alongside
+// (Impl::started_at_rest_, a static initialization) takes over; without one (it needs the
+// camera-IMU rotation), the window starts from the rest pose's dead reckoning, whose position
+// is still good to centimetres (RestStartPose). Waiting longer would leave the published rest
+// pose and the later trajectory in two unrelated frames.
 constexpr double kRestPoseVisionWait = 2.5;
 // While frames at rest are in the window, a feature enters the optimization only once its
 // observing cameras subtend this angle at it (~12 px of parallax at a 460 px focal length, the
@@ -167,6 +168,18 @@ class Estimator::Impl {
   std::optional<RelocalizationResult> relocalization_result_;
   std::optional<StateCovariance> latest_covariance_;
   SolvedCallback on_solved_;
+
+  // With publish_rest_pose: a second window fed the same measurements that initializes at rest
+  // (static initialization) and never visually. The visual initialization stays the first
+  // choice; when it has not succeeded kRestPoseVisionWait after the rest ended (blur, dark or bare
+  // images), this window, which has tracked the motion since the rest with its own vision and
+  // IMU, takes over (Estimator::process) instead of a window started from the dead reckoning.
+  // Dropped once this estimator initializes.
+  std::unique_ptr<Impl> started_at_rest_;
+  bool visual_initialization_ = true;  // false in started_at_rest_
+
+  // started_at_rest_ is initialized and vision is late (see above) for a frame at IMU time t.
+  bool startedAtRestTakesOver(double t) const;
 
  private:
   // The solve's relocalization target for the pending request (consumed), if its keyframe is in
@@ -269,6 +282,16 @@ Estimator::Impl::Impl(const EstimatorParams& params)
     t_bc_.setZero();
   }
   features_.setExtrinsicRotation(R_bc_);
+  if (params.publish_rest_pose && !params.static_initialization) {
+    EstimatorParams at_rest = params;
+    at_rest.static_initialization = true;
+    at_rest.publish_rest_pose = false;
+    // The measurements are cut at this estimator's td (held until it initializes), so the window
+    // started at rest holds td too until it takes over.
+    at_rest.estimate_td = false;
+    started_at_rest_ = std::make_unique<Impl>(at_rest);
+    started_at_rest_->visual_initialization_ = false;
+  }
 }
 
 void Estimator::Impl::reset() {
@@ -291,6 +314,7 @@ void Estimator::Impl::reset() {
   relocalization_result_.reset();
   latest_covariance_.reset();
   if (!extrinsic_rotation_known_) extrinsic_calibration_.reset();
+  if (started_at_rest_) started_at_rest_->reset();
 }
 
 Eigen::Vector3d Estimator::Impl::worldPoint(const FeatureTrack& track) const {
@@ -307,6 +331,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   relocalization_result_.reset();
 
   const double t = m.frame.timestamp + td_;
+  if (started_at_rest_) started_at_rest_->process(m);
   if (!initialized_ && anchor_) carryAnchor(m, t);
   if (window_.newest() < 0) {
     window_.startFirstFrame(t);
@@ -361,7 +386,8 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
     if (window_.full()) {
       if (!extrinsic_rotation_known_) {
         report.message = "waiting for the camera-IMU rotation calibration (rotate the sensor)";
-      } else if (t - last_initialization_attempt_ >= kInitializationRetryInterval) {
+      } else if (visual_initialization_ &&
+                 t - last_initialization_attempt_ >= kInitializationRetryInterval) {
         last_initialization_attempt_ = t;
         const InitializationResult init = initializer_.initialize(window_, features_, R_bc_, t_bc_);
         if (init.success) {
@@ -453,6 +479,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
     }
   }
 
+  if (initialized_) started_at_rest_.reset();
   for (const FeatureTrack& track : features_.tracks()) {
     if (track.depth_status == DepthStatus::kOk) ++report.features_in_window;
   }
@@ -514,6 +541,11 @@ std::string Estimator::Impl::initializeAtRest() {
   if (!anchored.empty()) msg << "; " << anchored;
   markTrusted();
   return msg.str();
+}
+
+bool Estimator::Impl::startedAtRestTakesOver(double t) const {
+  return !initialized_ && started_at_rest_ && started_at_rest_->initialized_ &&
+         rest_pose_.started() && t - rest_pose_.restEnd() >= kRestPoseVisionWait;
 }
 
 bool Estimator::Impl::restPoseInitializationReady(double t) const {
@@ -796,7 +828,30 @@ void Estimator::Impl::collectKeyframe() {
 Estimator::Estimator(const EstimatorParams& params) : impl_(std::make_unique<Impl>(params)) {}
 Estimator::~Estimator() = default;
 
-FrameReport Estimator::process(const SynchronizedMeasurement& m) { return impl_->process(m); }
+FrameReport Estimator::process(const SynchronizedMeasurement& m) {
+  const double t = m.frame.timestamp + impl_->td_;
+  if (!impl_->startedAtRestTakesOver(t)) return impl_->process(m);
+  // Vision is late: the window started at rest becomes this estimator, with its parameters.
+  const double rest_end = impl_->rest_pose_.restEnd();
+  std::unique_ptr<Impl> started_at_rest = std::move(impl_->started_at_rest_);
+  started_at_rest->params_ = impl_->params_;
+  started_at_rest->optimizer_.setEstimateTimeOffset(impl_->params_.estimate_td);
+  started_at_rest->visual_initialization_ = true;
+  started_at_rest->on_solved_ = std::move(impl_->on_solved_);
+  started_at_rest->pending_relocalization_ = impl_->pending_relocalization_;
+  impl_ = std::move(started_at_rest);
+  FrameReport report = impl_->process(m);
+  if (report.outcome == FrameOutcome::kTracking) {
+    report.outcome = FrameOutcome::kInitialized;
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "initialized at rest: vision did not initialize within " << kRestPoseVisionWait
+        << " s of the rest's end, the window started at rest takes over ("
+        << t - rest_end << " s after the rest)";
+    report.message = msg.str();
+  }
+  return report;
+}
 void Estimator::setSolvedCallback(SolvedCallback callback) {
   impl_->on_solved_ = std::move(callback);
 }

@@ -10,6 +10,7 @@
 #include <functional>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "simulated_window.h"
@@ -31,21 +32,31 @@ struct Sequence {
   std::vector<Eigen::Vector3d> landmarks;       // world; feature id = index
 };
 
+using Trajectory = std::function<testing::detail::TrajectoryState(double)>;
+
+// Where the landmarks are (world): x in front of the camera, y along the path, z up.
+struct SceneBox {
+  Eigen::Vector3d min, max;
+};
+// 5-9 m in front (world +x), spread along the path: ~150 in view, like the tracker.
+const SceneBox kNearScene{Eigen::Vector3d(5.0, -5.0, -4.0), Eigen::Vector3d(9.0, 12.0, 4.0)};
+// 250-350 m away: a metre of motion is far below a pixel of parallax, so vision cannot give the
+// scale (the visual initialization refuses).
+const SceneBox kFarScene{Eigen::Vector3d(250.0, -200.0, -150.0),
+                         Eigen::Vector3d(350.0, 200.0, 150.0)};
+
 // `camera_delay`: image stamps lag the IMU clock by this much (s), i.e. the true td = -delay.
-Sequence simulateSequence(double duration, unsigned seed, double camera_delay = 0.0,
-                          double rotation_amplitude_deg = 10.0) {
-  SimulationOptions motion;  // the initialization tests' trajectory, run for longer
-  motion.drift_velocity = Eigen::Vector3d(0.0, 0.25, 0.05);
-  motion.rotation_amplitude_deg = rotation_amplitude_deg;
+Sequence simulateSequence(double duration, unsigned seed, const Trajectory& trajectory,
+                          const SceneBox& scene, double camera_delay = 0.0) {
   Eigen::Matrix3d R_bc;
   Eigen::Vector3d t_bc;
   testing::eurocExtrinsic(&R_bc, &t_bc);
   std::mt19937 rng(seed);
   std::normal_distribution<double> unit(0.0, 1.0);
 
-  // Landmarks 5-9 m in front (world +x), spread along the path: ~150 in view, like the tracker.
   std::vector<Eigen::Vector3d> landmarks;
-  std::uniform_real_distribution<double> depth(5.0, 9.0), lateral(-5.0, 12.0), height(-4.0, 4.0);
+  std::uniform_real_distribution<double> depth(scene.min.x(), scene.max.x()),
+      lateral(scene.min.y(), scene.max.y()), height(scene.min.z(), scene.max.z());
   for (int i = 0; i < 300; ++i) landmarks.emplace_back(depth(rng), lateral(rng), height(rng));
 
   Sequence seq;
@@ -54,7 +65,7 @@ Sequence simulateSequence(double duration, unsigned seed, double camera_delay = 
   const double acc_sigma = 2.0e-3 * std::sqrt(imu_rate), gyr_sigma = 1.7e-4 * std::sqrt(imu_rate);
   for (int k = 0; k <= static_cast<int>(duration * imu_rate); ++k) {
     const double t = k / imu_rate;
-    const auto s = testing::detail::trajectoryAt(motion, t);
+    const auto s = trajectory(t);
     ImuSample sample;
     sample.t = 100.0 + t;
     sample.acc = s.R_wb.transpose() * (s.a + Eigen::Vector3d(0, 0, g)) + acc_bias;
@@ -69,7 +80,7 @@ Sequence simulateSequence(double duration, unsigned seed, double camera_delay = 
   std::vector<Eigen::Vector2d> previous(landmarks.size(), Eigen::Vector2d::Constant(NAN));
   for (int f = 0; f <= static_cast<int>(duration * frame_rate) - 1; ++f) {
     const double t = f / frame_rate + 0.0025;  // between IMU samples, as a real camera
-    const auto s = testing::detail::trajectoryAt(motion, t);
+    const auto s = trajectory(t);
     const Eigen::Matrix3d R_wc = s.R_wb * R_bc;
     const Eigen::Vector3d p_wc = s.p + s.R_wb * t_bc;
     FeatureFrame frame;
@@ -99,6 +110,36 @@ Sequence simulateSequence(double duration, unsigned seed, double camera_delay = 
   return seq;
 }
 
+// The initialization tests' trajectory, run for longer, in front of the near scene.
+Sequence simulateSequence(double duration, unsigned seed, double camera_delay = 0.0,
+                          double rotation_amplitude_deg = 10.0) {
+  SimulationOptions motion;
+  motion.drift_velocity = Eigen::Vector3d(0.0, 0.25, 0.05);
+  motion.rotation_amplitude_deg = rotation_amplitude_deg;
+  return simulateSequence(
+      duration, seed, [motion](double t) { return testing::detail::trajectoryAt(motion, t); },
+      kNearScene, camera_delay);
+}
+
+// At rest until `rest`, then moving smoothly from zero velocity (along the path and up, turning
+// about the vertical).
+testing::detail::TrajectoryState restThenMotion(double rest, double t) {
+  const double u = std::max(0.0, t - rest), w = 2.0 * M_PI * 0.4;
+  const double A = 0.6, B = 0.2, yaw_amplitude = 0.3;
+  testing::detail::TrajectoryState s;
+  s.p = Eigen::Vector3d(0.0, A * (1.0 - std::cos(w * u)), B * (1.0 - std::cos(1.3 * w * u)));
+  s.v = Eigen::Vector3d(0.0, A * w * std::sin(w * u), B * 1.3 * w * std::sin(1.3 * w * u));
+  s.a = u > 0.0 ? Eigen::Vector3d(0.0, A * w * w * std::cos(w * u),
+                                  B * 1.69 * w * w * std::cos(1.3 * w * u))
+                : Eigen::Vector3d::Zero();
+  const double yaw = yaw_amplitude * (1.0 - std::cos(w * u));
+  const double yaw_rate = yaw_amplitude * w * std::sin(w * u);
+  s.R_wb = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+           testing::detail::nominalAttitude();
+  s.omega_b = s.R_wb.transpose() * Eigen::Vector3d(0.0, 0.0, yaw_rate);
+  return s;
+}
+
 EstimatorParams simulationParams() {
   EstimatorParams p;
   testing::eurocExtrinsic(&p.R_bc, &p.t_bc);
@@ -126,6 +167,7 @@ struct RunResult {
   Eigen::Matrix3d R_bc = Eigen::Matrix3d::Identity();
   double td = 0.0;
   int initialized_frame = -1;
+  std::string initialization_message;
   int failure_resets = 0;
   std::vector<Eigen::Vector3d> estimate, truth;
   std::vector<size_t> frames;  // the frame index of each estimate
@@ -159,6 +201,7 @@ RunResult run(const Sequence& seq, const EstimatorParams& params, int reset_at_f
       if (report.outcome == FrameOutcome::kFailureReset) ++result.failure_resets;
       if (report.outcome == FrameOutcome::kInitialized && result.initialized_frame < 0) {
         result.initialized_frame = static_cast<int>(f);
+        result.initialization_message = report.message;
         std::printf("  initialized at frame %zu: %s\n", f, report.message.c_str());
       }
       if (report.outcome == FrameOutcome::kTracking) {
@@ -264,6 +307,58 @@ TEST(EstimatorSimulated, ResetContinuesTheTrajectory) {
   EXPECT_LE(untracked, 30u);
   EXPECT_LT(excess, 0.1);
   EXPECT_LT(ate, 0.05);
+}
+
+// A start at rest where vision cannot initialize (every landmark 250-350 m away): the pose from
+// the rest comes at once, and once vision is 2.5 s late the window started at rest (a static
+// initialization run alongside) takes over, continuing the published trajectory.
+TEST(EstimatorSimulated, WindowStartedAtRestTakesOverWhenVisionIsLate) {
+  const double rest = 1.5;
+  const Sequence seq = simulateSequence(
+      7.0, 13, [rest](double t) { return restThenMotion(rest, t); }, kFarScene);
+  std::vector<Eigen::Vector3d> published, truth;
+  int first_pose_frame = -1;
+  const RunResult r = run(seq, simulationParams(), -1, [&](size_t f, Estimator& estimator) {
+    if (!estimator.hasPose()) return;
+    if (first_pose_frame < 0) first_pose_frame = static_cast<int>(f);
+    published.push_back(estimator.latestState().p);
+    truth.push_back(seq.true_positions[f]);
+  });
+  ASSERT_GE(first_pose_frame, 0) << "no pose from the rest";
+  ASSERT_GE(r.initialized_frame, 0) << "never initialized";
+  const double takeover_after_rest = seq.frames[r.initialized_frame].timestamp - 100.0 - rest;
+  // The estimator's world (origin and yaw at the rest) differs from the simulation's by a rigid
+  // motion: the steps between published poses are compared in the simulation's frame.
+  Eigen::Matrix3Xd est(3, published.size()), gt(3, truth.size());
+  for (size_t i = 0; i < published.size(); ++i) {
+    est.col(i) = published[i];
+    gt.col(i) = truth[i];
+  }
+  const Eigen::Matrix3d R_align =
+      Eigen::umeyama(est, gt, /*with_scaling=*/false).topLeftCorner<3, 3>();
+  double largest_excess = 0.0;
+  for (size_t i = 1; i < published.size(); ++i) {
+    const Eigen::Vector3d step = R_align * (published[i] - published[i - 1]);
+    largest_excess = std::max(largest_excess, (step - (truth[i] - truth[i - 1])).norm());
+  }
+  const double ate = rigidAlignedRmse(published, truth);
+  std::printf("  figure: first pose after %.1f s (threshold 0.5)\n", first_pose_frame / 10.0);
+  std::printf("  figure: window taken over %.2f s after the rest (threshold 2.5-2.8)\n",
+              takeover_after_rest);
+  std::printf("  figure: largest step beyond the true motion = %.4f m (threshold 0.05)\n",
+              largest_excess);
+  std::printf("  figure: ATE RMSE of the %zu published poses = %.4f m (threshold 0.1)\n",
+              published.size(), ate);
+  EXPECT_LE(first_pose_frame, 5);
+  EXPECT_NE(r.initialization_message.find("window started at rest takes over"),
+            std::string::npos)
+      << r.initialization_message;
+  EXPECT_GE(takeover_after_rest, 2.5 - 1e-6);
+  EXPECT_LE(takeover_after_rest, 2.8);
+  EXPECT_LT(largest_excess, 0.05);
+  // 5.5 s on the IMU alone (no feature gains parallax), with 0.05 m/s^2 of accelerometer bias.
+  EXPECT_LT(ate, 0.1);
+  EXPECT_EQ(r.failure_resets, 0);
 }
 
 TEST(EstimatorSimulated, CalibratesExtrinsicRotation) {

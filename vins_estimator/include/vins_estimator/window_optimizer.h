@@ -122,6 +122,9 @@ class WindowOptimizer {
 
   // Forgets the prior (estimator reset).
   void clearPrior();
+  // Starts or stops estimating td from the next solve on (a prior holds td only if it was
+  // estimated when the prior was made).
+  void setEstimateTimeOffset(bool estimate) { options_.estimate_td = estimate; }
 
  private:
   // The visual factor of feature observations i (first) and j, for the configured residual.
