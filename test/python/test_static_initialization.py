@@ -3,7 +3,8 @@ rests for ~3 s before it moves, run through vins_offline three ways: the visual 
 (publish_rest_pose 0, the original's behaviour), the default (the pose from the rest published
 until the visual start, which continues it) and static_initialization 1 (the window starts at
 rest). The visual start has to wait for the motion; the other two publish from the rest, hold
-still while at rest and stay as accurate; the default's hand-over to vision is continuous.
+still while at rest and stay as accurate; the default publishes without a pause and its
+hand-over to vision is continuous.
 Measured (AMD EPYC VM): first pose 4.2 / 0.5 / 0.5 s after the bag start; SE3 ATE figures are
 printed by the test."""
 import os
@@ -27,6 +28,9 @@ MAX_STATIC_ATE_M = 0.012   # ~2.4x the measured 0.0051 m
 # Between two output poses, the estimate may move this much more than the ground truth did
 # (the issue's continuity bound for a hand-over to a refined state).
 MAX_OUTPUT_STEP_M = 0.05
+# Longest time between output poses from the first one on: frames come at 10 Hz; the window
+# started at rest is published from the motion's start until vision initializes (no pause).
+MAX_OUTPUT_PAUSE_S = 0.25
 
 
 @pytest.fixture(scope="module")
@@ -80,6 +84,11 @@ def largest_step_beyond_truth(csv, ground_truth_tum):
     return float(np.max(est_step - true_step))
 
 
+def longest_pause(csv):
+    t = np.loadtxt(csv, delimiter=",", usecols=(0,)) * 1e-9
+    return float(np.max(np.diff(t)))
+
+
 def test_a_start_at_rest_is_immediate_still_and_accurate(bag, tmp_path):
     runs = {name: run_offline(bag, tmp_path, name, keys) for name, keys in (
         ("visual", {"publish_rest_pose": 0}),
@@ -104,6 +113,10 @@ def test_a_start_at_rest_is_immediate_still_and_accurate(bag, tmp_path):
     figure("default: largest output step beyond the true motion, m", f"{step:.4f}",
            f"<= {MAX_OUTPUT_STEP_M}")
     assert step <= MAX_OUTPUT_STEP_M
+    pause = longest_pause(runs["default"][2])
+    figure("default: longest time between output poses, s", f"{pause:.2f}",
+           f"<= {MAX_OUTPUT_PAUSE_S}")
+    assert pause <= MAX_OUTPUT_PAUSE_S
 
     ground_truth = read_trajectory(str(bag / "groundtruth.tum"), "tum")
     ates = {name: evaluate(ground_truth, read_trajectory(run[2], "vins")).report["ate_se3_rmse"]

@@ -181,6 +181,15 @@ class Estimator::Impl {
   // started_at_rest_ is initialized and vision is late (see above) for a frame at IMU time t.
   bool startedAtRestTakesOver(double t) const;
 
+  // What is published before this window initializes: the pose at rest, and once the platform
+  // moves the newest state of the window started at rest (its own vision and IMU since the rest),
+  // or while that has not initialized the rest pose's dead reckoning.
+  struct PoseBeforeInitialization {
+    BodyState state;
+    std::optional<StateCovariance> covariance;
+  };
+  std::optional<PoseBeforeInitialization> poseBeforeInitialization() const;
+
  private:
   // The solve's relocalization target for the pending request (consumed), if its keyframe is in
   // the window.
@@ -198,8 +207,9 @@ class Estimator::Impl {
            !anchor_;
   }
   // Places an initialization in the frame of the pose published from the rest (the anchor), and
-  // says how far that moved the output. Empty when there was no such pose.
-  std::string continueRestPose();
+  // says how far that moved the output from `published_before` (what this frame would have
+  // published before). Empty when there was no such pose.
+  std::string continueRestPose(const std::optional<BodyState>& published_before);
   // Vision is late after a start at rest (kRestPoseVisionWait) and the rest pose predicts every
   // window frame.
   bool restPoseInitializationReady(double t) const;
@@ -389,6 +399,8 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
       } else if (visual_initialization_ &&
                  t - last_initialization_attempt_ >= kInitializationRetryInterval) {
         last_initialization_attempt_ = t;
+        std::optional<BodyState> published_before;
+        if (const auto pose = poseBeforeInitialization()) published_before = pose->state;
         const InitializationResult init = initializer_.initialize(window_, features_, R_bc_, t_bc_);
         if (init.success) {
           initialized_ = true;
@@ -422,7 +434,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
           } else {
             report.outcome = FrameOutcome::kInitialized;
             const Eigen::Matrix3d R_before_anchor = window_.frame(window_.newest()).R;
-            std::string anchored = continueRestPose();
+            std::string anchored = continueRestPose(published_before);
             if (anchored.empty()) anchored = applyAnchor();
             if (!anchored.empty()) msg << "; " << anchored;
             report.message = "initialized: " + msg.str();
@@ -445,8 +457,10 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
         markTrusted();
       }
     }
-    if (!initialized_ && rest_pose_.pose() && on_solved_) {
-      on_solved_(*rest_pose_.pose(), rest_pose_.covariance());
+    if (on_solved_) {
+      if (const std::optional<PoseBeforeInitialization> pose = poseBeforeInitialization()) {
+        on_solved_(pose->state, pose->covariance);
+      }
     }
   } else {
     triangulateFeatures();
@@ -541,6 +555,21 @@ std::string Estimator::Impl::initializeAtRest() {
   if (!anchored.empty()) msg << "; " << anchored;
   markTrusted();
   return msg.str();
+}
+
+std::optional<Estimator::Impl::PoseBeforeInitialization>
+Estimator::Impl::poseBeforeInitialization() const {
+  if (initialized_ || !rest_pose_.started()) return std::nullopt;
+  const bool moving = window_.newest() >= 0 &&
+                      window_.frame(window_.newest()).timestamp > rest_pose_.restEnd() + 1e-6;
+  if (moving && started_at_rest_ && started_at_rest_->initialized_ &&
+      started_at_rest_->window_.newest() >= 0) {
+    const SlidingWindow& window = started_at_rest_->window_;
+    return PoseBeforeInitialization{window.frame(window.newest()),
+                                    started_at_rest_->latest_covariance_};
+  }
+  if (!rest_pose_.pose()) return std::nullopt;
+  return PoseBeforeInitialization{*rest_pose_.pose(), rest_pose_.covariance()};
 }
 
 bool Estimator::Impl::startedAtRestTakesOver(double t) const {
@@ -639,9 +668,9 @@ void Estimator::Impl::carryAnchor(const SynchronizedMeasurement& m, double t) {
   if (anchor_->at_frames.size() > kAnchorPoses) anchor_->at_frames.pop_front();
 }
 
-std::string Estimator::Impl::continueRestPose() {
+std::string Estimator::Impl::continueRestPose(const std::optional<BodyState>& published_before) {
   if (!rest_pose_.started() || anchor_) return "";
-  const std::optional<BodyState> published = rest_pose_.pose();
+  const std::optional<BodyState>& published = published_before;
   const auto anchorFromRest = [&](bool weighted) {
     ContinuityAnchor anchor{rest_pose_.predictions().back().state, rest_pose_.restEnd(), {},
                             "the pose published from the rest"};
@@ -868,18 +897,21 @@ void Estimator::restartTracks() {
 bool Estimator::initialized() const { return impl_->initialized_; }
 
 bool Estimator::hasPose() const {
-  return impl_->initialized_ || impl_->rest_pose_.pose().has_value();
+  return impl_->initialized_ || impl_->poseBeforeInitialization().has_value();
 }
 
 BodyState Estimator::latestState() const {
-  if (!impl_->initialized_ && impl_->rest_pose_.pose()) return *impl_->rest_pose_.pose();
+  if (!impl_->initialized_) {
+    if (const auto pose = impl_->poseBeforeInitialization()) return pose->state;
+  }
   if (impl_->window_.newest() < 0) return BodyState();
   return impl_->window_.frame(impl_->window_.newest());
 }
 
 std::optional<StateCovariance> Estimator::latestCovariance() const {
   if (impl_->initialized_) return impl_->latest_covariance_;
-  return impl_->rest_pose_.covariance();
+  if (const auto pose = impl_->poseBeforeInitialization()) return pose->covariance;
+  return std::nullopt;
 }
 
 std::vector<BodyState> Estimator::windowStates() const {

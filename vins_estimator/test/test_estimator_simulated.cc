@@ -310,17 +310,22 @@ TEST(EstimatorSimulated, ResetContinuesTheTrajectory) {
 }
 
 // A start at rest where vision cannot initialize (every landmark 250-350 m away): the pose from
-// the rest comes at once, and once vision is 2.5 s late the window started at rest (a static
-// initialization run alongside) takes over, continuing the published trajectory.
+// the rest comes at once, then (once moving) the state of the window started at rest (a static
+// initialization run alongside), and once vision is 2.5 s late that window takes over,
+// continuing the published trajectory.
 TEST(EstimatorSimulated, WindowStartedAtRestTakesOverWhenVisionIsLate) {
   const double rest = 1.5;
   const Sequence seq = simulateSequence(
       7.0, 13, [rest](double t) { return restThenMotion(rest, t); }, kFarScene);
   std::vector<Eigen::Vector3d> published, truth;
-  int first_pose_frame = -1;
+  int first_pose_frame = -1, last_pose_frame = -1, longest_pause = 0;
   const RunResult r = run(seq, simulationParams(), -1, [&](size_t f, Estimator& estimator) {
     if (!estimator.hasPose()) return;
     if (first_pose_frame < 0) first_pose_frame = static_cast<int>(f);
+    if (last_pose_frame >= 0) {
+      longest_pause = std::max(longest_pause, static_cast<int>(f) - last_pose_frame);
+    }
+    last_pose_frame = static_cast<int>(f);
     published.push_back(estimator.latestState().p);
     truth.push_back(seq.true_positions[f]);
   });
@@ -345,6 +350,8 @@ TEST(EstimatorSimulated, WindowStartedAtRestTakesOverWhenVisionIsLate) {
   std::printf("  figure: first pose after %.1f s (threshold 0.5)\n", first_pose_frame / 10.0);
   std::printf("  figure: window taken over %.2f s after the rest (threshold 2.5-2.8)\n",
               takeover_after_rest);
+  std::printf("  figure: longest time between published poses = %.1f s (threshold 0.1)\n",
+              longest_pause / 10.0);
   std::printf("  figure: largest step beyond the true motion = %.4f m (threshold 0.05)\n",
               largest_excess);
   std::printf("  figure: ATE RMSE of the %zu published poses = %.4f m (threshold 0.1)\n",
@@ -355,6 +362,8 @@ TEST(EstimatorSimulated, WindowStartedAtRestTakesOverWhenVisionIsLate) {
       << r.initialization_message;
   EXPECT_GE(takeover_after_rest, 2.5 - 1e-6);
   EXPECT_LE(takeover_after_rest, 2.8);
+  // Once moving, the window started at rest is published until it takes over: no pause.
+  EXPECT_EQ(longest_pause, 1);
   EXPECT_LT(largest_excess, 0.05);
   // 5.5 s on the IMU alone (no feature gains parallax), with 0.05 m/s^2 of accelerometer bias.
   EXPECT_LT(ate, 0.1);
