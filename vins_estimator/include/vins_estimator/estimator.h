@@ -56,7 +56,7 @@ class Estimator {
   // The window is initialized (visual-inertial state).
   bool initialized() const;
   // There is a pose to publish for the newest frame: initialized(), or before that a start at
-  // rest (publish_rest_pose: the pose at rest, then its IMU dead reckoning for a short while).
+  // rest (publish_rest_pose: the pose at rest, then the state of a window started at rest).
   bool hasPose() const;
   // The newest frame's state (valid when hasPose()).
   BodyState latestState() const;

@@ -87,9 +87,10 @@ struct EstimatorParams {
   double static_initialization_duration = 0.3;  // s
   // publish_rest_pose (optional, default 1; ignored with static_initialization): before the first
   // initialization a start at rest publishes its pose (world origin, yaw zero, tilt from gravity,
-  // initial/rest_start_pose.h) from static_initialization_duration seconds at rest, then its IMU
-  // dead reckoning for up to 1 s once it moves; vision initializes at the motion as with 0 and
-  // continues that trajectory. 0 publishes nothing before initialization, as the original.
+  // initial/rest_start_pose.h) from static_initialization_duration seconds at rest, then, once it
+  // moves, the state of a window started at rest kept alongside; vision initializes at the motion
+  // as with 0 and continues that trajectory (if it has not 2.5 s after the rest, the window
+  // started at rest takes over). 0 publishes nothing before initialization, as the original.
   bool publish_rest_pose = true;
 
   OutputFrames frames;

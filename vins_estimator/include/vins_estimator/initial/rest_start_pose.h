@@ -32,9 +32,10 @@ struct RestStartPoseOptions {
   // 0.4 deg over its 2.5 s of rest), too slowly for the rest detection, and the motion starts from
   // the newest tilt, not the mean one (0.3 deg off is 0.05 m/s^2, 2.5 cm after 1 s).
   double tilt_window = 0.5;
-  // Dead-reckoned poses are published for this long (s) after the rest ends; later the output
-  // falls back to attitude only until vision initializes (0.5-2 s after the rest ends on the
-  // EuRoC trajectories). On those the dead reckoning is off by 1-2 cm after 1 s: what is left of
+  // Dead-reckoned poses are given for this long (s) after the rest ends (the estimator publishes
+  // them only when it has no window started at rest, which tracks the motion better); later the
+  // output falls back to attitude only until vision initializes (0.5-2 s after the rest ends on
+  // the EuRoC trajectories). On those the dead reckoning is off by 1-2 cm after 1 s: what is left of
   // the tilt and the gyro bias (a platform settling on the ground turns too slowly for the rest
   // detection, and that rate ends up in the gyro bias), growing with t^2 to t^3.
   double max_dead_reckoning = 1.0;
