@@ -217,14 +217,15 @@ std::vector<HealthStatus> HealthMonitor::report(double now) const {
                    " for " + fixed(now - uninitialized_since_, 1) + " s" +
                    (init_message_.empty() ? "" : ": " + init_message_);
     if (rest_pose_) {
-      init.message += "; publishing the pose from the rest (IMU only until vision initializes)";
+      init.message +=
+          "; publishing the pose from the rest (a window started at rest until vision initializes)";
     } else if (attitude_only_) {
       init.message += "; imu_propagate: attitude only (position and yaw unknown)";
     }
   }
   init.values = {{"initialized", initialized_ ? "yes" : "no"},
                  {"output", initialized_     ? "visual-inertial state"
-                            : rest_pose_     ? "pose from the rest (IMU; vision not initialized)"
+                            : rest_pose_     ? "pose from the rest (vision not initialized)"
                             : attitude_only_ ? "attitude only (IMU; position and yaw unknown)"
                                              : "none"},
                  {"initializations", std::to_string(initializations_)},
