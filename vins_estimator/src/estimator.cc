@@ -69,6 +69,11 @@ constexpr int kMinStaticInitializationFrames = 3;
 // is still good to centimetres (RestStartPose). Waiting longer would leave the published rest
 // pose and the later trajectory in two unrelated frames.
 constexpr double kRestPoseVisionWait = 2.5;
+// The window started at rest is published after the rest, and takes over, only while its own
+// vision holds it: this many features with a depth (a platform still at rest, or a scene vision
+// cannot resolve, leaves it on the IMU alone, which is published for RestStartPose's
+// max_dead_reckoning at most).
+constexpr int kMinStartedAtRestFeatures = 20;
 // While frames at rest are in the window, a feature enters the optimization only once its
 // observing cameras subtend this angle at it (~12 px of parallax at a 460 px focal length, the
 // keyframe parallax): before that its depth is unobservable.
@@ -98,6 +103,12 @@ InitializationChange initializationChange(const std::vector<BodyState>& aligned,
   }
   if (aligned_length > 0.0) change.scale = solved_length / aligned_length - 1.0;
   return change;
+}
+
+// Some interval of `imu` lies in a gap of the stream, bridged by interpolation.
+bool bridgesImuGap(const std::vector<ImuSample>& imu) {
+  return std::any_of(imu.begin(), imu.end(),
+                     [](const ImuSample& sample) { return sample.bridged_gap > 0.0; });
 }
 
 double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
@@ -180,6 +191,8 @@ class Estimator::Impl {
 
   // started_at_rest_ is initialized and vision is late (see above) for a frame at IMU time t.
   bool startedAtRestTakesOver(double t) const;
+  // Features with a depth in the window.
+  int featuresWithDepth() const;
 
   // What is published before this window initializes: the pose at rest, and once the platform
   // moves the newest state of the window started at rest (its own vision and IMU since the rest),
@@ -341,6 +354,11 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   relocalization_result_.reset();
 
   const double t = m.frame.timestamp + td_;
+  if (started_at_rest_ && bridgesImuGap(m.imu)) {
+    // A gap in the IMU, bridged by interpolation, moves a window with nothing else to hold it
+    // (at rest no feature has parallax): the rest pose holds its position, this window goes.
+    started_at_rest_.reset();
+  }
   if (started_at_rest_) started_at_rest_->process(m);
   if (!initialized_ && anchor_) carryAnchor(m, t);
   if (window_.newest() < 0) {
@@ -494,9 +512,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   }
 
   if (initialized_) started_at_rest_.reset();
-  for (const FeatureTrack& track : features_.tracks()) {
-    if (track.depth_status == DepthStatus::kOk) ++report.features_in_window;
-  }
+  report.features_in_window = featuresWithDepth();
   report.total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return report;
@@ -557,13 +573,22 @@ std::string Estimator::Impl::initializeAtRest() {
   return msg.str();
 }
 
+int Estimator::Impl::featuresWithDepth() const {
+  int count = 0;
+  for (const FeatureTrack& track : features_.tracks()) {
+    if (track.depth_status == DepthStatus::kOk) ++count;
+  }
+  return count;
+}
+
 std::optional<Estimator::Impl::PoseBeforeInitialization>
 Estimator::Impl::poseBeforeInitialization() const {
-  if (initialized_ || !rest_pose_.started()) return std::nullopt;
-  const bool moving = window_.newest() >= 0 &&
-                      window_.frame(window_.newest()).timestamp > rest_pose_.restEnd() + 1e-6;
-  if (moving && started_at_rest_ && started_at_rest_->initialized_ &&
-      started_at_rest_->window_.newest() >= 0) {
+  if (initialized_ || !rest_pose_.started() || window_.newest() < 0) return std::nullopt;
+  const double since_rest = window_.frame(window_.newest()).timestamp - rest_pose_.restEnd();
+  if (since_rest > 1e-6 && started_at_rest_ && started_at_rest_->initialized_ &&
+      started_at_rest_->window_.newest() >= 0 &&
+      (since_rest <= restStartPoseOptions(params_).max_dead_reckoning ||
+       started_at_rest_->featuresWithDepth() >= kMinStartedAtRestFeatures)) {
     const SlidingWindow& window = started_at_rest_->window_;
     return PoseBeforeInitialization{window.frame(window.newest()),
                                     started_at_rest_->latest_covariance_};
@@ -574,7 +599,8 @@ Estimator::Impl::poseBeforeInitialization() const {
 
 bool Estimator::Impl::startedAtRestTakesOver(double t) const {
   return !initialized_ && started_at_rest_ && started_at_rest_->initialized_ &&
-         rest_pose_.started() && t - rest_pose_.restEnd() >= kRestPoseVisionWait;
+         rest_pose_.started() && t - rest_pose_.restEnd() >= kRestPoseVisionWait &&
+         started_at_rest_->featuresWithDepth() >= kMinStartedAtRestFeatures;
 }
 
 bool Estimator::Impl::restPoseInitializationReady(double t) const {

@@ -37,13 +37,10 @@ using Trajectory = std::function<testing::detail::TrajectoryState(double)>;
 // Where the landmarks are (world): x in front of the camera, y along the path, z up.
 struct SceneBox {
   Eigen::Vector3d min, max;
+  int landmarks = 300;
 };
 // 5-9 m in front (world +x), spread along the path: ~150 in view, like the tracker.
 const SceneBox kNearScene{Eigen::Vector3d(5.0, -5.0, -4.0), Eigen::Vector3d(9.0, 12.0, 4.0)};
-// 250-350 m away: a metre of motion is far below a pixel of parallax, so vision cannot give the
-// scale (the visual initialization refuses).
-const SceneBox kFarScene{Eigen::Vector3d(250.0, -200.0, -150.0),
-                         Eigen::Vector3d(350.0, 200.0, 150.0)};
 
 // `camera_delay`: image stamps lag the IMU clock by this much (s), i.e. the true td = -delay.
 Sequence simulateSequence(double duration, unsigned seed, const Trajectory& trajectory,
@@ -57,7 +54,7 @@ Sequence simulateSequence(double duration, unsigned seed, const Trajectory& traj
   std::vector<Eigen::Vector3d> landmarks;
   std::uniform_real_distribution<double> depth(scene.min.x(), scene.max.x()),
       lateral(scene.min.y(), scene.max.y()), height(scene.min.z(), scene.max.z());
-  for (int i = 0; i < 300; ++i) landmarks.emplace_back(depth(rng), lateral(rng), height(rng));
+  for (int i = 0; i < scene.landmarks; ++i) landmarks.emplace_back(depth(rng), lateral(rng), height(rng));
 
   Sequence seq;
   const double imu_rate = 200.0, frame_rate = 10.0, g = 9.81;
@@ -121,23 +118,26 @@ Sequence simulateSequence(double duration, unsigned seed, double camera_delay = 
       kNearScene, camera_delay);
 }
 
-// At rest until `rest`, then moving smoothly from zero velocity (along the path and up, turning
-// about the vertical).
-testing::detail::TrajectoryState restThenMotion(double rest, double t) {
-  const double u = std::max(0.0, t - rest), w = 2.0 * M_PI * 0.4;
-  const double A = 0.6, B = 0.2, yaw_amplitude = 0.3;
-  testing::detail::TrajectoryState s;
-  s.p = Eigen::Vector3d(0.0, A * (1.0 - std::cos(w * u)), B * (1.0 - std::cos(1.3 * w * u)));
-  s.v = Eigen::Vector3d(0.0, A * w * std::sin(w * u), B * 1.3 * w * std::sin(1.3 * w * u));
-  s.a = u > 0.0 ? Eigen::Vector3d(0.0, A * w * w * std::cos(w * u),
-                                  B * 1.69 * w * w * std::cos(1.3 * w * u))
-                : Eigen::Vector3d::Zero();
+// At rest until `rest`, then speeding up smoothly to a constant velocity within `ramp` seconds
+// (along the path), turning slowly about the vertical.
+testing::detail::TrajectoryState restThenCruise(double rest, double ramp, double t) {
+  const double u = std::max(0.0, t - rest), V = 0.3;  // m/s
+  const double s = std::min(u / ramp, 1.0);
+  testing::detail::TrajectoryState state;
+  const double along = u < ramp ? V * ramp * (s * s * s - 0.5 * s * s * s * s)
+                                : V * ramp * 0.5 + V * (u - ramp);
+  const double speed = V * (3.0 * s * s - 2.0 * s * s * s);
+  const double accel = u < ramp ? V / ramp * (6.0 * s - 6.0 * s * s) : 0.0;
+  state.p = Eigen::Vector3d(0.0, along, 0.0);
+  state.v = Eigen::Vector3d(0.0, speed, 0.0);
+  state.a = Eigen::Vector3d(0.0, accel, 0.0);
+  const double w = 2.0 * M_PI * 0.3, yaw_amplitude = 0.05;
   const double yaw = yaw_amplitude * (1.0 - std::cos(w * u));
   const double yaw_rate = yaw_amplitude * w * std::sin(w * u);
-  s.R_wb = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-           testing::detail::nominalAttitude();
-  s.omega_b = s.R_wb.transpose() * Eigen::Vector3d(0.0, 0.0, yaw_rate);
-  return s;
+  state.R_wb = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+               testing::detail::nominalAttitude();
+  state.omega_b = state.R_wb.transpose() * Eigen::Vector3d(0.0, 0.0, yaw_rate);
+  return state;
 }
 
 EstimatorParams simulationParams() {
@@ -309,14 +309,16 @@ TEST(EstimatorSimulated, ResetContinuesTheTrajectory) {
   EXPECT_LT(ate, 0.05);
 }
 
-// A start at rest where vision cannot initialize (every landmark 250-350 m away): the pose from
-// the rest comes at once, then (once moving) the state of the window started at rest (a static
-// initialization run alongside), and once vision is 2.5 s late that window takes over,
-// continuing the published trajectory.
+// A start at rest where the visual initialization cannot succeed: after 0.5 s of speeding up the
+// platform cruises at a constant velocity, so the visual alignment sees no acceleration to give
+// the scale and refuses. The pose from the rest comes at once, then (once moving) the state of
+// the window started at rest (a static initialization run alongside, which knew the velocity
+// was zero at rest), and once vision is 2.5 s late that window takes over, continuing the
+// published trajectory.
 TEST(EstimatorSimulated, WindowStartedAtRestTakesOverWhenVisionIsLate) {
   const double rest = 1.5;
   const Sequence seq = simulateSequence(
-      7.0, 13, [rest](double t) { return restThenMotion(rest, t); }, kFarScene);
+      7.0, 13, [rest](double t) { return restThenCruise(rest, 0.5, t); }, kNearScene);
   std::vector<Eigen::Vector3d> published, truth;
   int first_pose_frame = -1, last_pose_frame = -1, longest_pause = 0;
   const RunResult r = run(seq, simulationParams(), -1, [&](size_t f, Estimator& estimator) {
@@ -354,7 +356,7 @@ TEST(EstimatorSimulated, WindowStartedAtRestTakesOverWhenVisionIsLate) {
               longest_pause / 10.0);
   std::printf("  figure: largest step beyond the true motion = %.4f m (threshold 0.05)\n",
               largest_excess);
-  std::printf("  figure: ATE RMSE of the %zu published poses = %.4f m (threshold 0.1)\n",
+  std::printf("  figure: ATE RMSE of the %zu published poses = %.4f m (threshold 0.05)\n",
               published.size(), ate);
   EXPECT_LE(first_pose_frame, 5);
   EXPECT_NE(r.initialization_message.find("window started at rest takes over"),
@@ -365,8 +367,7 @@ TEST(EstimatorSimulated, WindowStartedAtRestTakesOverWhenVisionIsLate) {
   // Once moving, the window started at rest is published until it takes over: no pause.
   EXPECT_EQ(longest_pause, 1);
   EXPECT_LT(largest_excess, 0.05);
-  // 5.5 s on the IMU alone (no feature gains parallax), with 0.05 m/s^2 of accelerometer bias.
-  EXPECT_LT(ate, 0.1);
+  EXPECT_LT(ate, 0.05);
   EXPECT_EQ(r.failure_resets, 0);
 }
 
