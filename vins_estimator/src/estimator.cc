@@ -74,6 +74,12 @@ constexpr double kRestPoseVisionWait = 2.5;
 // cannot resolve, leaves it on the IMU alone, which is published for RestStartPose's
 // max_dead_reckoning at most).
 constexpr int kMinStartedAtRestFeatures = 20;
+// A visual initialization after a start at rest is placed in the rest pose's frame; there the
+// window started at rest, which has tracked the motion since the rest with a known zero velocity
+// at its start, agrees with it to a few millimetres when both are right (EuRoC-like bags: 0.3-4
+// mm after 0.14-0.44 m). One further away than the output may step (the 5 cm) got the
+// scale or gravity wrong: it is refused and a later window retries.
+constexpr double kMaxStartedAtRestDisagreement = 0.05;
 // While frames at rest are in the window, a feature enters the optimization only once its
 // observing cameras subtend this angle at it (~12 px of parallax at a 460 px focal length, the
 // keyframe parallax): before that its depth is unobservable.
@@ -193,6 +199,9 @@ class Estimator::Impl {
   bool startedAtRestTakesOver(double t) const;
   // Features with a depth in the window.
   int featuresWithDepth() const;
+  // Why the freshly initialized window, placed in the rest pose's frame, is not credible beside
+  // the window started at rest (empty if it is, or there is no such window held by vision).
+  std::string disagreementWithStartedAtRest() const;
 
   // What is published before this window initializes: the pose at rest, and once the platform
   // moves the newest state of the window started at rest (its own vision and IMU since the rest),
@@ -439,20 +448,33 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
               << " px, alignment residual " << init.alignment_residual_rms << ", gravity std "
               << init.gravity_std_deg << " deg; the first window solve moved the scale by "
               << 100.0 * change.scale << " %, gravity by " << change.gravity_deg << " deg";
-          if (std::abs(change.scale) > kMaxInitializationScaleChange ||
-              change.gravity_deg > kMaxInitializationGravityChangeDeg) {
-            // Vision and IMU disagree beyond what the alignment assumed: a later window retries.
+          // A later window retries.
+          const auto refuse = [&](const std::string& why) {
             initialized_ = false;
             optimizer_.clearPrior();
             features_.clearDepths();
             R_bc_ = R_bc_before;
             t_bc_ = t_bc_before;
             td_ = td_before;
-            report.message = "refused after the first window solve: " + msg.str();
+            report.message = why + msg.str();
+          };
+          const Eigen::Matrix3d R_before_anchor = window_.frame(window_.newest()).R;
+          // Vision and IMU disagree beyond what the alignment assumed when the solve moved it far.
+          const bool solve_agrees = std::abs(change.scale) <= kMaxInitializationScaleChange &&
+                                    change.gravity_deg <= kMaxInitializationGravityChangeDeg;
+          std::string anchored = solve_agrees ? continueRestPose(published_before) : "";
+          const std::string disagreement = solve_agrees ? disagreementWithStartedAtRest() : "";
+          if (!solve_agrees) {
+            refuse("refused after the first window solve: ");
+          } else if (!disagreement.empty()) {
+            msg << "; " << anchored << "; " << disagreement;
+            refuse("refused, the window started at rest disagrees: ");
           } else {
             report.outcome = FrameOutcome::kInitialized;
-            const Eigen::Matrix3d R_before_anchor = window_.frame(window_.newest()).R;
-            std::string anchored = continueRestPose(published_before);
+            if (rest_pose_.started()) {
+              rest_pose_.reset();
+              standstill_.reset();
+            }
             if (anchored.empty()) anchored = applyAnchor();
             if (!anchored.empty()) msg << "; " << anchored;
             report.message = "initialized: " + msg.str();
@@ -579,6 +601,23 @@ int Estimator::Impl::featuresWithDepth() const {
     if (track.depth_status == DepthStatus::kOk) ++count;
   }
   return count;
+}
+
+std::string Estimator::Impl::disagreementWithStartedAtRest() const {
+  if (!started_at_rest_ || !started_at_rest_->initialized_ ||
+      started_at_rest_->featuresWithDepth() < kMinStartedAtRestFeatures) {
+    return "";
+  }
+  const SlidingWindow& other = started_at_rest_->window_;
+  const double distance =
+      (window_.frame(window_.newest()).p - other.frame(other.newest()).p).norm();
+  if (distance <= kMaxStartedAtRestDisagreement) return "";
+  std::ostringstream msg;
+  msg.precision(3);
+  msg << "its newest position is " << distance << " m from the window started at rest ("
+      << started_at_rest_->featuresWithDepth() << " features; limit "
+      << kMaxStartedAtRestDisagreement << " m)";
+  return msg.str();
 }
 
 std::optional<Estimator::Impl::PoseBeforeInitialization>
@@ -718,8 +757,6 @@ std::string Estimator::Impl::continueRestPose(const std::optional<BodyState>& pu
     anchor_ = anchorFromRest(false);
     anchored = applyAnchor();
   }
-  rest_pose_.reset();
-  standstill_.reset();
   if (!anchored.empty() && published) {
     std::ostringstream msg;
     msg.precision(3);

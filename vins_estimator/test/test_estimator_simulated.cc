@@ -121,7 +121,7 @@ Sequence simulateSequence(double duration, unsigned seed, double camera_delay = 
 // At rest until `rest`, then speeding up smoothly to a constant velocity within `ramp` seconds
 // (along the path), turning slowly about the vertical.
 testing::detail::TrajectoryState restThenCruise(double rest, double ramp, double t) {
-  const double u = std::max(0.0, t - rest), V = 0.3;  // m/s
+  const double u = std::max(0.0, t - rest), V = 0.5;  // m/s
   const double s = std::min(u / ramp, 1.0);
   testing::detail::TrajectoryState state;
   const double along = u < ramp ? V * ramp * (s * s * s - 0.5 * s * s * s * s)
@@ -168,6 +168,7 @@ struct RunResult {
   double td = 0.0;
   int initialized_frame = -1;
   std::string initialization_message;
+  std::vector<std::string> refusals;  // messages of the frames still initializing
   int failure_resets = 0;
   std::vector<Eigen::Vector3d> estimate, truth;
   std::vector<size_t> frames;  // the frame index of each estimate
@@ -199,6 +200,9 @@ RunResult run(const Sequence& seq, const EstimatorParams& params, int reset_at_f
       const size_t f = popped;
       const FrameReport report = estimator.process(*m);
       if (report.outcome == FrameOutcome::kFailureReset) ++result.failure_resets;
+      if (report.outcome == FrameOutcome::kInitializing && !report.message.empty()) {
+        result.refusals.push_back(report.message);
+      }
       if (report.outcome == FrameOutcome::kInitialized && result.initialized_frame < 0) {
         result.initialized_frame = static_cast<int>(f);
         result.initialization_message = report.message;
@@ -309,12 +313,12 @@ TEST(EstimatorSimulated, ResetContinuesTheTrajectory) {
   EXPECT_LT(ate, 0.05);
 }
 
-// A start at rest where the visual initialization cannot succeed: after 0.5 s of speeding up the
-// platform cruises at a constant velocity, so the visual alignment sees no acceleration to give
-// the scale and refuses. The pose from the rest comes at once, then (once moving) the state of
-// the window started at rest (a static initialization run alongside, which knew the velocity
-// was zero at rest), and once vision is 2.5 s late that window takes over, continuing the
-// published trajectory.
+// A start at rest where the visual initialization cannot get the scale: after 0.5 s of speeding
+// up the platform cruises at a constant velocity, so the visual alignment sees too little
+// acceleration; what it accepts is 14 % off in scale (0.14 m from the truth at its newest frame).
+// The window started at rest (a static initialization run alongside, which knew the velocity
+// was zero at rest) refuses it, is published from the motion's start, and once vision is 2.5 s
+// late takes over, continuing the published trajectory.
 TEST(EstimatorSimulated, WindowStartedAtRestTakesOverWhenVisionIsLate) {
   const double rest = 1.5;
   const Sequence seq = simulateSequence(
@@ -358,6 +362,15 @@ TEST(EstimatorSimulated, WindowStartedAtRestTakesOverWhenVisionIsLate) {
               largest_excess);
   std::printf("  figure: ATE RMSE of the %zu published poses = %.4f m (threshold 0.05)\n",
               published.size(), ate);
+  int disagreements = 0;
+  for (const std::string& message : r.refusals) {
+    if (message.find("the window started at rest disagrees") != std::string::npos) {
+      if (disagreements++ == 0) std::printf("  %s\n", message.c_str());
+    }
+  }
+  std::printf("  figure: visual initializations refused beside the window started at rest = %d "
+              "(threshold >= 1)\n", disagreements);
+  EXPECT_GE(disagreements, 1);
   EXPECT_LE(first_pose_frame, 5);
   EXPECT_NE(r.initialization_message.find("window started at rest takes over"),
             std::string::npos)
