@@ -229,9 +229,10 @@ class Estimator::Impl {
            !anchor_;
   }
   // Places an initialization in the frame of the pose published from the rest (the anchor), and
-  // says how far that moved the output from `published_before` (what this frame would have
-  // published before). Empty when there was no such pose.
-  std::string continueRestPose(const std::optional<BodyState>& published_before);
+  // says how far that moved the output from `published` (what this frame would have published
+  // before). Does not consume the rest pose (the initialization may still be refused). Empty
+  // when there was no such pose.
+  std::string continueRestPose(const std::optional<BodyState>& published);
   // Vision is late after a start at rest (kRestPoseVisionWait) and the rest pose predicts every
   // window frame.
   bool restPoseInitializationReady(double t) const;
@@ -733,9 +734,8 @@ void Estimator::Impl::carryAnchor(const SynchronizedMeasurement& m, double t) {
   if (anchor_->at_frames.size() > kAnchorPoses) anchor_->at_frames.pop_front();
 }
 
-std::string Estimator::Impl::continueRestPose(const std::optional<BodyState>& published_before) {
+std::string Estimator::Impl::continueRestPose(const std::optional<BodyState>& published) {
   if (!rest_pose_.started() || anchor_) return "";
-  const std::optional<BodyState>& published = published_before;
   const auto anchorFromRest = [&](bool weighted) {
     ContinuityAnchor anchor{rest_pose_.predictions().back().state, rest_pose_.restEnd(), {},
                             "the pose published from the rest"};
