@@ -54,7 +54,9 @@ Sequence simulateSequence(double duration, unsigned seed, const Trajectory& traj
   std::vector<Eigen::Vector3d> landmarks;
   std::uniform_real_distribution<double> depth(scene.min.x(), scene.max.x()),
       lateral(scene.min.y(), scene.max.y()), height(scene.min.z(), scene.max.z());
-  for (int i = 0; i < scene.landmarks; ++i) landmarks.emplace_back(depth(rng), lateral(rng), height(rng));
+  for (int i = 0; i < scene.landmarks; ++i) {
+    landmarks.emplace_back(depth(rng), lateral(rng), height(rng));
+  }
 
   Sequence seq;
   const double imu_rate = 200.0, frame_rate = 10.0, g = 9.81;

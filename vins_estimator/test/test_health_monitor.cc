@@ -150,7 +150,8 @@ TEST(HealthMonitor, NamesThePoseFromTheRest) {
     FeaturePoint p;
     p.id = i;
     p.pixel = Eigen::Vector2d(12.0 * (i % 10) + 100.0, 20.0 * (i / 10) + 100.0);
-    p.normalized = Eigen::Vector3d((p.pixel.x() - 376.0) / 460.0, (p.pixel.y() - 240.0) / 460.0, 1.0);
+    p.normalized =
+        Eigen::Vector3d((p.pixel.x() - 376.0) / 460.0, (p.pixel.y() - 240.0) / 460.0, 1.0);
     points.push_back(p);
   }
   // Frame f at 10 Hz with the IMU since the previous one (200 Hz), nothing moving.

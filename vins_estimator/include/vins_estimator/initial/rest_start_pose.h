@@ -35,9 +35,9 @@ struct RestStartPoseOptions {
   // Dead-reckoned poses are given for this long (s) after the rest ends (the estimator publishes
   // them only when it has no window started at rest, which tracks the motion better); later the
   // output falls back to attitude only until vision initializes (0.5-2 s after the rest ends on
-  // the EuRoC trajectories). On those the dead reckoning is off by 1-2 cm after 1 s: what is left of
-  // the tilt and the gyro bias (a platform settling on the ground turns too slowly for the rest
-  // detection, and that rate ends up in the gyro bias), growing with t^2 to t^3.
+  // the EuRoC trajectories). On those the dead reckoning is off by 1-2 cm after 1 s: what is
+  // left of the tilt and the gyro bias (a platform settling on the ground turns too slowly for
+  // the rest detection, and that rate ends up in the gyro bias), growing with t^2 to t^3.
   double max_dead_reckoning = 1.0;
   // The dead reckoning goes on for this long (s) to place the initialization (weighted by its
   // growing uncertainty, so the frames nearest the rest count most); then the position is held.
