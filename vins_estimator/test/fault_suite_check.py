@@ -8,8 +8,9 @@ with `rosbag play` at 1x. Checked per fault:
 - the largest output step beyond the ground truth's own motion stays under MAX_STEP_EXCESS_M;
 - the post-fault ATE stays within MAX_ATE_RATIO of the clean run's (floor report.ATE_FLOOR);
 - /diagnostics shows the fault: the estimator's input or tracking status or the tracker's image
-  stream status leaves OK while it lasts (the clean run must stay OK there after initialization,
-  so the check can fail; the streams' end after the bag is not counted).
+  stream status leaves OK while it lasts (the clean run must stay OK there once what happened at
+  its initialization has aged out of the statuses, so the check can fail; the streams' end after
+  the bag is not counted).
 A table of all figures is printed (figures of the offline runner: support_files/scripts/
 fault_suite.py; both in docs/benchmarks.md)."""
 import json
@@ -42,6 +43,7 @@ DIAGNOSTICS_AFTER_S = 5.0  # a fault shows this long after it ended (HealthMonit
 NODES = ["/feature_tracker", "/vins_estimator", "/pose_graph"]
 WATCHED = ("vins_estimator: input streams", "vins_estimator: tracking",
            "feature_tracker: image stream")
+INITIALIZATION = "vins_estimator: initialization"
 
 
 class FaultSuite(unittest.TestCase):
@@ -66,6 +68,7 @@ class FaultSuite(unittest.TestCase):
             cls.faults = json.load(stream)["faults"]
         cls.lock = threading.Lock()
         cls.diagnostics = []  # (wall time, name, level, message)
+        cls.initialized_times = []  # wall times of /diagnostics saying "initialized"
         rospy.Subscriber("/diagnostics", DiagnosticArray, cls.on_diagnostics, queue_size=100)
 
         from fault_injection import report  # after the path is set
@@ -74,9 +77,15 @@ class FaultSuite(unittest.TestCase):
         shutil.rmtree(cls.runs_dir, ignore_errors=True)
         bag_start = cls.faults[0]["bag_start"]
         cls.clean = cls.run_launch("clean", cls.bag)
+        # What happened at the initialization (e.g. a frame dropped behind its slow attempt on a
+        # busy machine) is reported for DIAGNOSTICS_AFTER_S: the clean run must be OK after that.
+        initialized = cls.clean["initialized_at"]
+        if initialized is None:
+            raise RuntimeError("the clean run never reported an initialization on /diagnostics")
+        cls.clean_check_start = max(cls.clean["play_start"] + FAULT_AT - 2.0,
+                                    initialized + DIAGNOSTICS_AFTER_S + 1.0)
         cls.clean_unhealthy = [d for d in cls.clean["diagnostics"]
-                               if cls.clean["play_start"] + FAULT_AT - 2.0 <= d[0]
-                               <= cls.clean["play_end"]]
+                               if cls.clean_check_start <= d[0] <= cls.clean["play_end"]]
         cls.rows = []
         for fault in cls.faults:
             run = cls.run_launch(fault["name"], os.path.join(cls.bag_dir, fault["bag"]))
@@ -108,6 +117,9 @@ class FaultSuite(unittest.TestCase):
         now = time.time()
         with cls.lock:
             for status in msg.status:
+                if status.name == INITIALIZATION and any(
+                        v.key == "initialized" and v.value == "yes" for v in status.values):
+                    cls.initialized_times.append(now)
                 if status.name in WATCHED and status.level != DiagnosticStatus.OK:
                     level = {DiagnosticStatus.WARN: "WARN", DiagnosticStatus.ERROR: "ERROR"}.get(
                         status.level, "STALE")
@@ -144,6 +156,8 @@ class FaultSuite(unittest.TestCase):
                         if not rosnode.rosnode_ping(node, max_count=1, verbose=False)]
                 with cls.lock:
                     diagnostics = cls.diagnostics[first_diagnostic:]
+                    initialized_at = next((t for t in cls.initialized_times if t >= play_start),
+                                          None)
             finally:
                 launch.send_signal(signal.SIGINT)
                 try:
@@ -162,7 +176,8 @@ class FaultSuite(unittest.TestCase):
         else:
             open(kept, "w").close()
         return {"csv": kept, "dead": dead, "diagnostics": diagnostics,
-                "play_start": play_start, "play_end": play_end, "resets": resets}
+                "play_start": play_start, "play_end": play_end, "resets": resets,
+                "initialized_at": initialized_at}
 
     def test_no_node_dies(self):
         dead = {r["fault"]: r["dead"] for r in self.rows if r["dead"]}
@@ -190,8 +205,9 @@ class FaultSuite(unittest.TestCase):
                          % (MAX_ATE_RATIO, over))
 
     def test_diagnostics_show_each_fault(self):
-        figure("clean run: non-OK input/tracking statuses after initialization",
-               len(self.clean_unhealthy), 0)
+        figure("clean run: non-OK input/tracking statuses from %.1f s after the bag start "
+               "(the initialization's own reports aged out)"
+               % (self.clean_check_start - self.clean["play_start"]), len(self.clean_unhealthy), 0)
         self.assertFalse(self.clean_unhealthy, "the clean run is reported unhealthy")
         silent = [r["fault"] for r in self.rows if r["diagnostics"] == "none"]
         figure("faults /diagnostics did not show", len(silent), 0)
