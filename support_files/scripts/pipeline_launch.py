@@ -117,8 +117,16 @@ def launched_pipeline(config, output_dir, pose_graph=True, startup_timeout=60.0)
             os.killpg(launch.pid, signal.SIGKILL)
 
 
+# s rosbag play waits after advertising its topics before it publishes. Its default 0.2 s is too
+# short on a busy 2-core machine: the nodes connected late and lost the bag's first ~0.15 s (the
+# first pose at 0.65 s instead of the offline runner's 0.50 s on the rest-start bags).
+PLAY_DELAY_S = 1.0
+
+
 def play_bag(bag, rate, env):
-    """`rosbag play --quiet --rate <rate> <bag>`; returns its wall time (s)."""
-    wall_start = time.time()
-    subprocess.run(["rosbag", "play", "--quiet", "--rate", str(rate), bag], env=env, check=True)
+    """`rosbag play --quiet --delay PLAY_DELAY_S --rate <rate> <bag>`; returns the wall time (s)
+    of the playback itself (the delay excluded)."""
+    wall_start = time.time() + PLAY_DELAY_S
+    subprocess.run(["rosbag", "play", "--quiet", "--delay", str(PLAY_DELAY_S), "--rate", str(rate),
+                    bag], env=env, check=True)
     return time.time() - wall_start
