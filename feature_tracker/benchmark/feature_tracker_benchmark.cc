@@ -87,7 +87,7 @@ Timing timeTracker(const TrackerParams& params, const std::vector<cv::Mat>& fram
       const FrameTimer timer;
       const FrameResult r = tracker.processImage(frames[k], 0.05 * k);
       timer.stop(ms, wall_ms);
-      if (r.status == FrameStatus::kPublished) {
+      if (isPublished(r.status)) {
         features += static_cast<double>(r.features.size());
         ++published;
       }

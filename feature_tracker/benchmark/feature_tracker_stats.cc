@@ -62,7 +62,7 @@ int run(int argc, char** argv) {
     ++processed;
     ransac_rejected += result.stats.rejected_by_fundamental;
     lost_in_flow += result.stats.lost_in_tracking;
-    if (result.status != FrameStatus::kPublished) continue;
+    if (!isPublished(result.status)) continue;
     ++published;
     features += result.features.size();
     for (const Feature& f : result.features) {

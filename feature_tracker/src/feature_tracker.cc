@@ -166,13 +166,16 @@ FrameResult FeatureTracker::processImage(const cv::Mat& image, double timestamp)
                               false);
   lap(clock, times.pyramid);
   if (first_image) {
-    // First image of a track: only detection; velocities need a second published frame.
+    // First image of a track: detection only, published at once (velocities 0): withholding it
+    // until the next published frame made the estimator's start, at rest or in motion, one
+    // publishing period (0.1 s at 10 Hz) later.
     pruneByMinimumDistance(stats);
     lap(clock, times.mask);
     detectNewFeatures(stats);
     lap(clock, times.detect);
     stats.failed_undistortion += liftCurrentFeatures(0);
     lap(clock, times.undistort);
+    fillPublishedFeatures(timestamp, result.features);
     rememberPublishedState(timestamp);
     rate_limiter_.reset(timestamp);
     result.status = FrameStatus::kFirstFrame;

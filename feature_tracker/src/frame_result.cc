@@ -30,4 +30,8 @@ bool isRejected(FrameStatus status) {
   }
 }
 
+bool isPublished(FrameStatus status) {
+  return status == FrameStatus::kPublished || status == FrameStatus::kFirstFrame;
+}
+
 }  // namespace feature_tracker

@@ -15,7 +15,7 @@ void ImageStreamHealth::onImage(double arrival, const FrameResult& result) {
   if (isRejected(result.status)) note(arrival, std::string("images ") + frameStatusName(result.status));
   if (result.tracks_reset) note(arrival, "tracks restarted after an image gap");
   if (result.restarted) note(arrival, "stream restarts (stamps went back)");
-  if (result.status == FrameStatus::kPublished) published_features_ = result.features.size();
+  if (isPublished(result.status)) published_features_ = result.features.size();
 }
 
 void ImageStreamHealth::onInputEvent(double arrival, const std::string& what) {

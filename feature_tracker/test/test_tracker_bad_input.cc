@@ -120,7 +120,12 @@ TEST_F(BadInput, TimeJumpsRestartTracking) {
     EXPECT_EQ(r.restarted, backwards) << jump.what;
     EXPECT_EQ(r.tracks_reset, !backwards) << jump.what;
     EXPECT_EQ(r.status, FrameStatus::kFirstFrame) << jump.what;
-    EXPECT_TRUE(r.features.empty());
+    // The new track's first frame is published: every feature new to it.
+    EXPECT_GT(r.features.size(), 100u) << jump.what;
+    for (const Feature& f : r.features) {
+      EXPECT_EQ(f.track_length, 1);
+      EXPECT_GT(f.id, max_id_before) << jump.what;
+    }
     restarts += (r.restarted || r.tracks_reset) ? 1 : 0;
     t = jump.new_time;
     // The new track: every feature is new to it, ids keep increasing.

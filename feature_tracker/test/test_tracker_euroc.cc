@@ -49,9 +49,18 @@ TEST_F(EurocTracking, EveryFramePublishedWithConsistentFeatures) {
     ASSERT_FALSE(image.empty()) << images_[k].path;
     const FrameResult r = tracker.processImage(image, images_[k].timestamp);
     if (k == 0) {
+      // The first frame is published at once: every feature new, no velocity yet.
       EXPECT_EQ(r.status, FrameStatus::kFirstFrame);
-      EXPECT_TRUE(r.features.empty());
+      EXPECT_TRUE(isPublished(r.status));
       EXPECT_GT(tracker.trackedCount(), 100u);
+      EXPECT_EQ(r.features.size(), tracker.trackedCount());
+      for (const Feature& f : r.features) {
+        EXPECT_EQ(f.track_length, 1);
+        EXPECT_EQ(f.velocity, Eigen::Vector2d::Zero());
+        EXPECT_EQ(f.previous_pixel, f.pixel);
+        previous_frame[f.id] = f;
+        max_id_so_far = std::max(max_id_so_far, f.id);
+      }
       previous_time = images_[k].timestamp;
       continue;
     }
@@ -74,7 +83,7 @@ TEST_F(EurocTracking, EveryFramePublishedWithConsistentFeatures) {
         EXPECT_GT(f.id, max_id_so_far) << "new feature reuses an old id";
         EXPECT_EQ(f.velocity.norm(), 0.0);
       } else {
-        ASSERT_TRUE(previous_frame.count(f.id) || k == 1) << "id " << f.id << " reappeared";
+        ASSERT_TRUE(previous_frame.count(f.id)) << "id " << f.id << " reappeared";
         if (previous_frame.count(f.id)) {
           EXPECT_EQ(f.track_length, previous_frame[f.id].track_length + 1);
           const Eigen::Vector2d expected_velocity =

@@ -5,7 +5,7 @@ until the visual start, which continues it) and static_initialization 1 (the win
 rest). The visual start has to wait for the motion; the other two publish from the rest, hold
 still while at rest and stay as accurate; the default publishes without a pause and its
 hand-over to vision is continuous.
-Measured (AMD EPYC VM): first pose 4.2 / 0.5 / 0.5 s after the bag start; SE3 ATE figures are
+Measured (AMD EPYC VM): first pose 4.2 / 0.4 / 0.4 s after the bag start; SE3 ATE figures are
 printed by the test."""
 import os
 import re
@@ -22,7 +22,7 @@ from test_configs import find_built_executable
 
 SCRIPT = os.path.join(REPO_DIR, "support_files", "scripts", "simulate_euroc.py")
 MIN_VISUAL_START_S = 3.0   # the bag rests until ~3 s: no visual start before the motion
-MAX_STATIC_START_S = 0.6   # 0.3 s of rest are needed, frames at 10 Hz
+MAX_STATIC_START_S = 0.5   # issue 24's bound; 0.3 s of rest are needed, frames at 10 Hz
 MAX_REST_MOTION_M = 0.003  # over the first 1.5 s of output, while the ground truth rests
 MAX_STATIC_ATE_M = 0.012   # ~2.4x the measured 0.0051 m
 # Between two output poses, the estimate may move this much more than the ground truth did

@@ -133,7 +133,10 @@ InputStatus MeasurementBuffer::addFrame(const FeatureFrame& frame) {
     }
     if (frame.timestamp < *last_frame_time_) return InputStatus::kDroppedOutOfOrder;
   }
-  if (!last_imu_time_) return InputStatus::kDroppedBeforeImu;
+  // Before the IMU stream has started the first frame waits for it: camera and IMU may start on
+  // the same stamp (EuRoC's do), and pop() drops the frame if the IMU starts later. Any further
+  // frame before the first sample is dropped here.
+  if (!last_imu_time_ && !frames_.empty()) return InputStatus::kDroppedBeforeImu;
   last_frame_time_ = frame.timestamp;
   frames_.push_back(frame);
   return InputStatus::kAccepted;
@@ -144,7 +147,10 @@ std::optional<SynchronizedMeasurement> MeasurementBuffer::pop(double td) {
     const double t_frame = frames_.front().timestamp + td;
     if (imu_.empty() || imu_.back().t < t_frame) return std::nullopt;  // wait for more IMU
     const double t_start = carry_ ? carry_->t : imu_.front().t;
-    if (t_frame <= t_start) {
+    // A frame needs the IMU since the previous frame's time; the first one only needs the IMU to
+    // have started by its time (it starts the window: nothing is integrated up to it).
+    const bool covered = carry_ ? t_frame > t_start : t_frame >= t_start;
+    if (!covered) {
       // Taken before the IMU coverage starts (or at the previous frame's time): unusable.
       frames_.pop_front();
       continue;

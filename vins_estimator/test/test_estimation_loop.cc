@@ -128,6 +128,9 @@ TEST(EstimationLoop, BadImuInput) {
   Recorder recorder;
   TempOutput output("bad_imu");
   EstimationLoop loop(output.params, recorder.callback());
+  // Before any IMU: the first frame waits for it (dropped later, the IMU starts after it), the
+  // next one is dropped.
+  EXPECT_EQ(loop.addFrame(emptyFrame(28.9), nsOf(28.9)).status, InputStatus::kAccepted);
   EXPECT_EQ(loop.addFrame(emptyFrame(29.0), nsOf(29.0)).status, InputStatus::kDroppedBeforeImu);
   EXPECT_EQ(loop.addImu(resting(30.0)).status, InputStatus::kAccepted);
   EXPECT_EQ(loop.addImu(resting(30.005)).status, InputStatus::kAccepted);

@@ -167,7 +167,8 @@ TEST(MeasurementBuffer, FlagsBridgedIntervals) {
 
 TEST(MeasurementBuffer, RejectsBadFrames) {
   MeasurementBuffer buffer;
-  EXPECT_EQ(buffer.addFrame(frameAt(0.5)), InputStatus::kDroppedBeforeImu);
+  EXPECT_EQ(buffer.addFrame(frameAt(0.3)), InputStatus::kAccepted);  // waits for the IMU
+  EXPECT_EQ(buffer.addFrame(frameAt(0.35)), InputStatus::kDroppedBeforeImu);
   buffer.addImu(sampleAt(0.4));
   EXPECT_EQ(buffer.addFrame(frameAt(0.5)), InputStatus::kAccepted);
   EXPECT_EQ(buffer.addFrame(frameAt(0.5)), InputStatus::kDroppedDuplicate);
@@ -175,18 +176,44 @@ TEST(MeasurementBuffer, RejectsBadFrames) {
   FeatureFrame bad = frameAt(0.6);
   bad.points[0].normalized.x() = std::numeric_limits<double>::infinity();
   EXPECT_EQ(buffer.addFrame(bad), InputStatus::kDroppedNonFinite);
-  EXPECT_EQ(buffer.pendingFrames(), 1u);
+  EXPECT_EQ(buffer.pendingFrames(), 2u);  // 0.3 (before the IMU: pop() drops it) and 0.5
 }
 
 TEST(MeasurementBuffer, DropsFramesBeforeImuCoverage) {
   MeasurementBuffer buffer;
+  buffer.addFrame(frameAt(0.98));  // waits for the IMU, which then starts after it
   buffer.addImu(sampleAt(1.0));
-  buffer.addFrame(frameAt(1.0));  // at the first IMU sample: no interval to integrate
   buffer.addFrame(frameAt(1.02));
   for (int i = 1; i <= 10; ++i) buffer.addImu(sampleAt(1.0 + i * 0.005));
   auto m = buffer.pop(0.0);
   ASSERT_TRUE(m.has_value());
   EXPECT_DOUBLE_EQ(m->frame.timestamp, 1.02);
+  EXPECT_FALSE(buffer.pop(0.0).has_value());
+}
+
+// Camera and IMU starting on the same stamp (as EuRoC's do), the frame arriving first: the
+// frame is the window's first, with the one sample at its time; the next frame's interval
+// starts there.
+TEST(MeasurementBuffer, FirstFrameOnTheFirstImuStampStartsTheWindow) {
+  MeasurementBuffer buffer;
+  EXPECT_EQ(buffer.addFrame(frameAt(1.0)), InputStatus::kAccepted);
+  buffer.addImu(sampleAt(1.0));
+  EXPECT_EQ(buffer.addFrame(frameAt(1.02)), InputStatus::kAccepted);
+  for (int i = 1; i <= 10; ++i) buffer.addImu(sampleAt(1.0 + i * 0.005));
+  auto first = buffer.pop(0.0);
+  ASSERT_TRUE(first.has_value());
+  EXPECT_DOUBLE_EQ(first->frame.timestamp, 1.0);
+  ASSERT_EQ(first->imu.size(), 1u);
+  EXPECT_DOUBLE_EQ(first->imu[0].t, 1.0);
+  auto second = buffer.pop(0.0);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_DOUBLE_EQ(second->frame.timestamp, 1.02);
+  ASSERT_GE(second->imu.size(), 2u);
+  EXPECT_DOUBLE_EQ(second->imu.front().t, 1.0);
+  EXPECT_DOUBLE_EQ(second->imu.back().t, 1.02);
+  for (size_t k = 1; k < second->imu.size(); ++k) {
+    EXPECT_GT(second->imu[k].t, second->imu[k - 1].t);
+  }
 }
 
 }  // namespace

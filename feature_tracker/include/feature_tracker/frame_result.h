@@ -13,7 +13,8 @@ enum class FrameStatus {
   kTrackedOnly,       // tracked, not published (publishing rate limit)
   kSkipped,           // not published and not tracked: slow motion, the next published image
                       // is tracked from the last processed one directly
-  kFirstFrame,        // first frame of a track: features detected, nothing to publish yet
+  kFirstFrame,        // first frame of a track: features detected and published, all new
+                      // (velocity 0): the estimator's rest detection and window start here
   kRejectedEmpty,     // empty image, skipped
   kRejectedWrongSize, // not image_width x image_height, skipped
   kRejectedWrongType, // not 8-bit single channel, skipped
@@ -25,6 +26,8 @@ enum class FrameStatus {
 const char* frameStatusName(FrameStatus status);
 // True for the kRejected* statuses: the image was ignored and the tracker state is unchanged.
 bool isRejected(FrameStatus status);
+// True when `features` holds a frame to publish (kPublished, kFirstFrame).
+bool isPublished(FrameStatus status);
 
 struct Feature {
   int id = -1;
@@ -63,7 +66,7 @@ struct FrameResult {
                               // stream goes on (the estimator bridges the gap with the IMU)
   double timestamp = 0.0;
   std::string message;      // why the image was rejected or tracking restarted
-  std::vector<Feature> features;  // filled when status == kPublished
+  std::vector<Feature> features;  // filled when isPublished(status)
   FrameStats stats;
   StageTimes times;
 };

@@ -161,7 +161,7 @@ class TrackerNode {
       ROS_WARN_THROTTLE(1.0, "feature_tracker: image skipped (%s)", result.message.c_str());
       return;
     }
-    if (result.status != FrameStatus::kPublished) return;
+    if (!isPublished(result.status)) return;
     publishFeatures(msg->header, result.features);
     if (tracker_.params().show_track && track_image_pub_.getNumSubscribers() > 0) {
       track_image_pub_.publish(

@@ -31,7 +31,7 @@ enum class InputStatus {
   kDroppedSpike,          // an IMU sample inconsistent with its neighbours: dropped and bridged
   kDroppedDuplicate,      // same timestamp as the previous sample
   kDroppedOutOfOrder,     // older than the previous sample
-  kDroppedBeforeImu,      // a feature frame older than the first IMU sample
+  kDroppedBeforeImu,      // a feature frame before any IMU sample while an earlier one waits
 };
 
 const char* toString(InputStatus status);
@@ -70,7 +70,8 @@ class MeasurementBuffer {
 
   // The oldest frame whose IMU coverage is complete (a released IMU sample at or after its
   // time + td), with the IMU samples from the previous popped frame's time (or the first IMU
-  // sample) to the frame's time + td, interpolated at both ends. Empty when not yet available.
+  // sample) to the frame's time + td, interpolated at both ends; for the first frame at the
+  // first IMU sample's time, that one sample. Empty when not yet available.
   std::optional<SynchronizedMeasurement> pop(double td);
 
   // Forgets everything (after a reset of the estimator).

@@ -399,7 +399,7 @@ void BagRunner::readAndTrack(rosbag::View& view,
       continue;
     }
     if (result.status == feature_tracker::FrameStatus::kSkipped) ++summary_.images_not_tracked;
-    if (result.status != feature_tracker::FrameStatus::kPublished) continue;
+    if (!feature_tracker::isPublished(result.status)) continue;
     ++summary_.feature_frames;
     EstimatorInput input;
     input.kind = EstimatorInput::Kind::kFrame;
