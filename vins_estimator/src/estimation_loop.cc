@@ -70,6 +70,7 @@ InputOutcome EstimationLoop::admit(HeldInput input, ClockJumpDetector::Verdict v
                                            std::get<HeldFrame>(held).stamp_ns);
     released.estimator_reset = released.estimator_reset || o.estimator_reset;
     released.spikes_dropped += o.spikes_dropped;
+    released.frames_before_imu_dropped += o.frames_before_imu_dropped;
   }
   InputOutcome outcome = std::holds_alternative<ImuSample>(input)
                              ? takeImu(std::get<ImuSample>(input))
@@ -77,6 +78,7 @@ InputOutcome EstimationLoop::admit(HeldInput input, ClockJumpDetector::Verdict v
                                          std::get<HeldFrame>(input).stamp_ns);
   outcome.estimator_reset = outcome.estimator_reset || released.estimator_reset;
   outcome.spikes_dropped += released.spikes_dropped;
+  outcome.frames_before_imu_dropped += released.frames_before_imu_dropped;
   if (verdict == Verdict::kConfirmed) outcome.clock_jump = clock_.lastJump();
   return outcome;
 }
@@ -85,6 +87,7 @@ InputOutcome EstimationLoop::takeImu(ImuSample sample) {
   sample.t -= clock_.shift();
   InputOutcome outcome;
   const size_t spikes_before = buffer_.spikesDropped();
+  const size_t waiting_dropped_before = buffer_.framesBeforeImuDropped();
   const double previous = buffer_.lastImuTime().value_or(sample.t);
   outcome.status = buffer_.addImu(sample);
   switch (outcome.status) {
@@ -113,6 +116,9 @@ InputOutcome EstimationLoop::takeImu(ImuSample sample) {
   }
   outcome.spikes_dropped = buffer_.spikesDropped() - spikes_before;
   statistics_.imu_spikes += outcome.spikes_dropped;
+  outcome.frames_before_imu_dropped = buffer_.framesBeforeImuDropped() - waiting_dropped_before;
+  statistics_.frames[static_cast<size_t>(InputStatus::kDroppedBeforeImu)] +=
+      outcome.frames_before_imu_dropped;
   ++statistics_.imu[static_cast<size_t>(outcome.status)];
   return outcome;
 }
@@ -120,6 +126,7 @@ InputOutcome EstimationLoop::takeImu(ImuSample sample) {
 InputOutcome EstimationLoop::takeFrame(FeatureFrame frame, int64_t stamp_ns) {
   frame.timestamp -= clock_.shift();
   InputOutcome outcome;
+  const size_t waiting_dropped_before = buffer_.framesBeforeImuDropped();
   outcome.status = buffer_.addFrame(frame);
   if (outcome.status == InputStatus::kAcceptedNewStream) {
     ++statistics_.frames[static_cast<size_t>(outcome.status)];
@@ -131,6 +138,9 @@ InputOutcome EstimationLoop::takeFrame(FeatureFrame frame, int64_t stamp_ns) {
     pending_stamps_.emplace_back(frame.timestamp, stamp_ns);
     processReadyFrames();
   }
+  outcome.frames_before_imu_dropped = buffer_.framesBeforeImuDropped() - waiting_dropped_before;
+  statistics_.frames[static_cast<size_t>(InputStatus::kDroppedBeforeImu)] +=
+      outcome.frames_before_imu_dropped;
   ++statistics_.frames[static_cast<size_t>(outcome.status)];
   return outcome;
 }

@@ -91,6 +91,9 @@ void HealthMonitor::onImu(double arrival, const InputOutcome& outcome) {
     note(arrival, what, true, reset ? HealthLevel::kError : HealthLevel::kWarn);
   }
   for (size_t k = 0; k < outcome.spikes_dropped; ++k) note(arrival, "IMU spikes dropped");
+  for (size_t k = 0; k < outcome.frames_before_imu_dropped; ++k) {
+    note(arrival, eventOf(InputStatus::kDroppedBeforeImu));
+  }
   if (outcome.imu_gap > 0.0) last_imu_gap_ = outcome.imu_gap;
   if (outcome.clock_jump > 0.0) {
     last_clock_jump_ = outcome.clock_jump;
@@ -105,6 +108,9 @@ void HealthMonitor::onFrame(double arrival, const InputOutcome& outcome, size_t 
   }
   frame_points_ = points;
   if (points < static_cast<size_t>(kLostFeatures)) note(arrival, "frames with few features");
+  for (size_t k = 0; k < outcome.frames_before_imu_dropped; ++k) {
+    note(arrival, eventOf(InputStatus::kDroppedBeforeImu));
+  }
   frame_arrivals_.push_back(arrival);
   trim(frame_arrivals_, arrival);
   if (const char* what = eventOf(outcome.status)) {

@@ -152,6 +152,7 @@ std::optional<SynchronizedMeasurement> MeasurementBuffer::pop(double td) {
     const bool covered = carry_ ? t_frame > t_start : t_frame >= t_start;
     if (!covered) {
       // Taken before the IMU coverage starts (or at the previous frame's time): unusable.
+      if (!carry_) ++frames_before_imu_dropped_;
       frames_.pop_front();
       continue;
     }

@@ -132,8 +132,13 @@ TEST(EstimationLoop, BadImuInput) {
   // next one is dropped.
   EXPECT_EQ(loop.addFrame(emptyFrame(28.9), nsOf(28.9)).status, InputStatus::kAccepted);
   EXPECT_EQ(loop.addFrame(emptyFrame(29.0), nsOf(29.0)).status, InputStatus::kDroppedBeforeImu);
-  EXPECT_EQ(loop.addImu(resting(30.0)).status, InputStatus::kAccepted);
-  EXPECT_EQ(loop.addImu(resting(30.005)).status, InputStatus::kAccepted);
+  size_t waited_and_dropped = 0;
+  InputOutcome first = loop.addImu(resting(30.0));
+  EXPECT_EQ(first.status, InputStatus::kAccepted);
+  waited_and_dropped += first.frames_before_imu_dropped;
+  first = loop.addImu(resting(30.005));
+  EXPECT_EQ(first.status, InputStatus::kAccepted);
+  waited_and_dropped += first.frames_before_imu_dropped;
 
   InputOutcome o = loop.addImu(resting(30.005));
   EXPECT_EQ(o.status, InputStatus::kDroppedDuplicate);
@@ -147,13 +152,18 @@ TEST(EstimationLoop, BadImuInput) {
   ImuSample nan_sample = resting(30.01);
   nan_sample.gyr.y() = std::numeric_limits<double>::quiet_NaN();
   o = loop.addImu(nan_sample);
+  waited_and_dropped += o.frames_before_imu_dropped;
   EXPECT_EQ(o.status, InputStatus::kDroppedNonFinite);
   EXPECT_FALSE(o.estimator_reset);
   EXPECT_EQ(loop.inputResets(), 0u);
 
   // A gap longer than the bridging limit resets; a frame inside it is never processed.
   const double gap = output.params.imu_limits.max_bridged_gap + 1.0;
-  loop.addImu(resting(30.015));
+  waited_and_dropped += loop.addImu(resting(30.015)).frames_before_imu_dropped;
+  // Released once judged for spikes, the IMU starts after the waiting frame: it is reported.
+  EXPECT_EQ(waited_and_dropped, 1u) << "the frame at 28.9 s";
+  EXPECT_EQ(loop.inputStatistics().frames[static_cast<size_t>(InputStatus::kDroppedBeforeImu)],
+            2u);
   loop.addFrame(emptyFrame(30.5), nsOf(30.5));
   o = loop.addImu(resting(30.015 + gap));
   EXPECT_EQ(o.status, InputStatus::kAcceptedAfterGap);

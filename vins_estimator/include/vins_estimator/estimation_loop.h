@@ -43,6 +43,8 @@ struct InputOutcome {
   bool held = false;             // held back until a suspected clock jump is decided
   double clock_jump = 0.0;       // > 0: a clock jump of this many s, shared by both streams
   size_t spikes_dropped = 0;     // IMU spikes dropped while taking this input
+  // Frames that had waited for the IMU stream, dropped because it started after them.
+  size_t frames_before_imu_dropped = 0;
   double imu_gap = 0.0;          // s: the gap before an IMU sample accepted after one
 };
 

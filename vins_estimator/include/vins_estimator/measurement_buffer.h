@@ -79,6 +79,8 @@ class MeasurementBuffer {
 
   size_t pendingFrames() const { return frames_.size(); }
   size_t spikesDropped() const { return spikes_dropped_; }
+  // Frames that waited for the IMU stream (addFrame) and were taken before its first sample.
+  size_t framesBeforeImuDropped() const { return frames_before_imu_dropped_; }
   const ImuInputLimits& limits() const { return limits_; }
   // The last accepted IMU sample's time (judged for spikes or not).
   const std::optional<double>& lastImuTime() const { return last_imu_time_; }
@@ -105,6 +107,7 @@ class MeasurementBuffer {
   size_t recent_period_count_ = 0;
   double nominal_period_ = 0.0;
   size_t spikes_dropped_ = 0;
+  size_t frames_before_imu_dropped_ = 0;
 };
 
 // Linear interpolation of two IMU samples at time t (a.t <= t <= b.t); the result lies in b's

@@ -243,6 +243,11 @@ class EstimatorNode {
       health_.onImu(input.arrival, outcome);
     }
     reportClockJump(outcome, sample.t);
+    if (outcome.frames_before_imu_dropped > 0) {
+      ROS_WARN("vins_estimator: %zu feature frame(s) taken before the IMU stream's first sample "
+               "(t = %.3f) arrived before any IMU sample: ignored",
+               outcome.frames_before_imu_dropped, sample.t);
+    }
     if (outcome.spikes_dropped > 0 && spike_throttle_.allow(InputStatus::kDroppedSpike)) {
       ROS_WARN("vins_estimator: IMU spike near t = %.3f dropped (off its neighbours by more than "
                "%.0f m/s^2 or %.0f rad/s); the hole is bridged", sample.t,
@@ -296,6 +301,10 @@ class EstimatorNode {
       health_.onFrame(input.arrival, outcome, input.frame.points.size());
     }
     reportClockJump(outcome, input.frame.timestamp);
+    if (outcome.frames_before_imu_dropped > 0) {
+      ROS_WARN("vins_estimator: %zu feature frame(s) taken before the IMU stream's first sample "
+               "arrived before any IMU sample: ignored", outcome.frames_before_imu_dropped);
+    }
     if (outcome.status == InputStatus::kDroppedBeforeImu) {
       ROS_WARN_THROTTLE(1.0, "vins_estimator: feature frame at t = %.3f arrived before any IMU "
                              "sample: ignored", input.frame.timestamp);

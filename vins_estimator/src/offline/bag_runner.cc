@@ -415,6 +415,14 @@ void BagRunner::readAndTrack(rosbag::View& view,
   }
 }
 
+void BagRunner::reportFramesBeforeImu(const InputOutcome& outcome, double bag_time) {
+  if (outcome.frames_before_imu_dropped == 0) return;
+  summary_.input_problems += outcome.frames_before_imu_dropped;
+  warn("frame before imu", std::to_string(outcome.frames_before_imu_dropped) +
+                               " feature frame(s) taken before the IMU's first sample dropped (at " +
+                               std::to_string(bag_time) + " s)");
+}
+
 void BagRunner::feedEstimator(const EstimatorInput& input) {
   if (options_.progress_interval > 0.0 && input.bag_time >= next_progress_) {
     std::fprintf(options_.log, "[vins_offline] %.1f / %.1f s of bag, %zu frames, %s, %.1f s wall\n",
@@ -431,6 +439,7 @@ void BagRunner::feedEstimator(const EstimatorInput& input) {
         std::fprintf(options_.log, "[vins_offline] clock jump of %.3f s at t = %.2f s: stamps "
                      "taken back\n", outcome.clock_jump, input.bag_time);
       }
+      reportFramesBeforeImu(outcome, input.bag_time);
       if (outcome.spikes_dropped > 0) {
         ++summary_.input_problems;
         warn("imu spike", "IMU spike dropped near " + std::to_string(input.bag_time) + " s");
@@ -456,6 +465,7 @@ void BagRunner::feedEstimator(const EstimatorInput& input) {
         std::fprintf(options_.log, "[vins_offline] clock jump of %.3f s at t = %.2f s: stamps "
                      "taken back\n", outcome.clock_jump, input.bag_time);
       }
+      reportFramesBeforeImu(outcome, input.bag_time);
       if (outcome.status != InputStatus::kAccepted) {
         ++summary_.input_problems;
         warn(std::string("frame ") + toString(outcome.status),

@@ -110,6 +110,8 @@ class BagRunner {
                     std::vector<double>* tracker_ms);
   // Estimator side: feeds one input to the EstimationLoop (and prints progress).
   void feedEstimator(const EstimatorInput& input);
+  // Frames that waited for the IMU stream and were taken before it started: counted and logged.
+  void reportFramesBeforeImu(const InputOutcome& outcome, double bag_time);
   void onFrame(const ProcessedFrame& frame, const Estimator& estimator);
   void logInitialization(const ProcessedFrame& frame, const Estimator& estimator);
   // Finds the keyframe's image among the recent ones and calls options_.on_keyframe.
