@@ -243,11 +243,7 @@ class EstimatorNode {
       health_.onImu(input.arrival, outcome);
     }
     reportClockJump(outcome, sample.t);
-    if (outcome.frames_before_imu_dropped > 0) {
-      ROS_WARN("vins_estimator: %zu feature frame(s) taken before the IMU stream's first sample "
-               "(t = %.3f) arrived before any IMU sample: ignored",
-               outcome.frames_before_imu_dropped, sample.t);
-    }
+    reportFramesBeforeImu(outcome);
     if (outcome.spikes_dropped > 0 && spike_throttle_.allow(InputStatus::kDroppedSpike)) {
       ROS_WARN("vins_estimator: IMU spike near t = %.3f dropped (off its neighbours by more than "
                "%.0f m/s^2 or %.0f rad/s); the hole is bridged", sample.t,
@@ -301,10 +297,7 @@ class EstimatorNode {
       health_.onFrame(input.arrival, outcome, input.frame.points.size());
     }
     reportClockJump(outcome, input.frame.timestamp);
-    if (outcome.frames_before_imu_dropped > 0) {
-      ROS_WARN("vins_estimator: %zu feature frame(s) taken before the IMU stream's first sample "
-               "arrived before any IMU sample: ignored", outcome.frames_before_imu_dropped);
-    }
+    reportFramesBeforeImu(outcome);
     if (outcome.status == InputStatus::kDroppedBeforeImu) {
       ROS_WARN_THROTTLE(1.0, "vins_estimator: feature frame at t = %.3f arrived before any IMU "
                              "sample: ignored", input.frame.timestamp);
@@ -331,6 +324,13 @@ class EstimatorNode {
     ROS_WARN_THROTTLE(5.0, "vins_estimator: falling behind: feature frame at t = %.3f dropped, a "
                            "newer one is queued (%zu dropped so far)",
                       input.frame.timestamp, stale_frames_dropped_);
+  }
+
+  // Frames that waited for the IMU stream and were taken before its first sample.
+  static void reportFramesBeforeImu(const InputOutcome& outcome) {
+    if (outcome.frames_before_imu_dropped == 0) return;
+    ROS_WARN("vins_estimator: %zu feature frame(s) taken before the IMU stream's first sample "
+             "arrived before any IMU sample: ignored", outcome.frames_before_imu_dropped);
   }
 
   void reportClockJump(const InputOutcome& outcome, double stamp) {
