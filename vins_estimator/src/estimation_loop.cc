@@ -59,6 +59,7 @@ InputOutcome EstimationLoop::admit(HeldInput input, ClockJumpDetector::Verdict v
                                    : std::get<HeldFrame>(first).frame.timestamp;
     clock_jumps_.emplace_back(first_stamp, clock_.lastJump());
   }
+  const size_t waiting_dropped_before = buffer_.framesBeforeImuDropped();
   // Held inputs come first (they arrived first), with the shift as decided now.
   InputOutcome released;
   while (!held_.empty()) {
@@ -70,7 +71,6 @@ InputOutcome EstimationLoop::admit(HeldInput input, ClockJumpDetector::Verdict v
                                            std::get<HeldFrame>(held).stamp_ns);
     released.estimator_reset = released.estimator_reset || o.estimator_reset;
     released.spikes_dropped += o.spikes_dropped;
-    released.frames_before_imu_dropped += o.frames_before_imu_dropped;
   }
   InputOutcome outcome = std::holds_alternative<ImuSample>(input)
                              ? takeImu(std::get<ImuSample>(input))
@@ -78,7 +78,10 @@ InputOutcome EstimationLoop::admit(HeldInput input, ClockJumpDetector::Verdict v
                                          std::get<HeldFrame>(input).stamp_ns);
   outcome.estimator_reset = outcome.estimator_reset || released.estimator_reset;
   outcome.spikes_dropped += released.spikes_dropped;
-  outcome.frames_before_imu_dropped += released.frames_before_imu_dropped;
+  // Frames that waited for the IMU leave the buffer while it takes either kind of input.
+  outcome.frames_before_imu_dropped = buffer_.framesBeforeImuDropped() - waiting_dropped_before;
+  statistics_.frames[static_cast<size_t>(InputStatus::kDroppedBeforeImu)] +=
+      outcome.frames_before_imu_dropped;
   if (verdict == Verdict::kConfirmed) outcome.clock_jump = clock_.lastJump();
   return outcome;
 }
@@ -87,7 +90,6 @@ InputOutcome EstimationLoop::takeImu(ImuSample sample) {
   sample.t -= clock_.shift();
   InputOutcome outcome;
   const size_t spikes_before = buffer_.spikesDropped();
-  const size_t waiting_dropped_before = buffer_.framesBeforeImuDropped();
   const double previous = buffer_.lastImuTime().value_or(sample.t);
   outcome.status = buffer_.addImu(sample);
   switch (outcome.status) {
@@ -116,9 +118,6 @@ InputOutcome EstimationLoop::takeImu(ImuSample sample) {
   }
   outcome.spikes_dropped = buffer_.spikesDropped() - spikes_before;
   statistics_.imu_spikes += outcome.spikes_dropped;
-  outcome.frames_before_imu_dropped = buffer_.framesBeforeImuDropped() - waiting_dropped_before;
-  statistics_.frames[static_cast<size_t>(InputStatus::kDroppedBeforeImu)] +=
-      outcome.frames_before_imu_dropped;
   ++statistics_.imu[static_cast<size_t>(outcome.status)];
   return outcome;
 }
@@ -126,7 +125,6 @@ InputOutcome EstimationLoop::takeImu(ImuSample sample) {
 InputOutcome EstimationLoop::takeFrame(FeatureFrame frame, int64_t stamp_ns) {
   frame.timestamp -= clock_.shift();
   InputOutcome outcome;
-  const size_t waiting_dropped_before = buffer_.framesBeforeImuDropped();
   outcome.status = buffer_.addFrame(frame);
   if (outcome.status == InputStatus::kAcceptedNewStream) {
     ++statistics_.frames[static_cast<size_t>(outcome.status)];
@@ -138,9 +136,6 @@ InputOutcome EstimationLoop::takeFrame(FeatureFrame frame, int64_t stamp_ns) {
     pending_stamps_.emplace_back(frame.timestamp, stamp_ns);
     processReadyFrames();
   }
-  outcome.frames_before_imu_dropped = buffer_.framesBeforeImuDropped() - waiting_dropped_before;
-  statistics_.frames[static_cast<size_t>(InputStatus::kDroppedBeforeImu)] +=
-      outcome.frames_before_imu_dropped;
   ++statistics_.frames[static_cast<size_t>(outcome.status)];
   return outcome;
 }

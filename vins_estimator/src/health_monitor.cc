@@ -81,6 +81,12 @@ size_t HealthMonitor::totalCount(const std::string& what) const {
   return kind == kinds_.end() ? 0 : kind->total;
 }
 
+void HealthMonitor::noteFramesBeforeImu(double arrival, const InputOutcome& outcome) {
+  for (size_t k = 0; k < outcome.frames_before_imu_dropped; ++k) {
+    note(arrival, eventOf(InputStatus::kDroppedBeforeImu));
+  }
+}
+
 void HealthMonitor::onImu(double arrival, const InputOutcome& outcome) {
   if (!initialized_ && !std::isfinite(uninitialized_since_)) uninitialized_since_ = arrival;
   imu_arrivals_.push_back(arrival);
@@ -91,9 +97,7 @@ void HealthMonitor::onImu(double arrival, const InputOutcome& outcome) {
     note(arrival, what, true, reset ? HealthLevel::kError : HealthLevel::kWarn);
   }
   for (size_t k = 0; k < outcome.spikes_dropped; ++k) note(arrival, "IMU spikes dropped");
-  for (size_t k = 0; k < outcome.frames_before_imu_dropped; ++k) {
-    note(arrival, eventOf(InputStatus::kDroppedBeforeImu));
-  }
+  noteFramesBeforeImu(arrival, outcome);
   if (outcome.imu_gap > 0.0) last_imu_gap_ = outcome.imu_gap;
   if (outcome.clock_jump > 0.0) {
     last_clock_jump_ = outcome.clock_jump;
@@ -108,9 +112,7 @@ void HealthMonitor::onFrame(double arrival, const InputOutcome& outcome, size_t 
   }
   frame_points_ = points;
   if (points < static_cast<size_t>(kLostFeatures)) note(arrival, "frames with few features");
-  for (size_t k = 0; k < outcome.frames_before_imu_dropped; ++k) {
-    note(arrival, eventOf(InputStatus::kDroppedBeforeImu));
-  }
+  noteFramesBeforeImu(arrival, outcome);
   frame_arrivals_.push_back(arrival);
   trim(frame_arrivals_, arrival);
   if (const char* what = eventOf(outcome.status)) {

@@ -73,6 +73,8 @@ class HealthMonitor {
   };
   void note(double time, const std::string& what, bool input = true,
             HealthLevel level = HealthLevel::kWarn);
+  // Frames that waited for the IMU stream and were taken before it started (either input).
+  void noteFramesBeforeImu(double arrival, const InputOutcome& outcome);
   size_t recentCount(double now, const std::string& what) const;
   size_t totalCount(const std::string& what) const;  // since the start
 
