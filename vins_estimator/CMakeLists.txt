@@ -54,6 +54,7 @@ add_library(vins_estimator_core
   src/initial/initial_sfm.cc
   src/initial/relative_pose.cc
   src/initial/sfm_reprojection_cost.cc
+  src/initial/sfm_trail.cc
   src/initial/rest_start_pose.cc
   src/initial/standstill.cc
   src/initial/visual_inertial_alignment.cc
@@ -178,6 +179,8 @@ if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(vins_estimator_test_result_writer test/test_result_writer.cc
     LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_schur_dogleg_solver test/test_schur_dogleg_solver.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_sfm_trail test/test_sfm_trail.cc
     LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_standstill test/test_standstill.cc
     LIBRARIES vins_estimator_core)

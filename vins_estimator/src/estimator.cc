@@ -291,6 +291,12 @@ RestStartPoseOptions restStartPoseOptions(const EstimatorParams& p) {
   return o;
 }
 
+SfmTrailOptions sfmTrailOptions(const EstimatorParams& p) {
+  SfmTrailOptions o;
+  o.max_span_before_window = p.initialization_trail_span;
+  return o;
+}
+
 AlignmentOptions alignmentOptions(const EstimatorParams& p) {
   AlignmentOptions o;
   o.g_norm = p.g_norm;
@@ -304,7 +310,7 @@ Estimator::Impl::Impl(const EstimatorParams& params)
       window_(params.imuNoise(), params.g_norm),
       features_(featureManagerOptions(params)),
       optimizer_(optimizerOptions(params)),
-      initializer_(sfmOptions(params), alignmentOptions(params)),
+      initializer_(sfmOptions(params), alignmentOptions(params), sfmTrailOptions(params)),
       rest_pose_(window_.gravity(), params.imuNoise(), restStartPoseOptions(params)),
       R_bc_(params.R_bc),
       t_bc_(params.t_bc),
@@ -341,6 +347,7 @@ void Estimator::Impl::reset() {
   standstill_.reset();
   initialized_ = false;
   last_initialization_attempt_ = -std::numeric_limits<double>::infinity();
+  initializer_.reset();
   new_keyframe_.reset();
   marginalized_points_.clear();
   pending_relocalization_.reset();
@@ -447,7 +454,12 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
           msg << "scale " << init.scale << ", gyro bias " << init.gyro_bias.transpose()
               << ", accel bias " << init.accel_bias.transpose() << ", SfM RMS " << init.sfm_rms_px
               << " px, alignment residual " << init.alignment_residual_rms << ", gravity std "
-              << init.gravity_std_deg << " deg; the first window solve moved the scale by "
+              << init.gravity_std_deg << " deg";
+          if (init.frames_before_window > 0) {
+            msg << ", aligned over " << init.span_before_window << " s ("
+                << init.frames_before_window << " frames) before the window too";
+          }
+          msg << "; the first window solve moved the scale by "
               << 100.0 * change.scale << " %, gravity by " << change.gravity_deg << " deg";
           // A later window retries.
           const auto refuse = [&](const std::string& why) {
@@ -472,6 +484,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
             refuse("refused, the window started at rest disagrees: ");
           } else {
             report.outcome = FrameOutcome::kInitialized;
+            initializer_.reset();
             if (rest_pose_.started()) {
               rest_pose_.reset();
               standstill_.reset();

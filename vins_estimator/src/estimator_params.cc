@@ -103,6 +103,11 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
     cfg.fail("static_initialization_duration", "must be between 0.1 and 10 s");
   }
   p.publish_rest_pose = cfg.getBool("publish_rest_pose", p.publish_rest_pose);
+  p.initialization_trail_span =
+      cfg.getDouble("initialization_trail_span", p.initialization_trail_span);
+  if (!(p.initialization_trail_span >= 0.0 && p.initialization_trail_span <= 10.0)) {
+    cfg.fail("initialization_trail_span", "must be between 0 and 10 s");
+  }
 
   p.frames.world = cfg.getFrameId("world_frame_id", p.frames.world);
   p.frames.body = cfg.getFrameId("body_frame_id", p.frames.body);

@@ -7,15 +7,16 @@
 namespace vins_estimator {
 
 WindowInitializer::WindowInitializer(const SfmOptions& sfm_options,
-                                     const AlignmentOptions& alignment_options)
-    : sfm_(sfm_options), alignment_options_(alignment_options) {
+                                     const AlignmentOptions& alignment_options,
+                                     const SfmTrailOptions& trail_options)
+    : sfm_(sfm_options), alignment_options_(alignment_options), trail_(trail_options) {
   alignment_options_.validate();
 }
 
 InitializationResult WindowInitializer::initialize(SlidingWindow& window,
                                                    FeatureManager& features,
                                                    const Eigen::Matrix3d& R_bc,
-                                                   const Eigen::Vector3d& t_bc) const {
+                                                   const Eigen::Vector3d& t_bc) {
   InitializationResult result;
   const int frame_count = window.newest() + 1;
 
@@ -43,9 +44,31 @@ InitializationResult WindowInitializer::initialize(SlidingWindow& window,
     frames[k].p_c0_c = sfm.p_lc[k];
     frames[k].preintegration = preintegrations[k].get();
   }
-  const AlignmentResult alignment = alignVisualInertial(frames, t_bc, alignment_options_);
-  if (!alignment.success) {
+  std::vector<double> stamps(frame_count);
+  for (int k = 0; k < frame_count; ++k) stamps[k] = window.frame(k).timestamp;
+  trail_.record(stamps, frames);
+
+  AlignmentResult alignment = alignVisualInertial(frames, t_bc, alignment_options_);
+  if (!alignment.success && alignment.scale_unobservable && trail_.framesBeforeWindow() > 0) {
+    // The window's own second of motion is not enough: the span since earlier attempts is.
+    std::vector<std::unique_ptr<ImuPreintegration>> chain_preintegrations;
+    std::vector<AlignmentFrame> chain = trail_.chain(&chain_preintegrations);
+    const AlignmentResult over_chain = alignVisualInertial(chain, t_bc, alignment_options_);
+    if (!over_chain.success) {
+      result.reason = "visual-inertial alignment: " + alignment.reason + "; over " +
+                      std::to_string(trail_.spanBeforeWindow()) + " s more (" +
+                      std::to_string(trail_.framesBeforeWindow()) +
+                      " earlier frames): " + over_chain.reason;
+      return result;
+    }
+    alignment = over_chain;
+    alignment.velocities_body.erase(alignment.velocities_body.begin(),
+                                    alignment.velocities_body.end() - frame_count);
+    result.frames_before_window = trail_.framesBeforeWindow();
+    result.span_before_window = trail_.spanBeforeWindow();
+  } else if (!alignment.success) {
     result.reason = "visual-inertial alignment: " + alignment.reason;
+    if (alignment.scale_unobservable) result.reason += " (no earlier frames: " + trail_.chainNote() + ")";
     return result;
   }
 

@@ -92,6 +92,11 @@ struct EstimatorParams {
   // as with 0 and continues that trajectory (if it has not 2.5 s after the rest, the window
   // started at rest takes over). 0 publishes nothing before initialization, as the original.
   bool publish_rest_pose = true;
+  // initialization_trail_span (optional, default 2 s; 0 = the window alone, as the original):
+  // when one window leaves the scale poorly observable, the visual-inertial alignment is tried
+  // again over the frames earlier attempts reconstructed up to this span before the window
+  // (initial/sfm_trail.h).
+  double initialization_trail_span = 2.0;
 
   OutputFrames frames;
   // publish_covariance (optional, default 1): the odometry's covariance, from the window after

@@ -292,6 +292,7 @@ AlignmentResult alignVisualInertial(std::vector<AlignmentFrame>& frames,
   }
   if (!(result.scale_relative_std <= options.max_scale_relative_std)) {
     // The std is scaled by the residual: noisy vision (blur, dim light) needs more acceleration.
+    result.scale_unobservable = true;
     result.reason = "scale poorly observable (too little acceleration for the window's noise): "
                     "relative std " + std::to_string(result.scale_relative_std) + " > " +
                     std::to_string(options.max_scale_relative_std) + " at a whitened residual RMS "

@@ -73,6 +73,7 @@ struct AlignmentOptions {
 struct AlignmentResult {
   bool success = false;
   std::string reason;
+  bool scale_unobservable = false;  // refused only by max_scale_relative_std
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  // now every preintegration's linearized bg
   std::vector<Eigen::Vector3d> velocities_body;         // v_{b_k}^{b_k}, per frame
   Eigen::Vector3d gravity_c0 = Eigen::Vector3d::Zero(); // refined, |g| = g_norm
