@@ -18,6 +18,10 @@ vins_add_pytest(count_test_results python/test_count_test_results.py)
 # Static initialization end to end: a bag that starts at rest through vins_offline.
 vins_add_pytest(static_initialization python/test_static_initialization.py)
 
+# A start in flight that accelerates little, end to end: the alignment over earlier attempts'
+# frames (vins_estimator SfmTrail) through vins_offline.
+vins_add_pytest(initialization_trail python/test_initialization_trail.py)
+
 # score_initialization.py (time to first pose, scale and gravity error of an initialization) on a
 # synthetic log with a known answer.
 vins_add_pytest(score_initialization python/test_score_initialization.py)

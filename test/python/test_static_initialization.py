@@ -8,7 +8,6 @@ hand-over to vision is continuous.
 Measured (AMD EPYC VM): first pose 4.2 / 0.4 / 0.4 s after the bag start; SE3 ATE figures are
 printed by the test."""
 import os
-import re
 import subprocess
 import sys
 
@@ -18,7 +17,7 @@ import pytest
 from conftest import REPO_DIR, figure, shared_data
 from evaluation.metrics import evaluate
 from evaluation.trajectory_io import read_trajectory
-from test_configs import find_built_executable
+from offline_runs import largest_step_beyond_truth, run_offline
 
 SCRIPT = os.path.join(REPO_DIR, "support_files", "scripts", "simulate_euroc.py")
 MIN_VISUAL_START_S = 3.0   # the bag rests until ~3 s: no visual start before the motion
@@ -45,43 +44,11 @@ def bag(tmp_path_factory):
     return out
 
 
-def run_offline(bag, tmp_path, name, keys):
-    """vins_offline with the default config plus `keys`: (first pose, initialization) times after
-    the bag start and the trajectory CSV."""
-    text = open(os.path.join(REPO_DIR, "config", "euroc", "euroc_config.yaml")).read()
-    text = re.sub(r'output_path: *"[^"]*"', f'output_path: "{tmp_path}/out/"', text)
-    text = re.sub(r'pose_graph_save_path: *"[^"]*"',
-                  f'pose_graph_save_path: "{tmp_path}/out/pose_graph/"', text)
-    config = tmp_path / f"{name}.yaml"
-    config.write_text(text + "".join(f"\n{key}: {value}" for key, value in keys.items()) + "\n")
-    output = tmp_path / f"out_{name}"
-    result = subprocess.run([find_built_executable("vins_estimator", "vins_offline"), str(config),
-                             str(bag / "bag.bag"), "--output-dir", str(output), "--progress", "0",
-                             "--vins-folder", REPO_DIR], capture_output=True, text=True, timeout=600)
-    assert result.returncode == 0, result.stdout + result.stderr
-    first_pose = re.search(r"first pose at: ([0-9.]+) s after the bag start", result.stdout)
-    initialized = re.search(r"initialized at: ([0-9.]+) s after the bag start", result.stdout)
-    assert first_pose and initialized, result.stdout
-    return (float(first_pose.group(1)), float(initialized.group(1)),
-            str(output / "vins_result_no_loop.csv"))
-
-
 def largest_move_at_rest(csv):
     rows = np.loadtxt(csv, delimiter=",", usecols=range(4))
     t = (rows[:, 0] - rows[0, 0]) * 1e-9
     rest = rows[t <= 1.5, 1:4]
     return float(np.max(np.linalg.norm(rest - rest[0], axis=1)))
-
-
-def largest_step_beyond_truth(csv, ground_truth_tum):
-    """Between consecutive output poses: how much further the estimate moved than the truth."""
-    rows = np.loadtxt(csv, delimiter=",", usecols=range(4))
-    truth = np.loadtxt(ground_truth_tum, usecols=range(4))
-    t = rows[:, 0] * 1e-9
-    truth_p = np.column_stack([np.interp(t, truth[:, 0], truth[:, k]) for k in (1, 2, 3)])
-    est_step = np.linalg.norm(np.diff(rows[:, 1:4], axis=0), axis=1)
-    true_step = np.linalg.norm(np.diff(truth_p, axis=0), axis=1)
-    return float(np.max(est_step - true_step))
 
 
 def longest_pause(csv):

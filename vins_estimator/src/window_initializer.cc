@@ -68,7 +68,9 @@ InitializationResult WindowInitializer::initialize(SlidingWindow& window,
     result.span_before_window = trail_.spanBeforeWindow();
   } else if (!alignment.success) {
     result.reason = "visual-inertial alignment: " + alignment.reason;
-    if (alignment.scale_unobservable) result.reason += " (no earlier frames: " + trail_.chainNote() + ")";
+    if (alignment.scale_unobservable) {
+      result.reason += " (no earlier frames: " + trail_.chainNote() + ")";
+    }
     return result;
   }
 

@@ -70,8 +70,10 @@ double positionMisfit(const std::vector<AlignmentFrame>& frames, const Simulated
     truth.col(k) = sim.camera(first + static_cast<int>(k)).p_wc;
   }
   const Eigen::Matrix4d S = Eigen::umeyama(estimated, truth, true);
-  const Eigen::Matrix3Xd moved = (S.topLeftCorner<3, 3>() * estimated).colwise() + S.topRightCorner<3, 1>();
-  const double spread = std::sqrt((truth.colwise() - truth.rowwise().mean()).squaredNorm() / frames.size());
+  const Eigen::Matrix3Xd moved =
+      (S.topLeftCorner<3, 3>() * estimated).colwise() + S.topRightCorner<3, 1>();
+  const double spread =
+      std::sqrt((truth.colwise() - truth.rowwise().mean()).squaredNorm() / frames.size());
   return (moved - truth).colwise().norm().maxCoeff() / spread;
 }
 
@@ -120,8 +122,8 @@ TEST(SfmTrail, ChainsTwoWindowsIntoTheNewerFrameAndObservesTheScaleBetter) {
     ASSERT_TRUE(over_chain.success) << over_chain.reason;
     const double truth = trueScale(sim, newer, kFrames);
     const double chain_error = std::abs(over_chain.scale - truth) / truth;
-    std::printf("  figure: seed %u, chain misfit %.4f of the spread; scale relative std window %.4f, "
-                "chain %.4f; scale error window %.4f, chain %.4f\n",
+    std::printf("  figure: seed %u, chain misfit %.4f of the spread; scale relative std window "
+                "%.4f, chain %.4f; scale error window %+.4f, chain %+.4f\n",
                 seed, misfit, window_only.scale_relative_std, over_chain.scale_relative_std,
                 (window_only.scale - truth) / truth, (over_chain.scale - truth) / truth);
     // Both come out low: the SfM positions' noise, a regressor of the scale, attenuates it as

@@ -59,7 +59,8 @@ double angleDeg(const Eigen::Matrix3d& R) {
 
 }  // namespace
 
-void SfmTrail::record(const std::vector<double>& stamps, const std::vector<AlignmentFrame>& frames) {
+void SfmTrail::record(const std::vector<double>& stamps,
+                      const std::vector<AlignmentFrame>& frames) {
   if (stamps.size() != frames.size()) {
     throw std::invalid_argument("SfmTrail::record: " + std::to_string(stamps.size()) +
                                 " stamps for " + std::to_string(frames.size()) + " frames");
@@ -77,7 +78,9 @@ void SfmTrail::record(const std::vector<double>& stamps, const std::vector<Align
     incoming[k].stamp = stamps[k];
     incoming[k].R_c0_b = frames[k].R_c0_b;
     incoming[k].p_c0_c = frames[k].p_c0_c;
-    if (k > 0) incoming[k].preintegration = std::make_unique<ImuPreintegration>(*frames[k].preintegration);
+    if (k > 0) {
+      incoming[k].preintegration = std::make_unique<ImuPreintegration>(*frames[k].preintegration);
+    }
   }
 
   const auto restart = [&](const std::string& why) {

@@ -69,7 +69,7 @@ class SfmTrail {
     double stamp = 0.0;
     Eigen::Matrix3d R_c0_b = Eigen::Matrix3d::Identity();
     Eigen::Vector3d p_c0_c = Eigen::Vector3d::Zero();
-    std::unique_ptr<ImuPreintegration> preintegration;  // from the previous frame; null for the first
+    std::unique_ptr<ImuPreintegration> preintegration;  // from the previous frame (null: none)
   };
   bool linked(const Frame& previous, const Frame& next) const;
 
