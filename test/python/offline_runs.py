@@ -1,13 +1,27 @@
-"""Helpers of the end-to-end tests that run vins_offline on a rendered bag: the run itself, with
-config keys added to the default config, and what the tests measure on its trajectory CSV."""
+"""Helpers of the end-to-end tests that run vins_offline on a rendered bag: the rendering, the
+run itself, with config keys added to the default config, and what the tests measure on its
+trajectory CSV."""
 import os
 import re
 import subprocess
+import sys
 
 import numpy as np
 
 from conftest import REPO_DIR
 from test_configs import find_built_executable
+
+
+SIMULATOR = os.path.join(REPO_DIR, "support_files", "scripts", "simulate_euroc.py")
+
+
+def render_bag(out, trajectory, *options, timeout=900):
+    """simulate_euroc.py into out/bag.bag (no ASL folder, two workers) with `options`."""
+    result = subprocess.run([sys.executable, SIMULATOR, "--out", str(out), "--bag-name", "bag.bag",
+                             "--trajectory", trajectory, "--no-asl", "--workers", "2", *options],
+                            capture_output=True, text=True, timeout=timeout)
+    assert result.returncode == 0, result.stderr
+    return out
 
 
 def run_offline(bag, tmp_path, name, keys, extra_args=()):

@@ -6,18 +6,13 @@ the frames earlier attempts reconstructed (SfmTrail), the default starts within 
 the motion onset, as accurately over the rows both publish and without a jump.
 Measured (AMD EPYC VM): first pose 2.4 s (5.7 s with the window alone); SE3 ATE over the rows
 both publish 0.0081 / 0.0133 m; whole run 0.0157 m."""
-import os
-import subprocess
-import sys
-
 import pytest
 
-from conftest import REPO_DIR, figure, shared_data
+from conftest import figure, shared_data
 from evaluation.metrics import evaluate
 from evaluation.trajectory_io import read_trajectory
-from offline_runs import largest_step_beyond_truth, run_offline
+from offline_runs import largest_step_beyond_truth, render_bag, run_offline
 
-SCRIPT = os.path.join(REPO_DIR, "support_files", "scripts", "simulate_euroc.py")
 MAX_FIRST_POSE_S = 3.0     # issue 24: within 3 s of the motion onset on hard images
 MAX_ATE_M = 0.03           # whole run, ~1.9x the measured 0.0157 m
 MAX_COMMON_ATE_RATIO = 1.2  # over the rows both publish, against the window alone (0.61 measured)
@@ -26,14 +21,8 @@ MAX_OUTPUT_STEP_M = 0.05   # the issue's continuity bound
 
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory):
-    out = tmp_path_factory.mktemp("trail")
-    trajectory = shared_data("euroc_gt/V1_02_medium.txt")
-    result = subprocess.run([sys.executable, SCRIPT, "--out", str(out), "--bag-name", "bag.bag",
-                             "--trajectory", trajectory, "--start", "20", "--duration", "20",
-                             "--seed", "4", "--hard", "--no-asl", "--workers", "2"],
-                            capture_output=True, text=True, timeout=900)
-    assert result.returncode == 0, result.stderr
-    return out
+    return render_bag(tmp_path_factory.mktemp("trail"), shared_data("euroc_gt/V1_02_medium.txt"),
+                      "--start", "20", "--duration", "20", "--seed", "4", "--hard")
 
 
 def test_a_weakly_accelerated_start_in_flight_is_aligned_over_earlier_attempts(bag, tmp_path):

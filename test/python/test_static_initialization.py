@@ -7,19 +7,14 @@ still while at rest and stay as accurate; the default publishes without a pause 
 hand-over to vision is continuous.
 Measured (AMD EPYC VM): first pose 4.2 / 0.4 / 0.4 s after the bag start; SE3 ATE figures are
 printed by the test."""
-import os
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
-from conftest import REPO_DIR, figure, shared_data
+from conftest import figure, shared_data
 from evaluation.metrics import evaluate
 from evaluation.trajectory_io import read_trajectory
-from offline_runs import largest_step_beyond_truth, run_offline
+from offline_runs import largest_step_beyond_truth, render_bag, run_offline
 
-SCRIPT = os.path.join(REPO_DIR, "support_files", "scripts", "simulate_euroc.py")
 MIN_VISUAL_START_S = 3.0   # the bag rests until ~3 s: no visual start before the motion
 MAX_STATIC_START_S = 0.5   # issue 24's bound; 0.3 s of rest are needed, frames at 10 Hz
 MAX_REST_MOTION_M = 0.003  # over the first 1.5 s of output, while the ground truth rests
@@ -34,14 +29,8 @@ MAX_OUTPUT_PAUSE_S = 0.25
 
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory):
-    out = tmp_path_factory.mktemp("static_init")
-    trajectory = shared_data("euroc_gt/V2_01_easy.csv")
-    result = subprocess.run([sys.executable, SCRIPT, "--out", str(out), "--bag-name", "bag.bag",
-                             "--trajectory", trajectory, "--duration", "10", "--seed", "7",
-                             "--no-asl", "--workers", "2"],
-                            capture_output=True, text=True, timeout=600)
-    assert result.returncode == 0, result.stderr
-    return out
+    return render_bag(tmp_path_factory.mktemp("static_init"),
+                      shared_data("euroc_gt/V2_01_easy.csv"), "--duration", "10", "--seed", "7")
 
 
 def largest_move_at_rest(csv):
