@@ -329,8 +329,8 @@ class EstimatorNode {
   // Frames that waited for the IMU stream and were taken before its first sample.
   static void reportFramesBeforeImu(const InputOutcome& outcome) {
     if (outcome.frames_before_imu_dropped == 0) return;
-    ROS_WARN("vins_estimator: %zu feature frame(s) taken before the IMU stream's first sample "
-             "arrived before any IMU sample: ignored", outcome.frames_before_imu_dropped);
+    ROS_WARN("vins_estimator: %zu feature frame(s) arrived before any IMU sample and were taken "
+             "before the IMU stream's first sample: ignored", outcome.frames_before_imu_dropped);
   }
 
   void reportClockJump(const InputOutcome& outcome, double stamp) {
