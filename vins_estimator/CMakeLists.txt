@@ -49,6 +49,7 @@ add_library(vins_estimator_core
   src/factor/projection_geometry.cc
   src/factor/projection_td_factor.cc
   src/factor/standstill_factor.cc
+  src/factor/distance_prior_factor.cc
   src/initial/gravity_aligned_world.cc
   src/initial/initial_extrinsic_rotation.cc
   src/initial/initial_sfm.cc
@@ -183,6 +184,8 @@ if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(vins_estimator_test_sfm_trail test/test_sfm_trail.cc
     LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_standstill test/test_standstill.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_distance_prior test/test_distance_prior.cc
     LIBRARIES vins_estimator_core)
   # WindowProblem (both window solvers behind one interface) is a private header.
   target_include_directories(vins_estimator_test_schur_dogleg_solver PRIVATE src)

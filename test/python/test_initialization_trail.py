@@ -3,9 +3,11 @@ real V1_02_medium ground truth from 20 s in (seed 4: ~1.3 m/s, the camera moving
 first frame), through vins_offline with the default config and with initialization_trail_span 0.
 With the window alone the alignment refuses its scale for seconds (5.7 s measured); aligned over
 the frames earlier attempts reconstructed (SfmTrail), the default starts within issue 24's 3 s of
-the motion onset, as accurately over the rows both publish and without a jump.
+the motion onset, as accurately over the rows both publish and without a jump: the scale those
+earlier frames observed holds the window's solves (a distance prior) until the first
+marginalization.
 Measured (AMD EPYC VM): first pose 2.4 s (5.7 s with the window alone); SE3 ATE over the rows
-both publish 0.0081 / 0.0133 m; whole run 0.0157 m."""
+both publish 0.0080 / 0.0133 m; whole run 0.0164 m; largest step beyond the truth 0.036 m."""
 import pytest
 
 from conftest import figure, shared_data
@@ -14,8 +16,8 @@ from evaluation.trajectory_io import read_trajectory
 from offline_runs import largest_step_beyond_truth, render_bag, run_offline
 
 MAX_FIRST_POSE_S = 3.0     # issue 24: within 3 s of the motion onset on hard images
-MAX_ATE_M = 0.03           # whole run, ~1.9x the measured 0.0157 m
-MAX_COMMON_ATE_RATIO = 1.2  # over the rows both publish, against the window alone (0.61 measured)
+MAX_ATE_M = 0.03           # whole run, ~1.8x the measured 0.0164 m
+MAX_COMMON_ATE_RATIO = 1.2  # over the rows both publish, against the window alone (0.60 measured)
 MAX_OUTPUT_STEP_M = 0.05   # the issue's continuity bound
 
 
@@ -38,6 +40,7 @@ def test_a_weakly_accelerated_start_in_flight_is_aligned_over_earlier_attempts(b
     accepted = [line for line in open(init_log)
                 if line.startswith("attempt,") and ",accepted," in line]
     assert accepted and "before the window too" in accepted[0], accepted
+    assert "hold its scale to" in accepted[0], accepted
 
     truth = read_trajectory(str(bag / "groundtruth.tum"), "tum")
     default, window_alone = read_trajectory(csv, "vins"), read_trajectory(window_csv, "vins")

@@ -111,6 +111,24 @@ InitializationChange initializationChange(const std::vector<BodyState>& aligned,
   return change;
 }
 
+// The distance prior of a start whose scale came partly from frames before the window
+// (InitializationResult::scale_std_before_window): from frame 0 to the keyframe farthest from
+// it, the longest lever on the scale. None when the window has barely moved.
+std::optional<DistancePrior> distancePriorFor(const SlidingWindow& window, double relative_sigma) {
+  constexpr double kMinDistance = 1e-3;  // m
+  DistancePrior prior;
+  prior.relative_sigma = relative_sigma;
+  for (int k = 1; k <= std::min(kWindowSize - 2, window.newest()); ++k) {
+    const double distance = (window.frame(k).p - window.frame(0).p).norm();
+    if (distance > prior.distance) {
+      prior.distance = distance;
+      prior.frame = k;
+    }
+  }
+  if (prior.distance < kMinDistance) return std::nullopt;
+  return prior;
+}
+
 // Some interval of `imu` lies in a gap of the stream, bridged by interpolation.
 bool bridgesImuGap(const std::vector<ImuSample>& imu) {
   return std::any_of(imu.begin(), imu.end(),
@@ -475,6 +493,18 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
           // Vision and IMU disagree beyond what the alignment assumed when the solve moved it far.
           const bool solve_agrees = std::abs(change.scale) <= kMaxInitializationScaleChange &&
                                     change.gravity_deg <= kMaxInitializationGravityChangeDeg;
+          // The scale the frames before the window observed, held at the first solve's (the
+          // linear alignment's comes out low under weak acceleration, docs/benchmarks.md): the
+          // window's own information alone would let it wander until the first marginalization.
+          const std::optional<DistancePrior> distance_prior =
+              solve_agrees && init.scale_std_before_window > 0.0
+                  ? distancePriorFor(window_, init.scale_std_before_window)
+                  : std::nullopt;
+          if (distance_prior) {
+            optimizer_.setDistancePrior(*distance_prior);
+            msg << "; the frames before the window hold its scale to "
+                << 100.0 * distance_prior->relative_sigma << " % until the first marginalization";
+          }
           std::string anchored = solve_agrees ? continueRestPose(published_before) : "";
           const std::string disagreement = solve_agrees ? disagreementWithStartedAtRest() : "";
           if (!solve_agrees) {

@@ -2,6 +2,7 @@
 
 #include "vins_estimator/initial/gravity_aligned_world.h"
 
+#include <cmath>
 #include <memory>
 
 namespace vins_estimator {
@@ -60,6 +61,14 @@ InitializationResult WindowInitializer::initialize(SlidingWindow& window,
                       std::to_string(trail_.framesBeforeWindow()) +
                       " earlier frames): " + over_chain.reason;
       return result;
+    }
+    // The alignment's information is a sum over frame pairs, so the chain's scale information
+    // less the window's is (to the marginals' approximation) what the earlier frames add.
+    const double information_before =
+        1.0 / (over_chain.scale_relative_std * over_chain.scale_relative_std) -
+        1.0 / (alignment.scale_relative_std * alignment.scale_relative_std);
+    if (over_chain.scale_relative_std > 0.0 && information_before > 0.0) {
+      result.scale_std_before_window = 1.0 / std::sqrt(information_before);
     }
     alignment = over_chain;
     alignment.velocities_body.erase(alignment.velocities_body.begin(),

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "vins_estimator/factor/distance_prior_factor.h"
 #include "vins_estimator/factor/imu_factor.h"
 #include "vins_estimator/factor/marginalization_factor.h"
 #include "vins_estimator/factor/projection_factor.h"
@@ -68,8 +69,27 @@ void WindowOptimizer::clearPrior() {
   prior_.reset();
   prior_blocks_.clear();
   accel_bias_prior_.reset();
+  distance_prior_.reset();
   anchor_ = GaugeAnchor();
   next_anchor_.reset();
+}
+
+void WindowOptimizer::setDistancePrior(const DistancePrior& prior) {
+  if (prior_) {
+    throw std::logic_error("WindowOptimizer::setDistancePrior: a marginalization prior exists");
+  }
+  if (prior.frame < 1 || prior.frame > kWindowSize - 2) {
+    throw std::invalid_argument("WindowOptimizer::setDistancePrior: frame must be in [1, " +
+                                std::to_string(kWindowSize - 2) + "], got " +
+                                std::to_string(prior.frame));
+  }
+  if (!std::isfinite(prior.relative_sigma) || prior.relative_sigma <= 0.0) {
+    throw std::invalid_argument(
+        "WindowOptimizer::setDistancePrior: relative_sigma must be finite and > 0");
+  }
+  distance_prior_ = std::make_shared<DistancePriorFactor>(prior.distance,
+                                                          prior.relative_sigma * prior.distance);
+  distance_prior_frame_ = prior.frame;
 }
 
 namespace {
@@ -177,6 +197,11 @@ SolveSummary WindowOptimizer::optimize(SlidingWindow& window, FeatureManager& fe
     }
     factors.push_back(accel_bias_prior_);
     problem->addResidual(accel_bias_prior_.get(), nullptr, {speed_bias_blocks_[0]});
+  }
+  if (!prior_ && distance_prior_ && distance_prior_frame_ <= newest) {
+    factors.push_back(distance_prior_);
+    problem->addResidual(distance_prior_.get(), nullptr,
+                         {pose_blocks_[0], pose_blocks_[distance_prior_frame_]});
   }
 
   for (int j = 1; j <= newest; ++j) {
@@ -342,6 +367,11 @@ void WindowOptimizer::marginalizeOldest(SlidingWindow& window, const FeatureMana
     info->addResidualBlock(accel_bias_prior_, nullptr, {speed_bias0}, {0});
   }
   accel_bias_prior_.reset();
+  if (!prior_ && distance_prior_) {
+    info->addResidualBlock(distance_prior_, nullptr,
+                           {pose0, pose_blocks_[distance_prior_frame_]}, {0});
+  }
+  distance_prior_.reset();
 
   const ImuPreintegration* preintegration = window.preintegration(1);
   if (preintegration && preintegration->sumDt() > 0.0 &&

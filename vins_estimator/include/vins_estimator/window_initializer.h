@@ -27,6 +27,10 @@ struct InitializationResult {
   // window alone observed the scale.
   int frames_before_window = 0;
   double span_before_window = 0.0;
+  // With frames before the window: the relative std of the scale from what they add to the
+  // window's information (the alignment's information over the chain minus the window's own),
+  // for WindowOptimizer::setDistancePrior; 0 when they add none.
+  double scale_std_before_window = 0.0;
 };
 
 class WindowInitializer {

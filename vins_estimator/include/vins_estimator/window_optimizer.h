@@ -93,6 +93,15 @@ struct SolveSummary : SolveOutcome {
   std::optional<Eigen::Matrix<double, kImuStateSize, kImuStateSize>> newest_covariance;
 };
 
+// The scale an initialization observed beyond its window (SfmTrail): the distance from frame 0
+// to frame `frame` (1 .. kWindowSize - 2: a keyframe that only leaves the window as the oldest),
+// with the standard deviation of the information the window's own factors do not repeat.
+struct DistancePrior {
+  int frame = 0;
+  double distance = 0.0;        // m
+  double relative_sigma = 0.0;  // of the distance
+};
+
 class WindowProblem;  // window_problem.h (private to the library)
 
 class WindowOptimizer {
@@ -122,6 +131,11 @@ class WindowOptimizer {
 
   // Forgets the prior (estimator reset).
   void clearPrior();
+  // Holds the window's scale with `prior` in the solves until the first marginalization of the
+  // oldest frame folds it into the marginalization prior. Call right after an initialization
+  // (no marginalization prior yet); throws std::invalid_argument on a bad frame or value, or
+  // std::logic_error once a marginalization prior exists.
+  void setDistancePrior(const DistancePrior& prior);
   // Starts or stops estimating td from the next solve on (a prior holds td only if it was
   // estimated when the prior was made).
   void setEstimateTimeOffset(bool estimate) { options_.estimate_td = estimate; }
@@ -165,6 +179,9 @@ class WindowOptimizer {
   // The accelerometer bias prior of the solves before the first marginalization (see
   // WindowOptimizerOptions::accel_bias_prior_sigma), on frame 0's bias as the first solve found it.
   std::shared_ptr<ceres::CostFunction> accel_bias_prior_;
+  // setDistancePrior's factor, on frame 0 and frame distance_prior_frame_, until folded.
+  std::shared_ptr<ceres::CostFunction> distance_prior_;
+  int distance_prior_frame_ = 0;
 };
 
 }  // namespace vins_estimator
