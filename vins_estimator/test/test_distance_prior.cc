@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -13,7 +14,10 @@
 
 #include "numeric_jacobian.h"
 #include "random_state.h"
+#include "simulated_window.h"
 #include "vins_estimator/factor/distance_prior_factor.h"
+#include "vins_estimator/feature_manager.h"
+#include "vins_estimator/sliding_window.h"
 #include "vins_estimator/window_optimizer.h"
 #include "vins_estimator/window_size.h"
 
@@ -87,6 +91,70 @@ TEST(WindowOptimizerDistancePrior, AcceptsOnlyKeyframesThatLeaveAsTheOldest) {
   prior.relative_sigma = 0.04;
   prior.distance = 0.0;
   EXPECT_THROW(optimizer.setDistancePrior(prior), std::invalid_argument);
+}
+
+// A full window of a noise-free simulated flight at its true states, solved once.
+struct SolvedWindow {
+  double distance = 0.0;  // from frame 0 to `frame` after the solve
+  double true_distance = 0.0;
+};
+
+SolvedWindow solveSimulatedWindow(const std::optional<double>& held_ratio, int frame) {
+  const testing::SimulatedWindow sim = testing::simulateWindow(testing::SimulationOptions());
+  SlidingWindow window(ImuNoise(), sim.options.g_norm);
+  FeatureManager features;
+  for (int k = 0; k < kWindowFrames; ++k) {
+    if (k == 0) {
+      window.startFirstFrame(sim.frames[0].time);
+    } else {
+      ImuSample begin, end;
+      begin.t = sim.frames[k - 1].time;
+      end.t = sim.frames[k].time;
+      window.addFrame(sim.frames[k].time, {begin, end});
+      *window.preintegration(k) = *sim.preintegrations[k];  // the simulation's 200 Hz samples
+    }
+    BodyState& state = window.frame(k);
+    state.R = sim.frames[k].R_wb;
+    state.p = sim.frames[k].p_wb;
+    state.v = sim.frames[k].v_wb;
+    features.addFeaturesCheckParallax(k, sim.frames[k].features, 0.0);
+  }
+  Eigen::Matrix3d R_bc = sim.R_bc;
+  Eigen::Vector3d t_bc = sim.t_bc;
+  double td = 0.0;
+  features.triangulate(window.cameraPoses(R_bc, t_bc));
+
+  SolvedWindow solved;
+  solved.true_distance = (sim.frames[frame].p_wb - sim.frames[0].p_wb).norm();
+  WindowOptimizerOptions options;
+  options.max_solver_time = 0.0;  // deterministic
+  WindowOptimizer optimizer(options);
+  if (held_ratio) {
+    DistancePrior prior;
+    prior.frame = frame;
+    prior.distance = *held_ratio * solved.true_distance;
+    prior.relative_sigma = 1e-3;
+    optimizer.setDistancePrior(prior);
+  }
+  const SolveSummary summary = optimizer.optimize(window, features, R_bc, t_bc, td);
+  EXPECT_TRUE(summary.usable) << summary.failure;
+  solved.distance = (window.frame(frame).p - window.frame(0).p).norm();
+  return solved;
+}
+
+// The prior enters the solve: held 5 % longer than the truth, the window stretches towards it;
+// without it the noise-free window stays at the truth.
+TEST(WindowOptimizerDistancePrior, HoldsTheDistanceInTheSolve) {
+  const int frame = kWindowSize - 2;
+  const SolvedWindow free = solveSimulatedWindow(std::nullopt, frame);
+  const SolvedWindow held = solveSimulatedWindow(1.05, frame);
+  const double free_ratio = free.distance / free.true_distance;
+  const double held_ratio = held.distance / held.true_distance;
+  std::printf("  figure: distance frame 0 -> %d over the truth, free / held at 1.05 = %.4f / %.4f\n",
+              frame, free_ratio, held_ratio);
+  EXPECT_NEAR(free_ratio, 1.0, 1e-3);
+  EXPECT_GT(held_ratio, 1.02);
+  EXPECT_LT(held_ratio, 1.0501);
 }
 
 }  // namespace
