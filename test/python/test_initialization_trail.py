@@ -2,12 +2,13 @@
 real V1_02_medium ground truth from 20 s in (seed 4: ~1.3 m/s, the camera moving from the bag's
 first frame), through vins_offline with the default config and with initialization_trail_span 0.
 With the window alone the alignment refuses its scale for seconds (5.7 s measured); aligned over
-the frames earlier attempts reconstructed (SfmTrail), the default starts within issue 24's 3 s of
-the motion onset, as accurately over the rows both publish and without a jump: the scale those
-earlier frames observed holds the window's solves (a distance prior) until the first
-marginalization.
-Measured (AMD EPYC VM): first pose 2.4 s (5.7 s with the window alone); SE3 ATE over the rows
-both publish 0.0080 / 0.0133 m; whole run 0.0164 m; largest step beyond the truth 0.036 m."""
+the frames earlier attempts reconstructed (SfmTrail, whose SfMs the RANSAC PnP fallback
+rescues), the default starts within issue 24's 3 s of the motion onset, as accurately over the
+rows both publish and without a jump: the scale those earlier frames observed holds the
+window's solves (a distance prior) until the first marginalization (without it this bag's
+output stepped 6.4 cm after the start).
+Measured (AMD EPYC VM): first pose 1.9 s (5.7 s with the window alone); SE3 ATE over the rows
+both publish 0.0090 / 0.0133 m; whole run 0.0139 m; largest step beyond the truth 0.016 m."""
 import pytest
 
 from conftest import figure, shared_data
@@ -16,8 +17,8 @@ from evaluation.trajectory_io import read_trajectory
 from offline_runs import largest_step_beyond_truth, render_bag, run_offline
 
 MAX_FIRST_POSE_S = 3.0     # issue 24: within 3 s of the motion onset on hard images
-MAX_ATE_M = 0.03           # whole run, ~1.8x the measured 0.0164 m
-MAX_COMMON_ATE_RATIO = 1.2  # over the rows both publish, against the window alone (0.60 measured)
+MAX_ATE_M = 0.03           # whole run, ~2.2x the measured 0.0139 m
+MAX_COMMON_ATE_RATIO = 1.2  # over the rows both publish, against the window alone (0.68 measured)
 MAX_OUTPUT_STEP_M = 0.05   # the issue's continuity bound
 
 

@@ -137,6 +137,47 @@ TEST(InitialSfM, PnpFailsCleanlyWithTooFewPoints) {
                                  Eigen::Vector3d::Zero(), 3).success);
 }
 
+TEST(InitialSfM, RansacPnpRecoversAPoseThatMistracksPullAway) {
+  // 32 points 3-8 m ahead, 0.5 px of noise, 8 of them mistracked by 30-60 px; the guess is a
+  // neighbour frame's pose (0.1 m and 3 deg away), as the SfM chains its PnPs.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> lateral(-2.0, 2.0), depth(3.0, 8.0), sign(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.5 / 460.0);
+  const Eigen::Matrix3d R_lc =
+      Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.3, 1.0, 0.1).normalized()).toRotationMatrix();
+  const Eigen::Vector3d p_lc(0.4, -0.1, 0.2);
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> observations;
+  for (int i = 0; i < 32; ++i) {
+    const Eigen::Vector3d X_c(lateral(rng), lateral(rng), depth(rng));
+    points.push_back(R_lc * X_c + p_lc);
+    Eigen::Vector2d uv = X_c.head<2>() / X_c.z() + Eigen::Vector2d(noise(rng), noise(rng));
+    if (i % 4 == 0) uv += Eigen::Vector2d(sign(rng), sign(rng)).normalized() * (30.0 + i) / 460.0;
+    observations.push_back(uv);
+  }
+  const Eigen::Matrix3d R_guess =
+      R_lc * Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d p_guess = p_lc + Eigen::Vector3d(0.1, 0.0, 0.0);
+
+  const PnpResult plain = solvePnpFromGuess(points, observations, R_guess, p_guess, 10);
+  ASSERT_TRUE(plain.success) << plain.reason;
+  const PnpResult robust =
+      solvePnpRansacFromGuess(points, observations, R_guess, p_guess, 10, 3.0 / 460.0);
+  ASSERT_TRUE(robust.success) << robust.reason;
+  std::printf("  figure: plain PnP RMS %.1f px, %.2f deg / %.3f m off; RANSAC %d inliers, RMS %.2f "
+              "px, %.3f deg / %.4f m off\n",
+              plain.rms * 460.0, rotationErrorDeg(plain.R_lc, R_lc), (plain.p_lc - p_lc).norm(),
+              robust.inliers, robust.rms * 460.0, rotationErrorDeg(robust.R_lc, R_lc),
+              (robust.p_lc - p_lc).norm());
+  EXPECT_GT(plain.rms * 460.0, 5.0);  // the SfM's threshold refuses the plain PnP
+  EXPECT_EQ(robust.inliers, 24);
+  EXPECT_LT(robust.rms * 460.0, 1.0);
+  EXPECT_LT(rotationErrorDeg(robust.R_lc, R_lc), 0.2);
+  EXPECT_LT((robust.p_lc - p_lc).norm(), 0.01);
+  EXPECT_FALSE(solvePnpRansacFromGuess(points, observations, R_guess, p_guess, 25, 3.0 / 460.0)
+                   .success);
+}
+
 TEST(RelativePose, FivePointRecoversRotationAndDirection) {
   const SimulatedWindow window = simulateWindow(SimulationOptions());
   const int a = 0, b = kWindowSize;

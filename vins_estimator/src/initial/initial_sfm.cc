@@ -117,6 +117,60 @@ PnpResult solvePnpFromGuess(const std::vector<Eigen::Vector3d>& points_l,
   return result;
 }
 
+PnpResult solvePnpRansacFromGuess(const std::vector<Eigen::Vector3d>& points_l,
+                                  const std::vector<Eigen::Vector2d>& observations,
+                                  const Eigen::Matrix3d& R_lc_guess,
+                                  const Eigen::Vector3d& p_lc_guess, int min_points,
+                                  double inlier_threshold) {
+  PnpResult result;
+  if (points_l.size() != observations.size() || static_cast<int>(points_l.size()) < min_points) {
+    result.reason = "RANSAC PnP: only " + std::to_string(points_l.size()) + " points";
+    return result;
+  }
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (size_t i = 0; i < points_l.size(); ++i) {
+    object.emplace_back(points_l[i].x(), points_l[i].y(), points_l[i].z());
+    image.emplace_back(observations[i].x(), observations[i].y());
+  }
+  const Eigen::Matrix3d R_cl_guess = R_lc_guess.transpose();
+  const Eigen::Vector3d t_cl_guess = -R_cl_guess * p_lc_guess;
+  cv::Mat R_cv, rvec, tvec;
+  cv::eigen2cv(R_cl_guess, R_cv);
+  cv::Rodrigues(R_cv, rvec);
+  cv::eigen2cv(t_cl_guess, tvec);
+  std::vector<int> inlier_ids;
+  try {
+    if (!cv::solvePnPRansac(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec,
+                            false, 100, inlier_threshold, 0.99, inlier_ids, cv::SOLVEPNP_EPNP)) {
+      result.reason = "RANSAC PnP found no pose";
+      return result;
+    }
+  } catch (const cv::Exception& e) {
+    result.reason = std::string("RANSAC PnP threw: ") + e.what();
+    return result;
+  }
+  if (static_cast<int>(inlier_ids.size()) < min_points) {
+    result.reason = "RANSAC PnP: " + std::to_string(inlier_ids.size()) + " inliers";
+    return result;
+  }
+  cv::Rodrigues(rvec, R_cv);
+  Eigen::Matrix3d R_cl;
+  Eigen::Vector3d t_cl;
+  cv::cv2eigen(R_cv, R_cl);
+  cv::cv2eigen(tvec, t_cl);
+  std::vector<Eigen::Vector3d> inlier_points;
+  std::vector<Eigen::Vector2d> inlier_observations;
+  for (int i : inlier_ids) {
+    inlier_points.push_back(points_l[i]);
+    inlier_observations.push_back(observations[i]);
+  }
+  result = solvePnpFromGuess(inlier_points, inlier_observations, R_cl.transpose(),
+                             -R_cl.transpose() * t_cl, min_points);
+  result.inliers = static_cast<int>(inlier_ids.size());
+  return result;
+}
+
 namespace {
 
 // The state of one reconstruction: poses known so far and points triangulated so far.
@@ -176,6 +230,16 @@ class Reconstruction {
     }
     PnpResult pnp = solvePnpFromGuess(points, observations, R_lc_[guess_frame],
                                       p_lc_[guess_frame], options_.min_pnp_points);
+    if (pnp.success && pnp.rms * options_.focal_length > options_.max_pnp_rms_px &&
+        options_.pnp_ransac_fallback) {
+      const PnpResult robust = solvePnpRansacFromGuess(
+          points, observations, R_lc_[guess_frame], p_lc_[guess_frame], options_.min_pnp_points,
+          options_.max_triangulation_error_px / options_.focal_length);
+      if (robust.success && robust.rms * options_.focal_length <= options_.max_pnp_rms_px &&
+          2 * robust.inliers >= static_cast<int>(points.size())) {
+        return robust;
+      }
+    }
     if (pnp.success && pnp.rms * options_.focal_length > options_.max_pnp_rms_px) {
       pnp.success = false;
       pnp.reason = "PnP: reprojection RMS " + std::to_string(pnp.rms * options_.focal_length) +

@@ -6,7 +6,9 @@
 //     newest frame, a mean parallax >= min_reference_parallax_px (raw displacement at the virtual
 //     focal length), and a five-point relative pose with enough inliers. Scale: |p_newest| = 1.
 //  2. Triangulate the features of l and the newest frame; PnP (iterative, initialized with the
-//     neighbour's pose) for frames l+1 .. newest-1, each followed by triangulation with the
+//     neighbour's pose; one that a few mistracks pull above max_pnp_rms_px is solved again by
+//     RANSAC on its inliers, pnp_ransac_fallback) for frames l+1 .. newest-1, each followed by
+//     triangulation with the
 //     newest frame; triangulate l with l+1 .. newest-1; PnP backwards for l-1 .. 0, each followed
 //     by triangulation with l; finally (re-)triangulate every feature from all its views.
 //     A point is kept only when it lies in front of, and reprojects within
@@ -51,6 +53,9 @@ struct SfmOptions {
   RelativePoseOptions relative_pose;
   int min_pnp_points = 10;
   double max_pnp_rms_px = 5.0;  // a PnP whose inlier reprojection RMS exceeds this has failed
+  // A PnP above max_pnp_rms_px is solved again by RANSAC (max_triangulation_error_px inliers);
+  // accepted when at least half the points are inliers and their RMS is within max_pnp_rms_px.
+  bool pnp_ransac_fallback = true;
   double max_triangulation_error_px = 3.0;
   double robust_loss_px = 3.0;  // Huber threshold of the bundle adjustment (0: plain squares)
   int ba_max_iterations = 50;
@@ -84,8 +89,17 @@ struct PnpResult {
   std::string reason;
   Eigen::Matrix3d R_lc = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_lc = Eigen::Vector3d::Zero();
-  double rms = 0.0;  // reprojection RMS, normalized units
+  double rms = 0.0;  // reprojection RMS, normalized units (over the inliers for RANSAC)
+  int inliers = 0;   // RANSAC only
 };
+// RANSAC PnP (OpenCV, EPnP samples, then refined on the inliers from the guess): for a frame
+// whose plain PnP a few mistracks pulled into a wrong minimum. `inlier_threshold` in normalized
+// units; fails with fewer than min_points inliers.
+PnpResult solvePnpRansacFromGuess(const std::vector<Eigen::Vector3d>& points_l,
+                                  const std::vector<Eigen::Vector2d>& observations,
+                                  const Eigen::Matrix3d& R_lc_guess,
+                                  const Eigen::Vector3d& p_lc_guess, int min_points,
+                                  double inlier_threshold);
 PnpResult solvePnpFromGuess(const std::vector<Eigen::Vector3d>& points_l,
                             const std::vector<Eigen::Vector2d>& observations,
                             const Eigen::Matrix3d& R_lc_guess, const Eigen::Vector3d& p_lc_guess,
