@@ -56,6 +56,43 @@ void SfmOptions::validate() const {
           "max_outlier_ratio must be in [0, 1]");
 }
 
+namespace {
+
+// 2-D/3-D matches and a reference -> camera guess in OpenCV's form (solvePnP wants X_c = R X_l + t).
+struct OpenCvPnpInput {
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  cv::Mat rvec, tvec;
+};
+
+OpenCvPnpInput toOpenCv(const std::vector<Eigen::Vector3d>& points_l,
+                        const std::vector<Eigen::Vector2d>& observations,
+                        const Eigen::Matrix3d& R_lc_guess, const Eigen::Vector3d& p_lc_guess) {
+  OpenCvPnpInput in;
+  for (size_t i = 0; i < points_l.size(); ++i) {
+    in.object.emplace_back(points_l[i].x(), points_l[i].y(), points_l[i].z());
+    in.image.emplace_back(observations[i].x(), observations[i].y());
+  }
+  const Eigen::Matrix3d R_cl_guess = R_lc_guess.transpose();
+  const Eigen::Vector3d t_cl_guess = -R_cl_guess * p_lc_guess;
+  cv::Mat R_cv;
+  cv::eigen2cv(R_cl_guess, R_cv);
+  cv::Rodrigues(R_cv, in.rvec);
+  cv::eigen2cv(t_cl_guess, in.tvec);
+  return in;
+}
+
+// OpenCV's rvec / tvec back to R_cl, t_cl.
+void fromOpenCv(const cv::Mat& rvec, const cv::Mat& tvec, Eigen::Matrix3d* R_cl,
+                Eigen::Vector3d* t_cl) {
+  cv::Mat R_cv;
+  cv::Rodrigues(rvec, R_cv);
+  cv::cv2eigen(R_cv, *R_cl);
+  cv::cv2eigen(tvec, *t_cl);
+}
+
+}  // namespace
+
 PnpResult solvePnpFromGuess(const std::vector<Eigen::Vector3d>& points_l,
                             const std::vector<Eigen::Vector2d>& observations,
                             const Eigen::Matrix3d& R_lc_guess, const Eigen::Vector3d& p_lc_guess,
@@ -71,32 +108,18 @@ PnpResult solvePnpFromGuess(const std::vector<Eigen::Vector3d>& points_l,
                     std::to_string(min_points) + ")";
     return result;
   }
-  std::vector<cv::Point3d> object;
-  std::vector<cv::Point2d> image;
-  for (size_t i = 0; i < points_l.size(); ++i) {
-    object.emplace_back(points_l[i].x(), points_l[i].y(), points_l[i].z());
-    image.emplace_back(observations[i].x(), observations[i].y());
-  }
-  // OpenCV wants the reference -> camera transform.
-  const Eigen::Matrix3d R_cl_guess = R_lc_guess.transpose();
-  const Eigen::Vector3d t_cl_guess = -R_cl_guess * p_lc_guess;
-  cv::Mat R_cv, rvec, tvec;
-  cv::eigen2cv(R_cl_guess, R_cv);
-  cv::Rodrigues(R_cv, rvec);
-  cv::eigen2cv(t_cl_guess, tvec);
+  OpenCvPnpInput in = toOpenCv(points_l, observations, R_lc_guess, p_lc_guess);
   bool solved = false;
   try {
-    solved = cv::solvePnP(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, true,
-                          cv::SOLVEPNP_ITERATIVE);
+    solved = cv::solvePnP(in.object, in.image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), in.rvec,
+                          in.tvec, true, cv::SOLVEPNP_ITERATIVE);
   } catch (const cv::Exception& e) {
     result.reason = std::string("PnP: solvePnP threw: ") + e.what();
     return result;
   }
-  cv::Rodrigues(rvec, R_cv);
   Eigen::Matrix3d R_cl;
   Eigen::Vector3d t_cl;
-  cv::cv2eigen(R_cv, R_cl);
-  cv::cv2eigen(tvec, t_cl);
+  fromOpenCv(in.rvec, in.tvec, &R_cl, &t_cl);
   if (!solved || !R_cl.allFinite() || !t_cl.allFinite()) {
     result.reason = "PnP: solvePnP did not converge";
     return result;
@@ -127,22 +150,12 @@ PnpResult solvePnpRansacFromGuess(const std::vector<Eigen::Vector3d>& points_l,
     result.reason = "RANSAC PnP: only " + std::to_string(points_l.size()) + " points";
     return result;
   }
-  std::vector<cv::Point3d> object;
-  std::vector<cv::Point2d> image;
-  for (size_t i = 0; i < points_l.size(); ++i) {
-    object.emplace_back(points_l[i].x(), points_l[i].y(), points_l[i].z());
-    image.emplace_back(observations[i].x(), observations[i].y());
-  }
-  const Eigen::Matrix3d R_cl_guess = R_lc_guess.transpose();
-  const Eigen::Vector3d t_cl_guess = -R_cl_guess * p_lc_guess;
-  cv::Mat R_cv, rvec, tvec;
-  cv::eigen2cv(R_cl_guess, R_cv);
-  cv::Rodrigues(R_cv, rvec);
-  cv::eigen2cv(t_cl_guess, tvec);
+  OpenCvPnpInput in = toOpenCv(points_l, observations, R_lc_guess, p_lc_guess);
   std::vector<int> inlier_ids;
   try {
-    if (!cv::solvePnPRansac(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec,
-                            false, 100, inlier_threshold, 0.99, inlier_ids, cv::SOLVEPNP_EPNP)) {
+    if (!cv::solvePnPRansac(in.object, in.image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), in.rvec,
+                            in.tvec, false, 100, inlier_threshold, 0.99, inlier_ids,
+                            cv::SOLVEPNP_EPNP)) {
       result.reason = "RANSAC PnP found no pose";
       return result;
     }
@@ -154,11 +167,9 @@ PnpResult solvePnpRansacFromGuess(const std::vector<Eigen::Vector3d>& points_l,
     result.reason = "RANSAC PnP: " + std::to_string(inlier_ids.size()) + " inliers";
     return result;
   }
-  cv::Rodrigues(rvec, R_cv);
   Eigen::Matrix3d R_cl;
   Eigen::Vector3d t_cl;
-  cv::cv2eigen(R_cv, R_cl);
-  cv::cv2eigen(tvec, t_cl);
+  fromOpenCv(in.rvec, in.tvec, &R_cl, &t_cl);
   std::vector<Eigen::Vector3d> inlier_points;
   std::vector<Eigen::Vector2d> inlier_observations;
   for (int i : inlier_ids) {
