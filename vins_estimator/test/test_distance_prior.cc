@@ -26,7 +26,8 @@ namespace {
 
 TEST(DistancePriorFactor, ResidualIsTheWhitenedDistanceError) {
   double pose_a[kPoseSize], pose_b[kPoseSize];
-  testing_support::writePose(Eigen::Vector3d(1.0, 2.0, 3.0), Eigen::Quaterniond::Identity(), pose_a);
+  testing_support::writePose(Eigen::Vector3d(1.0, 2.0, 3.0), Eigen::Quaterniond::Identity(),
+                             pose_a);
   testing_support::writePose(Eigen::Vector3d(4.0, 6.0, 3.0),
                              Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())),
                              pose_b);
@@ -150,8 +151,8 @@ TEST(WindowOptimizerDistancePrior, HoldsTheDistanceInTheSolve) {
   const SolvedWindow held = solveSimulatedWindow(1.05, frame);
   const double free_ratio = free.distance / free.true_distance;
   const double held_ratio = held.distance / held.true_distance;
-  std::printf("  figure: distance frame 0 -> %d over the truth, free / held at 1.05 = %.4f / %.4f\n",
-              frame, free_ratio, held_ratio);
+  std::printf("  figure: distance frame 0 -> %d over the truth, free / held at 1.05 = "
+              "%.4f / %.4f\n", frame, free_ratio, held_ratio);
   EXPECT_NEAR(free_ratio, 1.0, 1e-3);
   EXPECT_GT(held_ratio, 1.02);
   EXPECT_LT(held_ratio, 1.0501);

@@ -58,7 +58,8 @@ void SfmOptions::validate() const {
 
 namespace {
 
-// 2-D/3-D matches and a reference -> camera guess in OpenCV's form (solvePnP wants X_c = R X_l + t).
+// 2-D/3-D matches and a reference -> camera guess in OpenCV's form (solvePnP wants the
+// reference -> camera transform, X_c = R X_l + t).
 struct OpenCvPnpInput {
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;

@@ -9,7 +9,8 @@
 //     neighbour's pose; one that a few mistracks pull above max_pnp_rms_px is solved again by
 //     RANSAC on its inliers, pnp_ransac_fallback) for frames l+1 .. newest-1, each followed by
 //     triangulation with the newest frame; triangulate l with l+1 .. newest-1; PnP backwards
-//     for l-1 .. 0, each followed by triangulation with l; finally (re-)triangulate every feature from all its views.
+//     for l-1 .. 0, each followed by triangulation with l; finally (re-)triangulate every
+//     feature from all its views.
 //     A point is kept only when it lies in front of, and reprojects within
 //     max_triangulation_error_px in, every view used.
 //  3. Bundle adjustment (Ceres, analytic Jacobians, rotations on QuaternionRightManifold, Huber
