@@ -14,7 +14,11 @@ vins_result_no_loop.csv, and prints one line per accepted initialization:
 - gravity error: angle between the estimated and the true "up" direction in the body frame
   (roll/pitch error), the largest over the window's frames;
 - with --est: the same two figures over the first --after seconds of output poses (after the
-  first window optimizations).
+  first window optimizations);
+- every attempt that reached the visual-inertial alignment (accepted or refused, "alignment" and
+  "candidate" rows): its true scale error (the window's positions fitted onto the truth) against
+  the relative std it reported, i.e. whether the scale check refused the right windows. A ratio
+  error / std far above 1 means the std was overconfident.
 
 Usage: score_initialization.py --gt GT.tum --log init.csv [--est vins_result_no_loop.csv]
        [--name NAME] [--after 3] [--json OUT]
@@ -94,6 +98,44 @@ def score_poses(gt, stamps, positions, quats_wxyz):
     }
 
 
+def score_alignments(gt, alignments, candidates):
+    """Per alignment: bag time, reported relative std, signed true scale error (estimate - truth)
+    / estimate, the std's own normalization, from a similarity fit of its positions onto the
+    truth (negative: the estimate is too small)."""
+    scored = []
+    for bag_t, (_, relative_std, _) in sorted(alignments.items()):
+        rows = np.array(candidates.get(bag_t, []))
+        if len(rows) < 3:
+            continue
+        inside, p_gt, _ = gt.at(rows[:, 0])
+        if inside.sum() < 3 or np.ptp(p_gt, axis=0).max() < 1e-3:
+            continue
+        truth_over_estimate = umeyama_scale(rows[inside, 1:4], p_gt)
+        scored.append({"bag_s": bag_t, "relative_std": relative_std,
+                       "scale_error": 1.0 - truth_over_estimate})
+    return scored
+
+
+def summarize_alignments(scored, accepted_at):
+    """One line: how the true scale errors of the alignments compare with their stds."""
+    if not scored:
+        return None
+    ratio = np.array([abs(a["scale_error"]) / max(a["relative_std"], 1e-12) for a in scored])
+    refused = [a for a in scored if a["bag_s"] not in accepted_at]
+    accepted = [a for a in scored if a["bag_s"] in accepted_at]
+    line = ("%d alignments (%d refused): true scale error / reported std median %.2f, 90th "
+            "percentile %.2f" % (len(scored), len(refused), np.median(ratio),
+                                 np.percentile(ratio, 90)))
+    if refused:
+        errors = np.abs([a["scale_error"] for a in refused])
+        line += ("; refused windows' true scale error median %.1f %%, %d of %d within 5 %%"
+                 % (100 * np.median(errors), int(np.sum(errors <= 0.05)), len(refused)))
+    if accepted:
+        line += "; accepted: %s" % ", ".join("%+.1f %%" % (100 * a["scale_error"])
+                                            for a in accepted)
+    return line
+
+
 def reason_kind(message):
     """The reason without its numbers, so that refusals group by kind."""
     kind = re.sub(r"[-+]?\d[\d.e+-]*", "#", message)
@@ -112,6 +154,7 @@ def main():
 
     gt = GroundTruth(args.gt)
     attempts, windows = [], collections.defaultdict(list)
+    alignments, candidates = {}, collections.defaultdict(list)
     with open(args.log) as f:
         for line in f:
             if line.startswith("#"):
@@ -123,6 +166,12 @@ def main():
             elif kind == "window":
                 values = [float(v) for v in rest.split(",")]
                 windows[values[0]].append(values[1:])
+            elif kind == "alignment":
+                values = [float(v) for v in rest.split(",")]
+                alignments[values[0]] = tuple(values[1:4])
+            elif kind == "candidate":
+                values = [float(v) for v in rest.split(",")]
+                candidates[values[0]].append(values[1:5])
 
     results = []
     refusals = collections.Counter()
@@ -166,6 +215,12 @@ def main():
             print("    %4d x %s" % (count, reason))
     if not results:
         print("%s never initialized (%d refused attempts)" % (args.name, len(attempts)))
+    scored = score_alignments(gt, alignments, candidates)
+    summary = summarize_alignments(scored, {r["first_pose_s"] for r in results})
+    if summary:
+        print("%s %s" % (args.name, summary))
+    for r in results:
+        r["alignments"] = [a for a in scored if a["bag_s"] <= r["first_pose_s"]]
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=1)

@@ -1,5 +1,6 @@
 """score_initialization.py against a known answer: a ground truth that rests 2 s and then moves,
-and an initialization log whose accepted window is the truth scaled by 1.05 and tilted by 1 deg."""
+and an initialization log whose accepted window is the truth scaled by 1.05 and tilted by 1 deg;
+its alignments: a refused one 0.8x the truth, the accepted one 1.05x, in rotated, shifted frames."""
 import json
 import os
 import subprocess
@@ -22,6 +23,16 @@ def pose(t):
     return p, R
 
 
+def write_alignment(f, bag_t, scale, relative_std):
+    """An alignment whose window positions are the truth's times `scale`, rotated and shifted."""
+    f.write("alignment,%.3f,%.6f,%.6f,0.2\n" % (bag_t, 0.3, relative_std))
+    frame = Rotation.from_rotvec([0.3, -1.2, 0.5])
+    for k in range(11):
+        t = T0 + bag_t - 1.0 + 0.1 * k
+        p = frame.apply(scale * pose(t)[0]) + np.array([1.0, -2.0, 0.5])
+        f.write("candidate,%.3f,%.9f,%.6f,%.6f,%.6f\n" % (bag_t, t, *p))
+
+
 def write_inputs(tmp_path):
     with open(tmp_path / "gt.tum", "w") as f:
         for t in np.arange(T0, T0 + 8.0, 0.005):
@@ -37,7 +48,9 @@ def write_inputs(tmp_path):
                 "(too little acceleration): relative std 0.2 > 0.05\n")
         f.write("attempt,2.300,refused,visual-inertial alignment: scale poorly observable "
                 "(too little acceleration): relative std 0.1 > 0.05\n")
+        write_alignment(f, 2.3, 0.8, 0.1)
         f.write("attempt,%.3f,accepted,initialized: scale 0.3\n" % accepted_at)
+        write_alignment(f, accepted_at, 1.05, 0.04)
         for k in range(11):
             t = T0 + accepted_at - 1.0 + 0.1 * k
             p, R = pose(t)
@@ -67,3 +80,13 @@ def test_scores_a_known_initialization(tmp_path):
     assert len(score["refusal_reasons"]) == 2  # numbers stripped: the two scale refusals group
     assert abs(at["scale_error_pct"] - 100 * (1 - 1 / 1.05)) < 0.01
     assert abs(at["gravity_error_deg_max"] - 1.0) < 1e-3
+    # Alignments: error relative to the estimate, (estimate - truth) / estimate.
+    refused, accepted = score["alignments"]
+    figure("refused alignment's scale error (%)", round(100 * refused["scale_error"], 3),
+           "-25 (0.8x the truth)")
+    figure("accepted alignment's scale error (%)", round(100 * accepted["scale_error"], 3),
+           "+4.76 (1.05x)")
+    assert abs(refused["scale_error"] + 0.25) < 1e-4 and refused["relative_std"] == 0.1
+    assert abs(accepted["scale_error"] - 0.05 / 1.05) < 1e-4
+    assert "2 alignments (1 refused)" in result.stdout
+    assert "median 1.85" in result.stdout  # error / std: 2.5 and 1.19

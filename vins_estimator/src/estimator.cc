@@ -195,6 +195,8 @@ class Estimator::Impl {
   double last_initialization_attempt_ = -std::numeric_limits<double>::infinity();
   // The newest frame's state after the last frame that passed failure detection.
   std::optional<BodyState> last_trusted_;
+  // The window's own alignment of the initialization attempt of the last process(), if any.
+  std::optional<AlignmentCandidate> last_alignment_candidate_;
   std::optional<ContinuityAnchor> anchor_;  // set by a reset of an initialized estimator
 
   std::optional<KeyframeOutput> new_keyframe_;
@@ -385,6 +387,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
   const auto start = std::chrono::steady_clock::now();
   FrameReport report;
   new_keyframe_.reset();
+  last_alignment_candidate_.reset();
   marginalized_points_.clear();
   relocalization_result_.reset();
 
@@ -455,6 +458,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
         std::optional<BodyState> published_before;
         if (const auto pose = poseBeforeInitialization()) published_before = pose->state;
         const InitializationResult init = initializer_.initialize(window_, features_, R_bc_, t_bc_);
+        last_alignment_candidate_ = init.window_alignment;
         if (init.success) {
           initialized_ = true;
           const std::vector<BodyState> aligned(&window_.frame(0),
@@ -1056,6 +1060,9 @@ std::optional<RelocalizationResult> Estimator::relocalization() const {
 Eigen::Matrix3d Estimator::extrinsicRotation() const { return impl_->R_bc_; }
 Eigen::Vector3d Estimator::extrinsicTranslation() const { return impl_->t_bc_; }
 double Estimator::timeOffset() const { return impl_->td_; }
+const std::optional<AlignmentCandidate>& Estimator::lastAlignmentCandidate() const {
+  return impl_->last_alignment_candidate_;
+}
 const EstimatorParams& Estimator::params() const { return impl_->params_; }
 
 }  // namespace vins_estimator

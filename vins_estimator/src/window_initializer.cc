@@ -50,6 +50,17 @@ InitializationResult WindowInitializer::initialize(SlidingWindow& window,
   trail_.record(stamps, frames);
 
   AlignmentResult alignment = alignVisualInertial(frames, t_bc, alignment_options_);
+  if (alignment.scale > 0.0) {
+    AlignmentCandidate candidate;
+    candidate.scale = alignment.scale;
+    candidate.scale_relative_std = alignment.scale_relative_std;
+    candidate.residual_rms = alignment.residual_rms;
+    candidate.stamps = stamps;
+    for (const AlignmentFrame& f : frames) {
+      candidate.positions.push_back(alignment.scale * f.p_c0_c - f.R_c0_b * t_bc);
+    }
+    result.window_alignment = std::move(candidate);
+  }
   if (!alignment.success && alignment.scale_unobservable && trail_.framesBeforeWindow() > 0) {
     // The window's own second of motion is not enough: the span since earlier attempts is.
     std::vector<std::unique_ptr<ImuPreintegration>> chain_preintegrations;

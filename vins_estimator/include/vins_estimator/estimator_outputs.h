@@ -27,6 +27,17 @@ struct KeyframeOutput {
   std::vector<KeyframePoint> points;
 };
 
+// What the window's own linear alignment made of an attempt that reached it, accepted or
+// refused: lets a scorer check the refusals against ground truth (score_initialization.py).
+struct AlignmentCandidate {
+  double scale = 0.0;
+  double scale_relative_std = 0.0;
+  double residual_rms = 0.0;  // whitened
+  std::vector<double> stamps;                // the window's frames (IMU clock)
+  std::vector<Eigen::Vector3d> positions;    // their body positions, metric by `scale`, in the
+                                             // SfM reference camera's frame
+};
+
 enum class FrameOutcome {
   kInitializing,    // collecting frames / initialization not yet successful
   kInitialized,     // initialization succeeded with this frame

@@ -2,10 +2,13 @@
 // alignment (gyro bias, velocities, gravity, scale) and the move into the gravity-aligned world.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
+#include "vins_estimator/estimator_outputs.h"
 #include "vins_estimator/feature_manager.h"
 #include "vins_estimator/initial/initial_sfm.h"
 #include "vins_estimator/initial/sfm_trail.h"
@@ -31,6 +34,8 @@ struct InitializationResult {
   // window's information (the alignment's information over the chain minus the window's own),
   // for WindowOptimizer::setDistancePrior; 0 when they add none.
   double scale_std_before_window = 0.0;
+  // Set when the window's own alignment gave a positive scale (also when it then refused).
+  std::optional<AlignmentCandidate> window_alignment;
 };
 
 class WindowInitializer {

@@ -104,7 +104,9 @@ BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
   if (!options.initialization_log.empty()) {
     openLog(options.initialization_log, "initialization",
             "# attempt,<bag s>,refused|accepted,<message>\n"
-            "# window,<bag s>,<frame image stamp s>,px,py,pz,qw,qx,qy,qz,vx,vy,vz",
+            "# window,<bag s>,<frame image stamp s>,px,py,pz,qw,qx,qy,qz,vx,vy,vz\n"
+            "# alignment,<bag s>,<scale>,<scale relative std>,<whitened residual RMS>\n"
+            "# candidate,<bag s>,<frame image stamp s>,px,py,pz",
             &initialization_log_);
   }
   if (!options.covariance_log.empty()) {
@@ -188,6 +190,15 @@ void BagRunner::logInitialization(const ProcessedFrame& frame, const Estimator& 
   std::FILE* out = initialization_log_.get();
   std::fprintf(out, "attempt,%.3f,%s,%s\n", frame.stamp - bag_start_,
                accepted ? "accepted" : "refused", report.message.c_str());
+  if (const std::optional<AlignmentCandidate>& a = estimator.lastAlignmentCandidate()) {
+    std::fprintf(out, "alignment,%.3f,%.6f,%.6f,%.6f\n", frame.stamp - bag_start_, a->scale,
+                 a->scale_relative_std, a->residual_rms);
+    for (size_t k = 0; k < a->stamps.size(); ++k) {
+      std::fprintf(out, "candidate,%.3f,%.9f,%.6f,%.6f,%.6f\n", frame.stamp - bag_start_,
+                   a->stamps[k] - estimator.timeOffset(), a->positions[k].x(),
+                   a->positions[k].y(), a->positions[k].z());
+    }
+  }
   if (!accepted) return;
   for (const BodyState& s : estimator.windowStates()) {
     const Eigen::Quaterniond q = s.orientation();

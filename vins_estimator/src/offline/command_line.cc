@@ -31,8 +31,8 @@ void printUsage(const std::string& program, const std::string& outputs,
                "  --single-thread       track and estimate on one thread (same results, slower)\n"
                "  --progress S          a progress line every S seconds of bag (0: none; "
                "default 10)\n"
-               "  --initialization-log F  CSV of the initialization attempts (reasons) and the "
-               "accepted windows' states\n"
+               "  --initialization-log F  CSV of the initialization attempts (reasons), the "
+               "accepted windows' states and each alignment's scale, std and positions\n"
                "  --covariance-log F    CSV of each frame's state covariance (what the node "
                "publishes with odometry)\n",
                program.c_str(), indent.c_str(), indent.c_str(), outputs.c_str());
