@@ -16,7 +16,8 @@ vins_result_no_loop.csv, and prints one line per accepted initialization:
 - with --est: the same two figures over the first --after seconds of output poses (after the
   first window optimizations);
 - every attempt that reached the visual-inertial alignment (accepted or refused, "alignment" and
-  "candidate" rows): its true scale error (the window's positions fitted onto the truth) against
+  "candidate" rows; the alignment over earlier attempts' frames when it was tried): its true
+  scale error (the window's positions fitted onto the truth) against
   the relative std it reported, i.e. whether the scale check refused the right windows. A ratio
   error / std far above 1 means the std was overconfident.
 

@@ -25,7 +25,7 @@ def pose(t):
 
 def write_alignment(f, bag_t, scale, relative_std):
     """An alignment whose window positions are the truth's times `scale`, rotated and shifted."""
-    f.write("alignment,%.3f,%.6f,%.6f,0.2\n" % (bag_t, 0.3, relative_std))
+    f.write("alignment,%.3f,%.6f,%.6f,0.2,0\n" % (bag_t, 0.3, relative_std))
     frame = Rotation.from_rotvec([0.3, -1.2, 0.5])
     for k in range(11):
         t = T0 + bag_t - 1.0 + 0.1 * k

@@ -195,7 +195,7 @@ class Estimator::Impl {
   double last_initialization_attempt_ = -std::numeric_limits<double>::infinity();
   // The newest frame's state after the last frame that passed failure detection.
   std::optional<BodyState> last_trusted_;
-  // The window's own alignment of the initialization attempt of the last process(), if any.
+  // The deciding alignment of the initialization attempt of the last process(), if any.
   std::optional<AlignmentCandidate> last_alignment_candidate_;
   std::optional<ContinuityAnchor> anchor_;  // set by a reset of an initialized estimator
 
@@ -458,7 +458,7 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
         std::optional<BodyState> published_before;
         if (const auto pose = poseBeforeInitialization()) published_before = pose->state;
         const InitializationResult init = initializer_.initialize(window_, features_, R_bc_, t_bc_);
-        last_alignment_candidate_ = init.window_alignment;
+        last_alignment_candidate_ = init.alignment_candidate;
         if (init.success) {
           initialized_ = true;
           const std::vector<BodyState> aligned(&window_.frame(0),

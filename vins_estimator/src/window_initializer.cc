@@ -49,23 +49,28 @@ InitializationResult WindowInitializer::initialize(SlidingWindow& window,
   for (int k = 0; k < frame_count; ++k) stamps[k] = window.frame(k).timestamp;
   trail_.record(stamps, frames);
 
-  AlignmentResult alignment = alignVisualInertial(frames, t_bc, alignment_options_);
-  if (alignment.scale > 0.0) {
+  // The chain's frames share this SfM frame, so either alignment's scale applies to the window.
+  const auto keepCandidate = [&](const AlignmentResult& a, int frames_before_window) {
+    if (!(a.scale > 0.0)) return;
     AlignmentCandidate candidate;
-    candidate.scale = alignment.scale;
-    candidate.scale_relative_std = alignment.scale_relative_std;
-    candidate.residual_rms = alignment.residual_rms;
+    candidate.scale = a.scale;
+    candidate.scale_relative_std = a.scale_relative_std;
+    candidate.residual_rms = a.residual_rms;
+    candidate.frames_before_window = frames_before_window;
     candidate.stamps = stamps;
     for (const AlignmentFrame& f : frames) {
-      candidate.positions.push_back(alignment.scale * f.p_c0_c - f.R_c0_b * t_bc);
+      candidate.positions.push_back(a.scale * f.p_c0_c - f.R_c0_b * t_bc);
     }
-    result.window_alignment = std::move(candidate);
-  }
+    result.alignment_candidate = std::move(candidate);
+  };
+  AlignmentResult alignment = alignVisualInertial(frames, t_bc, alignment_options_);
+  keepCandidate(alignment, 0);
   if (!alignment.success && alignment.scale_unobservable && trail_.framesBeforeWindow() > 0) {
     // The window's own second of motion is not enough: the span since earlier attempts is.
     std::vector<std::unique_ptr<ImuPreintegration>> chain_preintegrations;
     std::vector<AlignmentFrame> chain = trail_.chain(&chain_preintegrations);
     const AlignmentResult over_chain = alignVisualInertial(chain, t_bc, alignment_options_);
+    keepCandidate(over_chain, trail_.framesBeforeWindow());
     if (!over_chain.success) {
       result.reason = "visual-inertial alignment: " + alignment.reason + "; over " +
                       std::to_string(trail_.spanBeforeWindow()) + " s more (" +

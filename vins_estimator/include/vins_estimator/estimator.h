@@ -76,7 +76,7 @@ class Estimator {
   Eigen::Matrix3d extrinsicRotation() const;     // R_bc
   Eigen::Vector3d extrinsicTranslation() const;  // t_bc
   double timeOffset() const;                      // td (s)
-  // Before initialization: the window's own visual-inertial alignment of the attempt the last
+  // Before initialization: the visual-inertial alignment that decided the attempt the last
   // process() made, accepted or refused (unset when it made none or the alignment gave no scale).
   const std::optional<AlignmentCandidate>& lastAlignmentCandidate() const;
   const EstimatorParams& params() const;

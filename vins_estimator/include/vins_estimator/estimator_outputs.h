@@ -27,12 +27,13 @@ struct KeyframeOutput {
   std::vector<KeyframePoint> points;
 };
 
-// What the window's own linear alignment made of an attempt that reached it, accepted or
-// refused: lets a scorer check the refusals against ground truth (score_initialization.py).
+// What the visual-inertial alignment made of an initialization attempt, accepted or refused:
+// lets a scorer check the refusals against ground truth (score_initialization.py).
 struct AlignmentCandidate {
   double scale = 0.0;
   double scale_relative_std = 0.0;
-  double residual_rms = 0.0;  // whitened
+  double residual_rms = 0.0;     // whitened
+  int frames_before_window = 0;  // > 0: aligned over earlier attempts' frames too (SfmTrail)
   std::vector<double> stamps;                // the window's frames (IMU clock)
   std::vector<Eigen::Vector3d> positions;    // their body positions, metric by `scale`, in the
                                              // SfM reference camera's frame

@@ -34,8 +34,9 @@ struct InitializationResult {
   // window's information (the alignment's information over the chain minus the window's own),
   // for WindowOptimizer::setDistancePrior; 0 when they add none.
   double scale_std_before_window = 0.0;
-  // Set when the window's own alignment gave a positive scale (also when it then refused).
-  std::optional<AlignmentCandidate> window_alignment;
+  // The alignment that decided (over the chain when it was tried), when it gave a positive
+  // scale: also when it then refused.
+  std::optional<AlignmentCandidate> alignment_candidate;
 };
 
 class WindowInitializer {

@@ -105,7 +105,8 @@ BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
     openLog(options.initialization_log, "initialization",
             "# attempt,<bag s>,refused|accepted,<message>\n"
             "# window,<bag s>,<frame image stamp s>,px,py,pz,qw,qx,qy,qz,vx,vy,vz\n"
-            "# alignment,<bag s>,<scale>,<scale relative std>,<whitened residual RMS>\n"
+            "# alignment,<bag s>,<scale>,<scale relative std>,<whitened residual RMS>,"
+            "<frames before the window>\n"
             "# candidate,<bag s>,<frame image stamp s>,px,py,pz",
             &initialization_log_);
   }
@@ -191,8 +192,8 @@ void BagRunner::logInitialization(const ProcessedFrame& frame, const Estimator& 
   std::fprintf(out, "attempt,%.3f,%s,%s\n", frame.stamp - bag_start_,
                accepted ? "accepted" : "refused", report.message.c_str());
   if (const std::optional<AlignmentCandidate>& a = estimator.lastAlignmentCandidate()) {
-    std::fprintf(out, "alignment,%.3f,%.6f,%.6f,%.6f\n", frame.stamp - bag_start_, a->scale,
-                 a->scale_relative_std, a->residual_rms);
+    std::fprintf(out, "alignment,%.3f,%.6f,%.6f,%.6f,%d\n", frame.stamp - bag_start_, a->scale,
+                 a->scale_relative_std, a->residual_rms, a->frames_before_window);
     for (size_t k = 0; k < a->stamps.size(); ++k) {
       std::fprintf(out, "candidate,%.3f,%.9f,%.6f,%.6f,%.6f\n", frame.stamp - bag_start_,
                    a->stamps[k] - estimator.timeOffset(), a->positions[k].x(),
