@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <optional>
 #include <random>
 #include <string>
@@ -242,6 +243,50 @@ TEST(EstimatorSimulated, InitializesAndTracksAccurately) {
   EXPECT_LT(ate, 0.05);
   EXPECT_EQ(r.failure_resets, 0);
   EXPECT_GT(r.estimate.size(), seq.frames.size() * 3 / 4);
+}
+
+// Each initialization attempt reports the alignment that decided it (what --initialization-log
+// writes for score_initialization.py): the accepted one's positions are the truth's, to the
+// scale error it reports, and frames without an attempt report none.
+TEST(EstimatorSimulated, ReportsTheDecidingAlignmentOfEachAttempt) {
+  const Sequence seq = simulateSequence(10.0, 3);
+  std::map<double, Eigen::Vector3d> truth_at;
+  for (size_t f = 0; f < seq.frames.size(); ++f) {
+    truth_at[seq.frames[f].timestamp] = seq.true_positions[f];
+  }
+  std::optional<AlignmentCandidate> accepted;
+  int candidates_after = 0;
+  bool was_initialized = false;
+  run(seq, simulationParams(), -1, [&](size_t, Estimator& estimator) {
+    const std::optional<AlignmentCandidate>& candidate = estimator.lastAlignmentCandidate();
+    if (was_initialized && candidate) ++candidates_after;
+    if (!was_initialized && estimator.initialized()) accepted = candidate;
+    was_initialized = estimator.initialized();
+  });
+  ASSERT_TRUE(accepted) << "the accepted attempt reported no alignment";
+  ASSERT_EQ(accepted->stamps.size(), accepted->positions.size());
+  ASSERT_GE(accepted->positions.size(), 4u);
+  Eigen::Matrix3Xd estimate(3, accepted->positions.size()), truth(3, accepted->positions.size());
+  for (size_t k = 0; k < accepted->positions.size(); ++k) {
+    ASSERT_EQ(truth_at.count(accepted->stamps[k]), 1u) << "stamp of no frame";
+    estimate.col(k) = accepted->positions[k];
+    truth.col(k) = truth_at.at(accepted->stamps[k]);
+  }
+  // Similarity truth ~ c R estimate + t: the estimate's relative scale error is 1 - c.
+  const Eigen::Matrix4d T = Eigen::umeyama(estimate, truth, /*with_scaling=*/true);
+  const double scale_error = 1.0 - std::cbrt(T.topLeftCorner<3, 3>().determinant());
+  const Eigen::Matrix3Xd fitted = (T.topLeftCorner<3, 3>() * estimate).colwise() +
+                                  T.topRightCorner<3, 1>();
+  const double fit_rms = std::sqrt((fitted - truth).colwise().squaredNorm().mean());
+  std::printf("  figure: accepted alignment's scale error = %+.2f %% at a reported std of %.2f %% "
+              "(threshold |error| < 3 std), shape RMS %.4f m (threshold 0.02)\n",
+              100.0 * scale_error, 100.0 * accepted->scale_relative_std, fit_rms);
+  EXPECT_GT(accepted->scale, 0.0);
+  EXPECT_GT(accepted->scale_relative_std, 0.0);
+  EXPECT_LE(accepted->scale_relative_std, 0.05);
+  EXPECT_LT(std::abs(scale_error), 3.0 * accepted->scale_relative_std);
+  EXPECT_LT(fit_rms, 0.02);
+  EXPECT_EQ(candidates_after, 0) << "frames after the initialization reported an alignment";
 }
 
 // window_solver "ceres" (Ceres DENSE_SCHUR + DOGLEG) and the default specialized solver run the
