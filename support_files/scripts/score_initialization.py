@@ -17,9 +17,9 @@ vins_result_no_loop.csv, and prints one line per accepted initialization:
   first window optimizations);
 - every attempt that reached the visual-inertial alignment (accepted or refused, "alignment" and
   "candidate" rows; the alignment over earlier attempts' frames when it was tried): its true
-  scale error (the window's positions fitted onto the truth) against
-  the relative std it reported, i.e. whether the scale check refused the right windows. A ratio
-  error / std far above 1 means the std was overconfident.
+  scale error (the window's positions fitted onto the truth) against the relative std it
+  reported, i.e. whether the scale check refused the right windows. A ratio error / std far
+  above 1 means the std was overconfident.
 
 Usage: score_initialization.py --gt GT.tum --log init.csv [--est vins_result_no_loop.csv]
        [--name NAME] [--after 3] [--json OUT]

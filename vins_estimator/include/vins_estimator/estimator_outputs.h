@@ -34,9 +34,9 @@ struct AlignmentCandidate {
   double scale_relative_std = 0.0;
   double residual_rms = 0.0;     // whitened
   int frames_before_window = 0;  // > 0: aligned over earlier attempts' frames too (SfmTrail)
-  std::vector<double> stamps;                // the window's frames (IMU clock)
-  std::vector<Eigen::Vector3d> positions;    // their body positions, metric by `scale`, in the
-                                             // SfM reference camera's frame
+  std::vector<double> stamps;  // the window's frames (IMU clock)
+  // Their body positions, metric by `scale`, in the SfM reference camera's frame.
+  std::vector<Eigen::Vector3d> positions;
 };
 
 enum class FrameOutcome {
