@@ -21,6 +21,7 @@ catkin_package(
 # src/output/ (the files the estimator writes). Code that needs ROS goes to src/node/ (not part of
 # the core).
 add_library(vins_estimator_core
+  src/bias_instability.cc
   src/clock_jump_detector.cc
   src/estimation_loop.cc
   src/estimator.cc
@@ -127,6 +128,8 @@ target_link_libraries(vins_estimator_benchmark_initialization vins_estimator_tes
 # ---------------------------------------------------------------------------------------------
 # Tests: one gtest binary vins_estimator_test_<name> per test/test_<name>.cc.
 if(CATKIN_ENABLE_TESTING)
+  vins_add_gtest(vins_estimator_test_bias_instability test/test_bias_instability.cc
+    LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_clock_jump_detector test/test_clock_jump_detector.cc
     LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_covariance_io test/test_covariance_io.cc

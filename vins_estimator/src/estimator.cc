@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "vins_estimator/bias_instability.h"
 #include "vins_estimator/feature_manager.h"
 #include "vins_estimator/initial/gravity_aligned_world.h"
 #include "vins_estimator/initial/initial_extrinsic_rotation.h"
@@ -185,6 +186,15 @@ class Estimator::Impl {
   InitialExtrinsicRotation extrinsic_calibration_;
   StandstillDetector standstill_;
   RestStartPose rest_pose_;  // before the first initialization (publish_rest_pose)
+  // bias_instability_adaptation: the walk of the preintegrations started from now on, as a
+  // factor on the configured one's standard deviation, from how fast the estimated biases wander.
+  BiasInstabilityMonitor bias_instability_;
+  double accel_walk_scale_ = 1.0;
+  double gyro_walk_scale_ = 1.0;
+  double bias_walk_checked_at_ = -std::numeric_limits<double>::infinity();
+  // Feeds the newest solved biases to bias_instability_ and, every few seconds, sets the walk
+  // of the new preintegrations; returns a note when it changed the walk ("" otherwise).
+  std::string adaptBiasWalk();
 
   Eigen::Matrix3d R_bc_;
   Eigen::Vector3d t_bc_;
@@ -375,6 +385,46 @@ void Estimator::Impl::reset() {
   latest_covariance_.reset();
   if (!extrinsic_rotation_known_) extrinsic_calibration_.reset();
   if (started_at_rest_) started_at_rest_->reset();
+  // The biases of a new initialization start over: no lag may pair them with the old ones (the
+  // walk found so far is the sensor's and stays).
+  bias_instability_.clear();
+}
+
+std::string Estimator::Impl::adaptBiasWalk() {
+  // How often the walk is measured again: the measure moves slowly (lags of 5-20 s).
+  constexpr double kCheckInterval = 5.0;  // s
+  // A change smaller than this keeps the walk (no churn from the measure's own noise).
+  constexpr double kMinChange = 0.1;
+  const BodyState& newest = window_.frame(window_.newest());
+  bias_instability_.add(newest.timestamp, newest.ba, newest.bg);
+  if (newest.timestamp - bias_walk_checked_at_ < kCheckInterval) return "";
+  bias_walk_checked_at_ = newest.timestamp;
+  const std::optional<BiasInstabilityEstimate> estimate = bias_instability_.estimate();
+  const ImuPreintegration* newest_preintegration = window_.preintegration(window_.newest());
+  if (!estimate || !newest_preintegration || newest_preintegration->samples().empty()) return "";
+  // The configured walk's variance rate: a step of dt adds (w dt)^2 (imu_noise.h).
+  const double step = newest_preintegration->sumDt() /
+                      static_cast<double>(newest_preintegration->samples().size());
+  const ImuNoise configured = params_.imuNoise();
+  const double accel_scale = bias_instability_.walkScale(
+      estimate->accel_variance_rate, configured.acc_w * configured.acc_w * step);
+  const double gyro_scale = bias_instability_.walkScale(
+      estimate->gyro_variance_rate, configured.gyr_w * configured.gyr_w * step);
+  if (std::abs(accel_scale - accel_walk_scale_) < kMinChange * accel_walk_scale_ &&
+      std::abs(gyro_scale - gyro_walk_scale_) < kMinChange * gyro_walk_scale_) {
+    return "";
+  }
+  accel_walk_scale_ = accel_scale;
+  gyro_walk_scale_ = gyro_scale;
+  ImuNoise noise = configured;
+  noise.acc_w *= accel_scale;
+  noise.gyr_w *= gyro_scale;
+  window_.setNoise(noise);
+  std::ostringstream note;
+  note << "bias random walk set to " << accel_scale << "x acc_w, " << gyro_scale
+       << "x gyr_w: the estimated biases wander that fast (over the last " << estimate->span
+       << " s)";
+  return note.str();
 }
 
 Eigen::Vector3d Estimator::Impl::worldPoint(const FeatureTrack& track) const {
@@ -574,6 +624,10 @@ FrameReport Estimator::Impl::process(const SynchronizedMeasurement& m) {
           initialized_without_vision ? FrameOutcome::kInitialized : FrameOutcome::kTracking;
       latest_covariance_ = solve.newest_covariance;
       if (on_solved_) on_solved_(window_.frame(window_.newest()), latest_covariance_);
+      if (params_.bias_instability_adaptation) {
+        const std::string note = adaptBiasWalk();
+        if (!note.empty()) report.message += (report.message.empty() ? "" : "; ") + note;
+      }
       rejectOutliers();
       slideWindow(keyframe);
       features_.removeFailures();

@@ -108,6 +108,8 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
   if (!(p.initialization_trail_span >= 0.0 && p.initialization_trail_span <= 10.0)) {
     cfg.fail("initialization_trail_span", "must be between 0 and 10 s");
   }
+  p.bias_instability_adaptation =
+      cfg.getBool("bias_instability_adaptation", p.bias_instability_adaptation);
 
   p.frames.world = cfg.getFrameId("world_frame_id", p.frames.world);
   p.frames.body = cfg.getFrameId("body_frame_id", p.frames.body);

@@ -153,7 +153,10 @@ void HealthMonitor::onProcessedFrame(double arrival, const ProcessedFrame& frame
   }
   initialized_ = initialized;
   rest_pose_ = !initialized && estimator.hasPose();
-  if (!report.message.empty()) init_message_ = report.message;
+  // Why the initialization waits (a tracked frame's note, e.g. the bias walk, is not that).
+  if (!report.message.empty() && report.outcome != FrameOutcome::kTracking) {
+    init_message_ = report.message;
+  }
   features_ = report.features_in_window;
   ++frames_;
   if (report.keyframe) ++keyframes_;

@@ -144,6 +144,15 @@ TEST(EstimatorParams, StaticInitializationFollowsItsKeys) {
                  "static_initialization_duration");
 }
 
+TEST(EstimatorParams, BiasInstabilityAdaptationFollowsItsKey) {
+  EXPECT_TRUE(loadEstimatorParams(variantConfig("walk_default", "", "")).bias_instability_adaptation);
+  EXPECT_FALSE(loadEstimatorParams(variantConfig("walk_off", "acc_n: ",
+                                                 "bias_instability_adaptation: 0\nacc_n: "))
+                   .bias_instability_adaptation);
+  expectKeyError(variantConfig("walk_bad", "acc_n: ", "bias_instability_adaptation: maybe\nacc_n: "),
+                 "bias_instability_adaptation");
+}
+
 TEST(EstimatorParams, BadFrameNamesAreNamed) {
   expectKeyError(variantConfig("frame_slash", "acc_n: ", "world_frame_id: /odom\nacc_n: "),
                  "world_frame_id");

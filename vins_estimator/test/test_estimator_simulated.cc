@@ -43,9 +43,18 @@ struct SceneBox {
 // 5-9 m in front (world +x), spread along the path: ~150 in view, like the tracker.
 const SceneBox kNearScene{Eigen::Vector3d(5.0, -5.0, -4.0), Eigen::Vector3d(9.0, 12.0, 4.0)};
 
+// The ADIS16448 datasheet's bias random walk, as config/euroc/euroc_config.yaml gives it.
+struct DatasheetWalk {
+  double acc_w, gyr_w;
+};
+constexpr DatasheetWalk kDatasheetWalk{0.042, 2.7e-4};
+
 // `camera_delay`: image stamps lag the IMU clock by this much (s), i.e. the true td = -delay.
+// `bias_wander`: the biases take random-walk steps of this many times the walk of
+// kDatasheetWalk; 0 keeps them constant.
 Sequence simulateSequence(double duration, unsigned seed, const Trajectory& trajectory,
-                          const SceneBox& scene, double camera_delay = 0.0) {
+                          const SceneBox& scene, double camera_delay = 0.0,
+                          double bias_wander = 0.0) {
   Eigen::Matrix3d R_bc;
   Eigen::Vector3d t_bc;
   testing::eurocExtrinsic(&R_bc, &t_bc);
@@ -61,10 +70,16 @@ Sequence simulateSequence(double duration, unsigned seed, const Trajectory& traj
 
   Sequence seq;
   const double imu_rate = 200.0, frame_rate = 10.0, g = 9.81;
-  const Eigen::Vector3d acc_bias(0.05, -0.04, 0.03), gyr_bias(0.01, -0.008, 0.005);
+  Eigen::Vector3d acc_bias(0.05, -0.04, 0.03), gyr_bias(0.01, -0.008, 0.005);
   const double acc_sigma = 2.0e-3 * std::sqrt(imu_rate), gyr_sigma = 1.7e-4 * std::sqrt(imu_rate);
+  const double acc_step = bias_wander * kDatasheetWalk.acc_w / imu_rate;
+  const double gyr_step = bias_wander * kDatasheetWalk.gyr_w / imu_rate;
   for (int k = 0; k <= static_cast<int>(duration * imu_rate); ++k) {
     const double t = k / imu_rate;
+    for (int i = 0; i < 3 && bias_wander > 0.0; ++i) {
+      acc_bias(i) += acc_step * unit(rng);
+      gyr_bias(i) += gyr_step * unit(rng);
+    }
     const auto s = trajectory(t);
     ImuSample sample;
     sample.t = 100.0 + t;
@@ -172,6 +187,7 @@ struct RunResult {
   int initialized_frame = -1;
   std::string initialization_message;
   std::vector<std::string> refusals;  // messages of the frames still initializing
+  std::vector<std::string> tracking_notes;  // messages of tracked frames (e.g. the bias walk)
   int failure_resets = 0;
   std::vector<Eigen::Vector3d> estimate, truth;
   std::vector<size_t> frames;  // the frame index of each estimate
@@ -212,6 +228,7 @@ RunResult run(const Sequence& seq, const EstimatorParams& params, int reset_at_f
         std::printf("  initialized at frame %zu: %s\n", f, report.message.c_str());
       }
       if (report.outcome == FrameOutcome::kTracking) {
+        if (!report.message.empty()) result.tracking_notes.push_back(report.message);
         solve_ms.push_back(report.solve_ms);
         result.estimate.push_back(estimator.latestState().p);
         result.truth.push_back(seq.true_positions[f]);
@@ -291,6 +308,47 @@ TEST(EstimatorSimulated, ReportsTheDecidingAlignmentOfEachAttempt) {
 
 // window_solver "ceres" (Ceres DENSE_SCHUR + DOGLEG) and the default specialized solver run the
 // same algorithm on the same factors: equally accurate, nearly the same trajectory.
+// bias_instability_adaptation: biases that wander 3x faster than the configured (datasheet) walk
+// get a walk scaled up to that after 40 s of tracking; constant biases keep the configured walk.
+TEST(EstimatorSimulated, ScalesTheBiasWalkToHowFastTheBiasesWander) {
+  EstimatorParams params = simulationParams();
+  params.acc_w = kDatasheetWalk.acc_w;
+  params.gyr_w = kDatasheetWalk.gyr_w;
+  SimulationOptions motion;
+  motion.drift_velocity = Eigen::Vector3d(0.0, 0.25, 0.05);
+  const Trajectory trajectory = [motion](double t) {
+    return testing::detail::trajectoryAt(motion, t);
+  };
+  const auto lastAccelScale = [](const RunResult& r) {
+    double scale = 1.0, gyro = 1.0;
+    for (const std::string& note : r.tracking_notes) {
+      std::sscanf(note.c_str(), "bias random walk set to %lfx acc_w, %lfx gyr_w", &scale, &gyro);
+    }
+    return scale;
+  };
+  // Slow drift along +y: 70 s stays within the near scene's 17 m.
+  const RunResult steady = run(simulateSequence(70.0, 5, trajectory, kNearScene), params);
+  const RunResult wandering =
+      run(simulateSequence(70.0, 5, trajectory, kNearScene, 0.0, 3.0), params);
+  ASSERT_GE(steady.initialized_frame, 0);
+  ASSERT_GE(wandering.initialized_frame, 0);
+  std::printf("  figure: accelerometer walk scaled %.2fx with constant biases (threshold < 1.5), "
+              "%.2fx with biases wandering 3x (threshold 1.8 - 4)\n",
+              lastAccelScale(steady), lastAccelScale(wandering));
+  for (const std::string& note : wandering.tracking_notes) std::printf("    %s\n", note.c_str());
+  EXPECT_LT(lastAccelScale(steady), 1.5);
+  EXPECT_FALSE(wandering.tracking_notes.empty());
+  EXPECT_GT(lastAccelScale(wandering), 1.8);
+  EXPECT_LE(lastAccelScale(wandering), 4.0);
+  EXPECT_EQ(steady.failure_resets, 0);
+  EXPECT_EQ(wandering.failure_resets, 0);
+
+  EstimatorParams off = params;
+  off.bias_instability_adaptation = false;
+  EXPECT_TRUE(run(simulateSequence(70.0, 5, trajectory, kNearScene, 0.0, 3.0), off)
+                  .tracking_notes.empty());
+}
+
 TEST(EstimatorSimulated, CeresAndSchurDoglegSolversAgree) {
   const Sequence seq = simulateSequence(20.0, 3);
   EstimatorParams params = simulationParams();

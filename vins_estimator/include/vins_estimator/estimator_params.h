@@ -97,6 +97,10 @@ struct EstimatorParams {
   // again over the frames earlier attempts reconstructed up to this span before the window
   // (initial/sfm_trail.h).
   double initialization_trail_span = 2.0;
+  // bias_instability_adaptation (optional, default 1; 0 = the configured walk throughout, as the
+  // original): once 40 s of tracking are behind, the bias random walk (acc_w, gyr_w) is scaled
+  // up to how fast the estimated biases actually wander (bias_instability.h), at most 4x.
+  bool bias_instability_adaptation = true;
 
   OutputFrames frames;
   // publish_covariance (optional, default 1): the odometry's covariance, from the window after

@@ -69,6 +69,12 @@ class SlidingWindow {
 
   const Eigen::Vector3d& gravity() const { return gravity_; }
   const ImuNoise& noise() const { return noise_; }
+  // The noise of the preintegrations started from now on (those in the window keep theirs).
+  // Throws std::invalid_argument on an invalid noise.
+  void setNoise(const ImuNoise& noise) {
+    noise.validate();
+    noise_ = noise;
+  }
 
  private:
   ImuNoise noise_;

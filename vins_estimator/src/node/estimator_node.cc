@@ -386,6 +386,9 @@ class EstimatorNode {
         }
         break;
       case FrameOutcome::kTracking:
+        if (!frame.report.message.empty()) {  // e.g. the bias walk adapted
+          ROS_INFO("vins_estimator: %s", frame.report.message.c_str());
+        }
         break;
     }
     if (!frame.report.solve.failure.empty()) {

@@ -177,6 +177,12 @@ void BagRunner::onFrame(const ProcessedFrame& frame, const Estimator& estimator)
       std::fprintf(options_.log, "[vins_offline] failure reset at t = %.2f s: %s\n",
                    frame.stamp - bag_start_, frame.report.message.c_str());
       break;
+    case FrameOutcome::kTracking:
+      if (!frame.report.message.empty()) {  // e.g. the bias walk adapted
+        std::fprintf(options_.log, "[vins_offline] at t = %.2f s: %s\n",
+                     frame.stamp - bag_start_, frame.report.message.c_str());
+      }
+      break;
     default:
       break;
   }
