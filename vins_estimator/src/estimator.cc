@@ -186,11 +186,9 @@ class Estimator::Impl {
   InitialExtrinsicRotation extrinsic_calibration_;
   StandstillDetector standstill_;
   RestStartPose rest_pose_;  // before the first initialization (publish_rest_pose)
-  // bias_instability_adaptation: the walk of the preintegrations started from now on, as a
-  // factor on the configured one's standard deviation, from how fast the estimated biases wander.
+  // bias_instability_adaptation: how fast the estimated biases wander, which sets the walk of
+  // the preintegrations started from now on (window_.noise(); the config's in params_).
   BiasInstabilityMonitor bias_instability_;
-  double accel_walk_scale_ = 1.0;
-  double gyro_walk_scale_ = 1.0;
   double bias_walk_checked_at_ = -std::numeric_limits<double>::infinity();
   // Feeds the newest solved biases to bias_instability_ and, every few seconds, sets the walk
   // of the new preintegrations; returns a note when it changed the walk ("" otherwise).
@@ -410,12 +408,12 @@ std::string Estimator::Impl::adaptBiasWalk() {
       estimate->accel_variance_rate, configured.acc_w * configured.acc_w * step);
   const double gyro_scale = bias_instability_.walkScale(
       estimate->gyro_variance_rate, configured.gyr_w * configured.gyr_w * step);
-  if (std::abs(accel_scale - accel_walk_scale_) < kMinChange * accel_walk_scale_ &&
-      std::abs(gyro_scale - gyro_walk_scale_) < kMinChange * gyro_walk_scale_) {
+  const double accel_now = window_.noise().acc_w / configured.acc_w;
+  const double gyro_now = window_.noise().gyr_w / configured.gyr_w;
+  if (std::abs(accel_scale - accel_now) < kMinChange * accel_now &&
+      std::abs(gyro_scale - gyro_now) < kMinChange * gyro_now) {
     return "";
   }
-  accel_walk_scale_ = accel_scale;
-  gyro_walk_scale_ = gyro_scale;
   ImuNoise noise = configured;
   noise.acc_w *= accel_scale;
   noise.gyr_w *= gyro_scale;
