@@ -23,6 +23,7 @@ catkin_package(
 add_library(vins_estimator_core
   src/bias_instability.cc
   src/clock_jump_detector.cc
+  src/dense_cholesky.cc
   src/estimation_loop.cc
   src/estimator.cc
   src/estimator_params.cc
@@ -38,6 +39,7 @@ add_library(vins_estimator_core
   src/odometry_covariance.cc
   src/relocalization.cc
   src/schur_dogleg_solver.cc
+  src/simd.cc
   src/sliding_window.cc
   src/triangulation.cc
   src/window_initializer.cc
@@ -171,6 +173,8 @@ if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(vins_estimator_test_measurement_buffer test/test_measurement_buffer.cc
     LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_normal_equations test/test_normal_equations.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_dense_cholesky test/test_dense_cholesky.cc
     LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_odometry_covariance test/test_odometry_covariance.cc
     LIBRARIES vins_estimator_core)

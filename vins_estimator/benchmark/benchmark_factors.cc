@@ -3,6 +3,8 @@
 // 10 Hz, 200 Hz IMU, ~150 features, Cauchy-robust visual factors, a marginalization prior),
 // with the solver settings of the original (DENSE_SCHUR, DOGLEG, 8 iterations).
 // Usage: vins_estimator_benchmark_factors [repetitions]   (prints a Markdown table)
+#include "vins_estimator/dense_cholesky.h"
+#include "vins_estimator/simd.h"
 #include "vins_estimator/factor/imu_factor.h"
 #include "vins_estimator/factor/marginalization_factor.h"
 #include "vins_estimator/factor/pose_manifold.h"
@@ -326,6 +328,41 @@ void runWindowBenchmark(int repetitions) {
   std::printf("| ImuPreintegration::push (one 200 Hz sample) | %.0f ns | |\n", push_ns);
 }
 
+// The window solver's reduced camera system: 11 frames x 15 + extrinsic 6 + time offset 1.
+void runCholeskyBenchmark(int repetitions) {
+  const int n = 172;
+  std::srand(1);
+  const Eigen::MatrixXd J = Eigen::MatrixXd::Random(n + 10, n);
+  const Eigen::MatrixXd A = J.transpose() * J + Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd work(n, n);
+  const int calls = 50 * repetitions;
+  const double eigen_ns = nanosecondsPerCall(
+      [&] {
+        work = A;
+        const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Upper> llt(work);
+      },
+      calls);
+  const double baseline_ns = nanosecondsPerCall(
+      [&] {
+        work = A;
+        dense_cholesky::factorizeUpperBaseline(work.data(), n, n);
+      },
+      calls);
+  std::printf("| Cholesky of the %d x %d reduced system, Eigen LLT (copy included) | %.1f us | |\n", n,
+              n, eigen_ns / 1e3);
+  std::printf("| the same, dense_cholesky baseline (SSE2) | %.1f us | |\n", baseline_ns / 1e3);
+  if (simd::hasAvx2Fma()) {
+    const double avx_ns = nanosecondsPerCall(
+        [&] {
+          work = A;
+          dense_cholesky::factorizeUpperAvx2Fma(work.data(), n, n);
+        },
+        calls);
+    std::printf("| the same, dense_cholesky AVX2 + FMA (this CPU's choice) | %.1f us | |\n",
+                avx_ns / 1e3);
+  }
+}
+
 }  // namespace
 }  // namespace vins_estimator
 
@@ -333,5 +370,6 @@ int main(int argc, char** argv) {
   const int repetitions = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20;
   std::printf("| what | median time | notes |\n|---|---|---|\n");
   vins_estimator::runWindowBenchmark(repetitions);
+  vins_estimator::runCholeskyBenchmark(repetitions);
   return 0;
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vins_estimator/simd.h"
+
 namespace vins_estimator {
 namespace normal_equations {
 
@@ -13,23 +15,122 @@ using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 // Residuals with more rows than this (the marginalization prior) go through one dense product.
 constexpr int kDenseResidualRows = 16;
 
-// Fixed-size A^T B for the visual factors' blocks, where Eigen's dynamic-size products spend
-// more time dispatching than multiplying.
-template <int M, int NA, int NB>
-void addTransposedProductFixed(const double* A, const double* B, double* H, int ld) {
-  // Row-major M x N (a single column is stored the same either way; Eigen wants it ColMajor).
-  using MatA = Eigen::Matrix<double, M, NA, NA == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
-  using MatB = Eigen::Matrix<double, M, NB, NB == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
-  Eigen::Map<Eigen::Matrix<double, NA, NB>, 0, Eigen::OuterStride<>> block(H, NA, NB,
-                                                                          Eigen::OuterStride<>(ld));
-  // Local copies: the compiler then knows the stores into H do not change A and B, and keeps
-  // them in registers instead of reloading them for every two entries of H.
-  const MatA a = Eigen::Map<const MatA>(A);
-  const MatB b = Eigen::Map<const MatB>(B);
-  block.noalias() += a.transpose().lazyProduct(b);
+using simd::load;
+using simd::store;
+using simd::Vec2;
+using simd::Vec4;
+
+// The kernels below are compiled twice (simd.h): the visual factors' 2 x 6 blocks as one
+// 4-wide and one 2-wide vector per column of H, which fused multiply-adds halve.
+
+// H (6 x nb) += A^T B for row-major A (2 x 6) and B (2 x nb).
+template <int NB>
+VINS_SIMD_INLINE void addTransposedProduct2x6(const double* A, const double* B, double* H, int ld) {
+  Vec4 a0_lo, a1_lo;
+  Vec2 a0_hi, a1_hi;
+  load(a0_lo, A);
+  load(a0_hi, A + 4);
+  load(a1_lo, A + 6);
+  load(a1_hi, A + 10);
+  for (int j = 0; j < NB; ++j) {
+    double* column = H + j * ld;
+    const double b0 = B[j], b1 = B[NB + j];
+    Vec4 lo;
+    Vec2 hi;
+    load(lo, column);
+    load(hi, column + 4);
+    lo += a0_lo * b0 + a1_lo * b1;
+    hi += a0_hi * b0 + a1_hi * b1;
+    store(column, lo);
+    store(column + 4, hi);
+  }
+}
+
+VINS_SIMD_INLINE void addTransposedProductImpl(const double* A, int na, const double* B, int nb,
+                                               int m, double* H, int ld) {
+  if (m == 2 && na == 6 && nb == 6) return addTransposedProduct2x6<6>(A, B, H, ld);
+  if (m == 2 && na == 6 && nb == 1) return addTransposedProduct2x6<1>(A, B, H, ld);
+  // The time offset's one column against a pose, itself and the inverse depth.
+  if (m == 2 && na == 1) {
+    // A single column: one row of H, its entries a column stride apart.
+    const double a0 = A[0], a1 = A[1];
+    for (int j = 0; j < nb; ++j) H[j * ld] += a0 * B[j] + a1 * B[nb + j];
+    return;
+  }
+  for (int k = 0; k < m; ++k) {
+    const double* a = A + k * na;
+    const double* b = B + k * nb;
+    for (int j = 0; j < nb; ++j) {
+      const double bj = b[j];
+      double* column = H + j * ld;
+      for (int i = 0; i < na; ++i) column[i] += a[i] * bj;
+    }
+  }
+}
+
+VINS_SIMD_INLINE void subtractScaledOuterProductImpl(const double* w,
+                                                     const std::vector<CouplingBlock>& blocks,
+                                                     double s, double* H, int ld) {
+  for (size_t a = 0; a < blocks.size(); ++a) {
+    const CouplingBlock& row = blocks[a];
+    const double* wa = w + row.row_offset;
+    double* H_row = H + row.offset;
+    if (row.size == 6) {
+      // A pose's six rows: each column of H as one 4-wide and one 2-wide vector.
+      Vec4 scaled_lo;
+      Vec2 scaled_hi;
+      load(scaled_lo, wa);
+      load(scaled_hi, wa + 4);
+      scaled_lo *= s;
+      scaled_hi *= s;
+      for (size_t b = a; b < blocks.size(); ++b) {
+        const double* wb = w + blocks[b].row_offset;
+        double* column = H_row + blocks[b].offset * ld;
+        for (int j = 0; j < blocks[b].size; ++j, column += ld) {
+          Vec4 lo;
+          Vec2 hi;
+          load(lo, column);
+          load(hi, column + 4);
+          lo -= scaled_lo * wb[j];
+          hi -= scaled_hi * wb[j];
+          store(column, lo);
+          store(column + 4, hi);
+        }
+      }
+      continue;
+    }
+    for (size_t b = a; b < blocks.size(); ++b) {
+      const double* wb = w + blocks[b].row_offset;
+      double* column = H_row + blocks[b].offset * ld;
+      for (int j = 0; j < blocks[b].size; ++j, column += ld) {
+        for (int i = 0; i < row.size; ++i) column[i] -= (s * wa[i]) * wb[j];
+      }
+    }
+  }
 }
 
 }  // namespace
+
+VINS_SIMD_AVX2_FMA void addTransposedProductAvx2Fma(const double* A, int na, const double* B,
+                                                    int nb, int m, double* H, int ld) {
+  addTransposedProductImpl(A, na, B, nb, m, H, ld);
+}
+
+void addTransposedProductBaseline(const double* A, int na, const double* B, int nb, int m,
+                                  double* H, int ld) {
+  addTransposedProductImpl(A, na, B, nb, m, H, ld);
+}
+
+VINS_SIMD_AVX2_FMA void subtractScaledOuterProductAvx2Fma(const double* w,
+                                                          const std::vector<CouplingBlock>& blocks,
+                                                          double s, double* H, int ld) {
+  subtractScaledOuterProductImpl(w, blocks, s, H, ld);
+}
+
+void subtractScaledOuterProductBaseline(const double* w, const std::vector<CouplingBlock>& blocks,
+                                        double s, double* H, int ld) {
+  subtractScaledOuterProductImpl(w, blocks, s, H, ld);
+}
 
 RobustCorrection::RobustCorrection(const double rho[3], double squared_norm) {
   sqrt_rho1_ = std::sqrt(std::max(rho[1], 0.0));
@@ -55,57 +156,14 @@ void RobustCorrection::correctJacobian(const Eigen::Ref<const Eigen::VectorXd>& 
 
 void addTransposedProduct(const double* A, int na, const double* B, int nb, int m, double* H,
                           int ld) {
-  if (m == 2 && na == 6 && nb == 6) return addTransposedProductFixed<2, 6, 6>(A, B, H, ld);
-  if (m == 2 && na == 6 && nb == 1) return addTransposedProductFixed<2, 6, 1>(A, B, H, ld);
-  // The time offset's one column against a pose, itself and the inverse depth.
-  if (m == 2 && na == 1) {
-    // A single column: one row of H, its entries a column stride apart.
-    const double a0 = A[0], a1 = A[1];
-    for (int j = 0; j < nb; ++j) H[j * ld] += a0 * B[j] + a1 * B[nb + j];
-    return;
-  }
-  for (int k = 0; k < m; ++k) {
-    const double* a = A + k * na;
-    const double* b = B + k * nb;
-    for (int j = 0; j < nb; ++j) {
-      const double bj = b[j];
-      double* column = H + j * ld;
-      for (int i = 0; i < na; ++i) column[i] += a[i] * bj;
-    }
-  }
+  if (simd::hasAvx2Fma()) return addTransposedProductAvx2Fma(A, na, B, nb, m, H, ld);
+  addTransposedProductBaseline(A, na, B, nb, m, H, ld);
 }
 
 void subtractScaledOuterProduct(const double* w, const std::vector<CouplingBlock>& blocks,
                                 double s, double* H, int ld) {
-  using Vector6 = Eigen::Matrix<double, 6, 1>;
-  for (size_t a = 0; a < blocks.size(); ++a) {
-    const CouplingBlock& row = blocks[a];
-    const double* wa = w + row.row_offset;
-    double* H_row = H + row.offset;
-    if (row.size == 6) {
-      // A pose's six rows: whole columns as fixed-size vectors.
-      const Vector6 scaled = s * Eigen::Map<const Vector6>(wa);
-      for (size_t b = a; b < blocks.size(); ++b) {
-        const double* wb = w + blocks[b].row_offset;
-        double* column = H_row + blocks[b].offset * ld;
-        if (blocks[b].size == 6) {  // pose x pose, the bulk: a loop of fixed length
-          for (int j = 0; j < 6; ++j) Eigen::Map<Vector6>(column + j * ld) -= scaled * wb[j];
-          continue;
-        }
-        for (int j = 0; j < blocks[b].size; ++j, column += ld) {
-          Eigen::Map<Vector6>(column) -= scaled * wb[j];
-        }
-      }
-      continue;
-    }
-    for (size_t b = a; b < blocks.size(); ++b) {
-      const double* wb = w + blocks[b].row_offset;
-      double* column = H_row + blocks[b].offset * ld;
-      for (int j = 0; j < blocks[b].size; ++j, column += ld) {
-        for (int i = 0; i < row.size; ++i) column[i] -= (s * wa[i]) * wb[j];
-      }
-    }
-  }
+  if (simd::hasAvx2Fma()) return subtractScaledOuterProductAvx2Fma(w, blocks, s, H, ld);
+  subtractScaledOuterProductBaseline(w, blocks, s, H, ld);
 }
 
 void addGradient(const std::vector<JacobianBlock>& blocks, int rows, const double* r, double* g) {

@@ -4,14 +4,13 @@
 #include <ceres/loss_function.h>
 #include <ceres/manifold.h>
 
-#include <Eigen/Cholesky>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
 
+#include "vins_estimator/dense_cholesky.h"
 #include "vins_estimator/normal_equations.h"
 
 namespace vins_estimator {
@@ -419,8 +418,9 @@ bool SchurDoglegSolver::factorizeReducedSystem(double mu, const SchurDoglegOptio
     reduced_.block(b.offset, b.offset, b.tangent_size, b.tangent_size) += info.information;
   }
   // Factorized in place (upper factor U, reduced = U^T U): reduced_ is rebuilt for every solve.
-  const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Upper> llt(reduced_);
-  return llt.info() == Eigen::Success;
+  // The own kernel, not Eigen's LLT: the same factor, twice as fast with AVX2 + FMA.
+  return dense_cholesky::factorizeUpper(reduced_.data(), camera_size_,
+                                        static_cast<int>(reduced_.rows()));
 }
 
 bool SchurDoglegSolver::solveGaussNewton(double mu, const SchurDoglegOptions& options) {

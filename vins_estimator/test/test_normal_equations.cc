@@ -5,6 +5,7 @@
 // scaled outer products land in their block; the robust-loss correction gives the loss's gradient
 // and Gauss-Newton Hessian.
 #include "vins_estimator/normal_equations.h"
+#include "vins_estimator/simd.h"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 namespace vins_estimator {
@@ -20,20 +22,32 @@ namespace {
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// Each kernel as dispatched, and both of its builds (the AVX2 + FMA one where this CPU runs it).
+template <typename Fn>
+std::vector<std::pair<const char*, Fn*>> variants(Fn* dispatched, Fn* avx2_fma, Fn* baseline) {
+  std::vector<std::pair<const char*, Fn*>> out{{"dispatched", dispatched}, {"baseline", baseline}};
+  if (simd::hasAvx2Fma()) out.push_back({"avx2_fma", avx2_fma});
+  return out;
+}
+
 TEST(NormalEquations, TransposedProductOfEveryShapeLandsInItsBlockOnly) {
   const int shapes[][3] = {{2, 6, 6}, {2, 6, 1}, {2, 1, 6}, {2, 1, 1}, {2, 1, 9},
                            {3, 6, 6}, {15, 9, 6}, {1, 6, 1}, {2, 9, 1}};
   const int ld = 20, row = 3, column = 5;
+  for (const auto& [name, addTransposedProduct] :
+       variants(&normal_equations::addTransposedProduct,
+                &normal_equations::addTransposedProductAvx2Fma,
+                &normal_equations::addTransposedProductBaseline)) {
   for (const auto& shape : shapes) {
     const int m = shape[0], na = shape[1], nb = shape[2];
     const RowMatrix A = RowMatrix::Random(m, na), B = RowMatrix::Random(m, nb);
     Eigen::MatrixXd H = Eigen::MatrixXd::Random(ld, ld);
     Eigen::MatrixXd expected = H;
     expected.block(row, column, na, nb) += A.transpose() * B;
-    normal_equations::addTransposedProduct(A.data(), na, B.data(), nb, m,
-                                           H.data() + row + column * ld, ld);
+    addTransposedProduct(A.data(), na, B.data(), nb, m, H.data() + row + column * ld, ld);
     EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-12)
-        << "m " << m << ", na " << na << ", nb " << nb;
+        << name << ": m " << m << ", na " << na << ", nb " << nb;
+  }
   }
 }
 
@@ -43,6 +57,10 @@ TEST(NormalEquations, ScaledOuterProductGivesTheUpperTriangleOfItsBlocks) {
   const std::vector<std::vector<int>> rows = {{6, 6, 1}, {1, 6, 9, 6}, {6}, {1}};
   const int ld = 40;
   const double scale = 0.37;
+  for (const auto& [name, subtractScaledOuterProduct] :
+       variants(&normal_equations::subtractScaledOuterProduct,
+                &normal_equations::subtractScaledOuterProductAvx2Fma,
+                &normal_equations::subtractScaledOuterProductBaseline)) {
   for (const std::vector<int>& sizes : rows) {
     std::vector<normal_equations::CouplingBlock> blocks;
     int offset = 2, row_size = 0;
@@ -58,7 +76,7 @@ TEST(NormalEquations, ScaledOuterProductGivesTheUpperTriangleOfItsBlocks) {
     Eigen::MatrixXd H = Eigen::MatrixXd::Random(ld, ld);
     Eigen::MatrixXd expected = H;
     expected.triangularView<Eigen::Upper>() -= scale * dense * dense.transpose();
-    normal_equations::subtractScaledOuterProduct(w.data(), blocks, scale, H.data(), ld);
+    subtractScaledOuterProduct(w.data(), blocks, scale, H.data(), ld);
     // The solver reads the upper triangle; below it only the diagonal blocks may change.
     for (const auto& block : blocks) {
       auto diagonal_block = H.block(block.offset, block.offset, block.size, block.size);
@@ -66,9 +84,10 @@ TEST(NormalEquations, ScaledOuterProductGivesTheUpperTriangleOfItsBlocks) {
           expected.block(block.offset, block.offset, block.size, block.size);
     }
     const double error = (H - expected).cwiseAbs().maxCoeff();
-    std::printf("  figure: Schur kernel, %zu blocks: max error %.2e (threshold 1e-12)\n",
-                sizes.size(), error);
-    EXPECT_LT(error, 1e-12) << "blocks " << sizes.size();
+    std::printf("  figure: Schur kernel (%s), %zu blocks: max error %.2e (threshold 1e-12)\n",
+                name, sizes.size(), error);
+    EXPECT_LT(error, 1e-12) << name << ": blocks " << sizes.size();
+  }
   }
 }
 

@@ -74,6 +74,17 @@ struct CouplingBlock {
 void subtractScaledOuterProduct(const double* w, const std::vector<CouplingBlock>& blocks,
                                 double s, double* H, int ld);
 
+// The two compiled variants of the two kernels above (vins_estimator/simd.h), for tests and
+// benchmarks: the functions above call the first where simd::hasAvx2Fma(), else the second.
+void addTransposedProductAvx2Fma(const double* A, int na, const double* B, int nb, int m,
+                                 double* H, int ld);
+void addTransposedProductBaseline(const double* A, int na, const double* B, int nb, int m,
+                                  double* H, int ld);
+void subtractScaledOuterProductAvx2Fma(const double* w, const std::vector<CouplingBlock>& blocks,
+                                       double s, double* H, int ld);
+void subtractScaledOuterProductBaseline(const double* w, const std::vector<CouplingBlock>& blocks,
+                                        double s, double* H, int ld);
+
 // Copies the upper triangle of a square column-major matrix onto its lower triangle.
 void mirrorUpperTriangle(Eigen::MatrixXd& H);
 
