@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "avx2_clones.h"
+
 namespace feature_tracker {
 namespace {
 
@@ -14,23 +16,15 @@ constexpr int kBins = 256;
 // like cvRound) in a form compilers vectorize.
 constexpr float kRoundingBias = 8388608.0f;
 
-// The two blending loops, compiled twice on x86-64, AVX2 and the baseline (SSE2), one picked at
-// load time: 8-wide arithmetic cut the blend by ~25% here (explicit gathers for the look-ups
-// were no faster). AVX2 without FMA does the same IEEE single operations as the baseline, so
-// both give identical images.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define CLAHE_TARGET_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define CLAHE_TARGET_CLONES
-#endif
-
-CLAHE_TARGET_CLONES
+// The two blending loops: 8-wide arithmetic cut the blend by ~25% here (explicit gathers for the
+// look-ups were no faster).
+FEATURE_TRACKER_AVX2_CLONES
 void blendRowTables(const float* __restrict top, const float* __restrict bottom, float top_weight,
                     float bottom_weight, size_t size, float* __restrict out) {
   for (size_t i = 0; i < size; ++i) out[i] = top[i] * top_weight + bottom[i] * bottom_weight;
 }
 
-CLAHE_TARGET_CLONES
+FEATURE_TRACKER_AVX2_CLONES
 void blendPixels(const float* __restrict left_table, const float* __restrict right_table,
                  const float* __restrict left_weight, const float* __restrict right_weight,
                  const uchar* __restrict in, int begin, int end, uchar* __restrict out) {

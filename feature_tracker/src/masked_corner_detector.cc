@@ -7,6 +7,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "avx2_clones.h"
+
 namespace feature_tracker {
 namespace {
 
@@ -38,6 +40,65 @@ inline int nextZero(const uchar* row, int x, int end) {
   }
   while (x < end && row[x]) ++x;
   return x;
+}
+
+// Smaller eigenvalue of [a b; b c], in float like cornerMinEigenVal (a, b, c < 2^24 are exact
+// in a float).
+inline float minEigenvalue(int32_t a, int32_t b, int32_t c) {
+  const float d = static_cast<float>(a - c);
+  const float fb = static_cast<float>(b);
+  return 0.5f * (static_cast<float>(a + c) - __builtin_sqrtf(d * d + 4.0f * fb * fb));
+}
+
+// The per-pixel loops (AVX2 clones: avx2_clones.h). Column sums of the gradients' products over
+// three rows, for x in [begin, end) (exact in 32 bits: |gradient| <= 1020, so a 3x3 sum of
+// products is below 1e7).
+FEATURE_TRACKER_AVX2_CLONES
+void sumGradientColumns(const short* const gx[3], const short* const gy[3], int begin, int end,
+                        int32_t* __restrict xx, int32_t* __restrict xy, int32_t* __restrict yy) {
+  for (int x = begin; x < end; ++x) {
+    const int32_t a0 = gx[0][x], a1 = gx[1][x], a2 = gx[2][x];
+    const int32_t b0 = gy[0][x], b1 = gy[1][x], b2 = gy[2][x];
+    xx[x] = a0 * a0 + a1 * a1 + a2 * a2;
+    xy[x] = a0 * b0 + a1 * b1 + a2 * b2;
+    yy[x] = b0 * b0 + b1 * b1 + b2 * b2;
+  }
+}
+
+// The response at x in [begin, end) from the column sums at x - 1, x, x + 1.
+FEATURE_TRACKER_AVX2_CLONES
+void minEigenvalueRow(const int32_t* __restrict xx, const int32_t* __restrict xy,
+                      const int32_t* __restrict yy, int begin, int end, float* __restrict out) {
+  for (int x = begin; x < end; ++x) {
+    out[x] = minEigenvalue(xx[x - 1] + xx[x] + xx[x + 1], xy[x - 1] + xy[x] + xy[x + 1],
+                           yy[x - 1] + yy[x] + yy[x + 1]);
+  }
+}
+
+// max(largest, the responses at open pixels of [begin, end)): a select-and-max, so that it
+// vectorizes (responses are finite).
+FEATURE_TRACKER_AVX2_CLONES
+float openMaximum(const float* __restrict response, const uchar* __restrict mask_row, int begin,
+                  int end, float largest) {
+  for (int x = begin; x < end; ++x) {
+    const float v = (!mask_row || mask_row[x]) ? response[x] : 0.0f;
+    largest = v > largest ? v : largest;
+  }
+  return largest;
+}
+
+// Local-maximum flags over [begin, end) in one branch-free pass; in textured areas the outcome
+// per pixel is a coin flip, which branches pay for dearly.
+FEATURE_TRACKER_AVX2_CLONES
+void flagLocalMaxima(const float* __restrict above, const float* __restrict row,
+                     const float* __restrict below, int begin, int end, float threshold,
+                     uchar* __restrict flags) {
+  for (int i = begin; i < end; ++i) {
+    const float v = row[i];
+    flags[i] = (v > threshold) & (v >= row[i - 1]) & (v >= row[i + 1]) & (v >= above[i - 1]) &
+               (v >= above[i]) & (v >= above[i + 1]) & (v >= below[i - 1]) & (v >= below[i]) &
+               (v >= below[i + 1]);
+  }
 }
 
 }  // namespace
@@ -102,48 +163,26 @@ void MaskedCornerDetector::computeRowSpan(int y, int begin, int end, const uchar
                         grad_x_.ptr<short>(reflect101(y + 1, rows))};
   const short* gy[3] = {grad_y_.ptr<short>(reflect101(y - 1, rows)), grad_y_.ptr<short>(y),
                         grad_y_.ptr<short>(reflect101(y + 1, rows))};
-  // Column sums over the 3 rows for the span and one column each side (exact in 32 bits:
-  // |gradient| <= 1020, so a 3x3 sum of products is below 1e7). Plain loops: vectorized.
+  // Column sums for the span and one column each side.
   const int c_begin = std::max(begin - 1, 0), c_end = std::min(end + 1, cols);
-  int32_t* xx = column_xx_.data();
-  int32_t* xy = column_xy_.data();
-  int32_t* yy = column_yy_.data();
-  for (int x = c_begin; x < c_end; ++x) {
-    const int32_t a0 = gx[0][x], a1 = gx[1][x], a2 = gx[2][x];
-    const int32_t b0 = gy[0][x], b1 = gy[1][x], b2 = gy[2][x];
-    xx[x] = a0 * a0 + a1 * a1 + a2 * a2;
-    xy[x] = a0 * b0 + a1 * b1 + a2 * b2;
-    yy[x] = b0 * b0 + b1 * b1 + b2 * b2;
-  }
-  // The image edge mirrors (x = -1 is x = 1): handle the edge pixels apart so the main loop
-  // reads x - 1 and x + 1 directly.
+  const int32_t* xx = column_xx_.data();
+  const int32_t* xy = column_xy_.data();
+  const int32_t* yy = column_yy_.data();
+  sumGradientColumns(gx, gy, c_begin, c_end, column_xx_.data(), column_xy_.data(),
+                     column_yy_.data());
+  // The image edge mirrors (x = -1 is x = 1): the edge pixels apart, so the main loop reads
+  // x - 1 and x + 1 directly.
   float* out = response_.ptr<float>(y);
-  auto eigenvalue = [](int32_t a, int32_t b, int32_t c) {
-    // Smaller eigenvalue of [a b; b c], in float like cornerMinEigenVal (a, b, c < 2^24 are
-    // exact in a float).
-    const float d = static_cast<float>(a - c);
-    const float fb = static_cast<float>(b);
-    return 0.5f * (static_cast<float>(a + c) - __builtin_sqrtf(d * d + 4.0f * fb * fb));
-  };
   auto at = [&](int x) {
     const int l = reflect101(x - 1, cols), r = reflect101(x + 1, cols);
-    return eigenvalue(xx[l] + xx[x] + xx[r], xy[l] + xy[x] + xy[r], yy[l] + yy[x] + yy[r]);
+    return minEigenvalue(xx[l] + xx[x] + xx[r], xy[l] + xy[x] + xy[r], yy[l] + yy[x] + yy[r]);
   };
   const int inner_begin = std::max(begin, 1), inner_end = std::min(end, cols - 1);
   if (begin == 0) out[0] = at(0);
-  for (int x = inner_begin; x < inner_end; ++x) {
-    out[x] = eigenvalue(xx[x - 1] + xx[x] + xx[x + 1], xy[x - 1] + xy[x] + xy[x + 1],
-                        yy[x - 1] + yy[x] + yy[x + 1]);
-  }
+  minEigenvalueRow(xx, xy, yy, inner_begin, inner_end, out);
   if (end == cols) out[cols - 1] = at(cols - 1);
-  // Largest response at an open pixel (the quality threshold's reference). Written as a
-  // select-and-max so that it vectorizes (responses are finite).
-  float span_largest = largest;
-  for (int x = begin; x < end; ++x) {
-    const float v = (!mask_row || mask_row[x]) ? out[x] : 0.0f;
-    span_largest = v > span_largest ? v : span_largest;
-  }
-  largest = span_largest;
+  // Largest response at an open pixel: the quality threshold's reference.
+  largest = openMaximum(out, mask_row, begin, end, largest);
 }
 
 void MaskedCornerDetector::collectLocalMaxima(const cv::Mat& mask, float threshold) {
@@ -160,15 +199,8 @@ void MaskedCornerDetector::collectLocalMaxima(const cv::Mat& mask, float thresho
     while (x < end) {
       const int begin = mask_row ? nextNonZero(mask_row, x, end) : x;
       x = mask_row ? nextZero(mask_row, begin, end) : end;
-      // Local-maximum flags in one branch-free (vectorized) pass; in textured areas the
-      // outcome per pixel is a coin flip, which branches pay for dearly.
       uchar* flags = local_maximum_.data();
-      for (int i = begin; i < x; ++i) {
-        const float v = row[i];
-        flags[i] = (v > threshold) & (v >= row[i - 1]) & (v >= row[i + 1]) &
-                   (v >= above[i - 1]) & (v >= above[i]) & (v >= above[i + 1]) &
-                   (v >= below[i - 1]) & (v >= below[i]) & (v >= below[i + 1]);
-      }
+      flagLocalMaxima(above, row, below, begin, x, threshold, flags);
       for (int i = begin; i < x; ++i) {
         if (flags[i]) candidates_.push_back({row[i], y, i});
       }
