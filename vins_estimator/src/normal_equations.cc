@@ -20,9 +20,11 @@ using simd::store;
 using simd::Vec2;
 using simd::Vec4;
 
-// The kernels below are compiled twice (simd.h): the visual factors' 2 x 6 blocks as one
-// 4-wide and one 2-wide vector per column of H, which fused multiply-adds halve.
+// Read once: the kernels are called millions of times per bag.
+const bool kUseAvx2Fma = simd::hasAvx2Fma();
 
+// The visual factors' 2 x 6 blocks, compiled twice (simd.h): one 4-wide and one 2-wide vector
+// per column of H, two fused multiply-adds each in the AVX2 build.
 // H (6 x nb) += A^T B for row-major A (2 x 6) and B (2 x nb).
 template <int NB>
 VINS_SIMD_INLINE void addTransposedProduct2x6(const double* A, const double* B, double* H, int ld) {
@@ -39,20 +41,34 @@ VINS_SIMD_INLINE void addTransposedProduct2x6(const double* A, const double* B, 
     Vec2 hi;
     load(lo, column);
     load(hi, column + 4);
-    lo += a0_lo * b0 + a1_lo * b1;
-    hi += a0_hi * b0 + a1_hi * b1;
+    lo += a0_lo * b0;
+    lo += a1_lo * b1;
+    hi += a0_hi * b0;
+    hi += a1_hi * b1;
     store(column, lo);
     store(column + 4, hi);
   }
 }
 
-VINS_SIMD_INLINE void addTransposedProductImpl(const double* A, int na, const double* B, int nb,
-                                               int m, double* H, int ld) {
-  if (m == 2 && na == 6 && nb == 6) return addTransposedProduct2x6<6>(A, B, H, ld);
-  if (m == 2 && na == 6 && nb == 1) return addTransposedProduct2x6<1>(A, B, H, ld);
-  // The time offset's one column against a pose, itself and the inverse depth.
+VINS_SIMD_AVX2_FMA void add2x6x6Avx2Fma(const double* A, const double* B, double* H, int ld) {
+  addTransposedProduct2x6<6>(A, B, H, ld);
+}
+VINS_SIMD_AVX2_FMA void add2x6x1Avx2Fma(const double* A, const double* B, double* H, int ld) {
+  addTransposedProduct2x6<1>(A, B, H, ld);
+}
+void add2x6x6Baseline(const double* A, const double* B, double* H, int ld) {
+  addTransposedProduct2x6<6>(A, B, H, ld);
+}
+void add2x6x1Baseline(const double* A, const double* B, double* H, int ld) {
+  addTransposedProduct2x6<1>(A, B, H, ld);
+}
+
+// Every other shape (the time offset's column, the IMU factor's 15 rows), baseline only.
+void addTransposedProductGeneric(const double* A, int na, const double* B, int nb, int m,
+                                 double* H, int ld) {
   if (m == 2 && na == 1) {
-    // A single column: one row of H, its entries a column stride apart.
+    // The time offset's single column against a pose, itself and the inverse depth: one row
+    // of H, its entries a column stride apart.
     const double a0 = A[0], a1 = A[1];
     for (int j = 0; j < nb; ++j) H[j * ld] += a0 * B[j] + a1 * B[nb + j];
     return;
@@ -109,27 +125,41 @@ VINS_SIMD_INLINE void subtractScaledOuterProductImpl(const double* w,
   }
 }
 
+VINS_SIMD_AVX2_FMA void subtractScaledOuterProductAvx2FmaImpl(
+    const double* w, const std::vector<CouplingBlock>& blocks, double s, double* H, int ld) {
+  subtractScaledOuterProductImpl(w, blocks, s, H, ld);
+}
+
+void subtractScaledOuterProductBaselineImpl(const double* w,
+                                            const std::vector<CouplingBlock>& blocks, double s,
+                                            double* H, int ld) {
+  subtractScaledOuterProductImpl(w, blocks, s, H, ld);
+}
+
 }  // namespace
 
-VINS_SIMD_AVX2_FMA void addTransposedProductAvx2Fma(const double* A, int na, const double* B,
-                                                    int nb, int m, double* H, int ld) {
-  addTransposedProductImpl(A, na, B, nb, m, H, ld);
+void addTransposedProductAvx2Fma(const double* A, int na, const double* B, int nb, int m,
+                                 double* H, int ld) {
+  if (m == 2 && na == 6 && nb == 6) return add2x6x6Avx2Fma(A, B, H, ld);
+  if (m == 2 && na == 6 && nb == 1) return add2x6x1Avx2Fma(A, B, H, ld);
+  addTransposedProductGeneric(A, na, B, nb, m, H, ld);
 }
 
 void addTransposedProductBaseline(const double* A, int na, const double* B, int nb, int m,
                                   double* H, int ld) {
-  addTransposedProductImpl(A, na, B, nb, m, H, ld);
+  if (m == 2 && na == 6 && nb == 6) return add2x6x6Baseline(A, B, H, ld);
+  if (m == 2 && na == 6 && nb == 1) return add2x6x1Baseline(A, B, H, ld);
+  addTransposedProductGeneric(A, na, B, nb, m, H, ld);
 }
 
-VINS_SIMD_AVX2_FMA void subtractScaledOuterProductAvx2Fma(const double* w,
-                                                          const std::vector<CouplingBlock>& blocks,
-                                                          double s, double* H, int ld) {
-  subtractScaledOuterProductImpl(w, blocks, s, H, ld);
+void subtractScaledOuterProductAvx2Fma(const double* w, const std::vector<CouplingBlock>& blocks,
+                                       double s, double* H, int ld) {
+  subtractScaledOuterProductAvx2FmaImpl(w, blocks, s, H, ld);
 }
 
 void subtractScaledOuterProductBaseline(const double* w, const std::vector<CouplingBlock>& blocks,
                                         double s, double* H, int ld) {
-  subtractScaledOuterProductImpl(w, blocks, s, H, ld);
+  subtractScaledOuterProductBaselineImpl(w, blocks, s, H, ld);
 }
 
 RobustCorrection::RobustCorrection(const double rho[3], double squared_norm) {
@@ -156,14 +186,19 @@ void RobustCorrection::correctJacobian(const Eigen::Ref<const Eigen::VectorXd>& 
 
 void addTransposedProduct(const double* A, int na, const double* B, int nb, int m, double* H,
                           int ld) {
-  if (simd::hasAvx2Fma()) return addTransposedProductAvx2Fma(A, na, B, nb, m, H, ld);
-  addTransposedProductBaseline(A, na, B, nb, m, H, ld);
+  if (m == 2 && na == 6 && nb == 6) {
+    return kUseAvx2Fma ? add2x6x6Avx2Fma(A, B, H, ld) : add2x6x6Baseline(A, B, H, ld);
+  }
+  if (m == 2 && na == 6 && nb == 1) {
+    return kUseAvx2Fma ? add2x6x1Avx2Fma(A, B, H, ld) : add2x6x1Baseline(A, B, H, ld);
+  }
+  addTransposedProductGeneric(A, na, B, nb, m, H, ld);
 }
 
 void subtractScaledOuterProduct(const double* w, const std::vector<CouplingBlock>& blocks,
                                 double s, double* H, int ld) {
-  if (simd::hasAvx2Fma()) return subtractScaledOuterProductAvx2Fma(w, blocks, s, H, ld);
-  subtractScaledOuterProductBaseline(w, blocks, s, H, ld);
+  if (kUseAvx2Fma) return subtractScaledOuterProductAvx2FmaImpl(w, blocks, s, H, ld);
+  subtractScaledOuterProductBaselineImpl(w, blocks, s, H, ld);
 }
 
 void addGradient(const std::vector<JacobianBlock>& blocks, int rows, const double* r, double* g) {
