@@ -38,7 +38,7 @@ VINS_SIMD_INLINE double dot(const double* x, const double* y, int len) {
 // dots[r][c] = rows[r] . cols[c] over the first len entries, for two rows and four columns:
 // each loaded vector feeds two or four products, which keeps the loads below the multiplies.
 VINS_SIMD_INLINE void dot2x4(const double* r0, const double* r1, const double* const* cols,
-                               int len, double dots[2][4]) {
+                             int len, double dots[2][4]) {
   Vec4 acc[2][4];
   for (int r = 0; r < 2; ++r) {
     for (int c = 0; c < 4; ++c) acc[r][c] = Vec4{0.0, 0.0, 0.0, 0.0};
@@ -88,8 +88,8 @@ VINS_SIMD_INLINE bool factorize(double* a, int n, int ld) {
   // triangle on the diagonal.
   for (; j0 + 4 <= n; j0 += 4) {
     double* cols[4] = {column(j0), column(j0 + 1), column(j0 + 2), column(j0 + 3)};
-    int k = 0;
-    for (; k + 2 <= j0; k += 2) {
+    // j0 is a multiple of four: the rows above the block come in pairs.
+    for (int k = 0; k + 2 <= j0; k += 2) {
       const double* u_k = column(k);
       const double* u_k1 = column(k + 1);
       double dots[2][4];
@@ -100,9 +100,6 @@ VINS_SIMD_INLINE bool factorize(double* a, int n, int ld) {
         cols[c][k] = upper;
         cols[c][k + 1] = (cols[c][k + 1] - dots[1][c] - u_k1[k] * upper) / u_k1[k + 1];
       }
-    }
-    for (; k < j0; ++k) {
-      for (int c = 0; c < 4; ++c) finishEntry(cols[c], column(k), k, false);
     }
     for (int r = j0; r < j0 + 4; ++r) {
       if (!finishEntry(column(r), column(r), r, true)) return false;

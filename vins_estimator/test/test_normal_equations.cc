@@ -38,16 +38,16 @@ TEST(NormalEquations, TransposedProductOfEveryShapeLandsInItsBlockOnly) {
        variants(&normal_equations::addTransposedProduct,
                 &normal_equations::addTransposedProductAvx2Fma,
                 &normal_equations::addTransposedProductBaseline)) {
-  for (const auto& shape : shapes) {
-    const int m = shape[0], na = shape[1], nb = shape[2];
-    const RowMatrix A = RowMatrix::Random(m, na), B = RowMatrix::Random(m, nb);
-    Eigen::MatrixXd H = Eigen::MatrixXd::Random(ld, ld);
-    Eigen::MatrixXd expected = H;
-    expected.block(row, column, na, nb) += A.transpose() * B;
-    addTransposedProduct(A.data(), na, B.data(), nb, m, H.data() + row + column * ld, ld);
-    EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-12)
-        << name << ": m " << m << ", na " << na << ", nb " << nb;
-  }
+    for (const auto& shape : shapes) {
+      const int m = shape[0], na = shape[1], nb = shape[2];
+      const RowMatrix A = RowMatrix::Random(m, na), B = RowMatrix::Random(m, nb);
+      Eigen::MatrixXd H = Eigen::MatrixXd::Random(ld, ld);
+      Eigen::MatrixXd expected = H;
+      expected.block(row, column, na, nb) += A.transpose() * B;
+      addTransposedProduct(A.data(), na, B.data(), nb, m, H.data() + row + column * ld, ld);
+      EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-12)
+          << name << ": m " << m << ", na " << na << ", nb " << nb;
+    }
   }
 }
 
@@ -61,33 +61,33 @@ TEST(NormalEquations, ScaledOuterProductGivesTheUpperTriangleOfItsBlocks) {
        variants(&normal_equations::subtractScaledOuterProduct,
                 &normal_equations::subtractScaledOuterProductAvx2Fma,
                 &normal_equations::subtractScaledOuterProductBaseline)) {
-  for (const std::vector<int>& sizes : rows) {
-    std::vector<normal_equations::CouplingBlock> blocks;
-    int offset = 2, row_size = 0;
-    for (int size : sizes) {
-      blocks.push_back({offset, size, row_size});
-      offset += size + 3;
-      row_size += size;
+    for (const std::vector<int>& sizes : rows) {
+      std::vector<normal_equations::CouplingBlock> blocks;
+      int offset = 2, row_size = 0;
+      for (int size : sizes) {
+        blocks.push_back({offset, size, row_size});
+        offset += size + 3;
+        row_size += size;
+      }
+      const Eigen::VectorXd w = Eigen::VectorXd::Random(row_size);
+      Eigen::VectorXd dense = Eigen::VectorXd::Zero(ld);  // w at the blocks' columns
+      for (const auto& block : blocks) dense.segment(block.offset, block.size) =
+          w.segment(block.row_offset, block.size);
+      Eigen::MatrixXd H = Eigen::MatrixXd::Random(ld, ld);
+      Eigen::MatrixXd expected = H;
+      expected.triangularView<Eigen::Upper>() -= scale * dense * dense.transpose();
+      subtractScaledOuterProduct(w.data(), blocks, scale, H.data(), ld);
+      // The solver reads the upper triangle; below it only the diagonal blocks may change.
+      for (const auto& block : blocks) {
+        auto diagonal_block = H.block(block.offset, block.offset, block.size, block.size);
+        diagonal_block.triangularView<Eigen::StrictlyLower>() =
+            expected.block(block.offset, block.offset, block.size, block.size);
+      }
+      const double error = (H - expected).cwiseAbs().maxCoeff();
+      std::printf("  figure: Schur kernel (%s), %zu blocks: max error %.2e (threshold 1e-12)\n",
+                  name, sizes.size(), error);
+      EXPECT_LT(error, 1e-12) << name << ": blocks " << sizes.size();
     }
-    const Eigen::VectorXd w = Eigen::VectorXd::Random(row_size);
-    Eigen::VectorXd dense = Eigen::VectorXd::Zero(ld);  // w at the blocks' columns
-    for (const auto& block : blocks) dense.segment(block.offset, block.size) =
-        w.segment(block.row_offset, block.size);
-    Eigen::MatrixXd H = Eigen::MatrixXd::Random(ld, ld);
-    Eigen::MatrixXd expected = H;
-    expected.triangularView<Eigen::Upper>() -= scale * dense * dense.transpose();
-    subtractScaledOuterProduct(w.data(), blocks, scale, H.data(), ld);
-    // The solver reads the upper triangle; below it only the diagonal blocks may change.
-    for (const auto& block : blocks) {
-      auto diagonal_block = H.block(block.offset, block.offset, block.size, block.size);
-      diagonal_block.triangularView<Eigen::StrictlyLower>() =
-          expected.block(block.offset, block.offset, block.size, block.size);
-    }
-    const double error = (H - expected).cwiseAbs().maxCoeff();
-    std::printf("  figure: Schur kernel (%s), %zu blocks: max error %.2e (threshold 1e-12)\n",
-                name, sizes.size(), error);
-    EXPECT_LT(error, 1e-12) << name << ": blocks " << sizes.size();
-  }
   }
 }
 

@@ -1,5 +1,5 @@
-// The small vector type of the hand-written dense kernels
-// (dense_cholesky.cc, normal_equations.cc) and the run-time choice of their AVX2 + FMA build.
+// The small vector types of the hand-written dense kernels (dense_cholesky.cc,
+// normal_equations.cc) and the run-time choice of their AVX2 + FMA build.
 //
 // Why not Eigen: Eigen picks its SIMD width when it is compiled, and the whole project must
 // compile Eigen like the Debian-built Ceres does (baseline x86-64, SSE2); mixing flags breaks
