@@ -38,6 +38,9 @@ MAX_ODOMETRY_GAP_S = 0.5
 MAX_ATE_4DOF_M = 0.02
 MIN_COVERAGE = 0.85
 MAX_NODE_OFFLINE_ATE_DIFFERENCE_M = 0.008
+# The solver kernels' baseline build (VINS_CPU_BASELINE=1, what a CPU without AVX2 + FMA runs)
+# against the build this CPU picks: the same algebra, rounded differently.
+MAX_BASELINE_BUILD_ATE_DIFFERENCE_M = 0.003
 FEATURE_RATE_HZ = 10.0         # freq of config/euroc/euroc_config.yaml
 PLAY_RATE = 1.0                # real time, as users play bags: tracker + estimator + pose graph keep up
 RELOCALIZATION_AFTER_KEYFRAMES = 5   # the loop to itself is sent for a later keyframe
@@ -225,15 +228,17 @@ class EurocLaunch(unittest.TestCase):
         self.assertLessEqual(translation, MAX_RELOCALIZATION_TRANSLATION_M)
         self.assertLessEqual(rotation_deg, MAX_RELOCALIZATION_ROTATION_DEG)
 
-    def run_offline(self, name):
+    def run_offline(self, name, env=None):
         output = os.path.join(self.work_dir, "offline_" + name)
         shutil.rmtree(output, ignore_errors=True)
         start = time.time()
         result = subprocess.run([self.offline_exe, self.config_path, self.bag, "--output-dir",
                                  output, "--progress", "0"], stdout=subprocess.PIPE,
-                                stderr=subprocess.STDOUT, universal_newlines=True)
+                                stderr=subprocess.STDOUT, universal_newlines=True,
+                                env=dict(os.environ, **(env or {})))
         print(result.stdout)
         sys.stdout.flush()
+        self.last_offline_log = result.stdout
         self.assertEqual(result.returncode, 0, "vins_offline failed")
         return os.path.join(output, "vins_result_no_loop.csv"), time.time() - start
 
@@ -255,6 +260,22 @@ class EurocLaunch(unittest.TestCase):
         figure("|offline - node| 4-DOF ATE, m", "%.4f" % difference,
                MAX_NODE_OFFLINE_ATE_DIFFERENCE_M)
         self.assertLessEqual(difference, MAX_NODE_OFFLINE_ATE_DIFFERENCE_M)
+        type(self).offline_ate = report["ate_4dof_rmse"]
+
+    def test_7_baseline_kernel_build_agrees(self):
+        csv, _ = self.run_offline("baseline_kernels", {"VINS_CPU_BASELINE": "1"})
+        self.assertIn("solver kernels: baseline (VINS_CPU_BASELINE=1)", self.last_offline_log)
+        self.assertGreater(count_lines(csv), 0)
+        report = evaluate(self.python, self.repo_dir, self.ground_truth, csv, "vins")
+        figure("offline 4-DOF ATE RMSE with the baseline kernels, m",
+               "%.4f" % report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
+        self.assertLessEqual(report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
+        offline_ate = getattr(type(self), "offline_ate", None)
+        self.assertIsNotNone(offline_ate, "the offline ATE was not measured (test_5 failed)")
+        difference = abs(report["ate_4dof_rmse"] - offline_ate)
+        figure("|baseline - this CPU's build| offline 4-DOF ATE, m", "%.4f" % difference,
+               MAX_BASELINE_BUILD_ATE_DIFFERENCE_M)
+        self.assertLessEqual(difference, MAX_BASELINE_BUILD_ATE_DIFFERENCE_M)
 
 
 if __name__ == "__main__":

@@ -31,8 +31,12 @@ VINS_SIMD_INLINE void load(Vec2& v, const double* p) { std::memcpy(&v, p, sizeof
 VINS_SIMD_INLINE void store(double* p, const Vec4& v) { std::memcpy(p, &v, sizeof(Vec4)); }
 VINS_SIMD_INLINE void store(double* p, const Vec2& v) { std::memcpy(p, &v, sizeof(Vec2)); }
 
-// True where the CPU runs the AVX2 + FMA builds (checked once).
+// True where the AVX2 + FMA builds run: the CPU has both, and the environment variable
+// VINS_CPU_BASELINE is not "1" (checked once per process). VINS_CPU_BASELINE=1 runs the baseline
+// builds on any CPU: it reproduces, on this machine, the results of a CPU without AVX2 + FMA.
 bool hasAvx2Fma();
+// Which build runs, for logs: "AVX2 + FMA" or "baseline (...why...)".
+const char* kernelBuildName();
 
 }  // namespace simd
 }  // namespace vins_estimator

@@ -34,6 +34,7 @@
 #include "vins_estimator/health_monitor.h"
 #include "vins_estimator/imu_attitude_filter.h"
 #include "vins_estimator/imu_propagator.h"
+#include "vins_estimator/simd.h"
 
 namespace vins_estimator {
 namespace {
@@ -96,8 +97,9 @@ class EstimatorNode {
     match_sub_ =
         nh.subscribe("/pose_graph/match_points", 2000, &EstimatorNode::onMatchPoints, this, hints);
     worker_ = std::thread(&EstimatorNode::work, this);
-    ROS_INFO("vins_estimator: IMU on %s, features on /feature_tracker/feature; writing %s",
-             params.imu_topic.c_str(), params.result_csv.c_str());
+    ROS_INFO("vins_estimator: IMU on %s, features on /feature_tracker/feature; writing %s; "
+             "solver kernels: %s",
+             params.imu_topic.c_str(), params.result_csv.c_str(), simd::kernelBuildName());
   }
 
   ~EstimatorNode() {

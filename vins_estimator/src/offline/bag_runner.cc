@@ -21,6 +21,7 @@
 #include "offline/bounded_queue.h"
 #include "vins_estimator/offline/command_line.h"
 #include "vins_estimator/output/covariance_io.h"
+#include "vins_estimator/simd.h"
 
 namespace vins_estimator {
 namespace offline {
@@ -96,6 +97,8 @@ BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
                  choice.reason.c_str());
     options_.vins_folder = choice.folder;
   }
+  // Results differ between the two builds by rounding (~0.1 mm): say which one this run is.
+  std::fprintf(options_.log, "[vins_offline] solver kernels: %s\n", simd::kernelBuildName());
   tracker_params_ = feature_tracker::loadTrackerParams(options.config_file, options_.vins_folder);
   if (tracker_params_.fisheye) {
     std::fprintf(options_.log, "[vins_offline] %s\n", tracker_params_.fisheye_mask_origin.c_str());
