@@ -251,31 +251,32 @@ class EurocLaunch(unittest.TestCase):
         self.assertTrue(identical, "two offline runs on the same bag differ")
         self.assertGreater(count_lines(first), 0)
 
-        report = evaluate(self.python, self.repo_dir, self.ground_truth, first, "vins")
-        figure("offline 4-DOF ATE RMSE, m", "%.4f" % report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
-        self.assertLessEqual(report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
-        node_ate = getattr(type(self), "node_ate", None)
-        self.assertIsNotNone(node_ate, "the node's ATE was not measured (test_4 failed)")
-        difference = abs(report["ate_4dof_rmse"] - node_ate)
-        figure("|offline - node| 4-DOF ATE, m", "%.4f" % difference,
-               MAX_NODE_OFFLINE_ATE_DIFFERENCE_M)
-        self.assertLessEqual(difference, MAX_NODE_OFFLINE_ATE_DIFFERENCE_M)
-        type(self).offline_ate = report["ate_4dof_rmse"]
+        type(self).offline_ate = self.check_offline_ate(
+            first, "offline", "node_ate", "node", "test_4", MAX_NODE_OFFLINE_ATE_DIFFERENCE_M)
 
     def test_7_baseline_kernel_build_agrees(self):
         csv, _ = self.run_offline("baseline_kernels", {"VINS_CPU_BASELINE": "1"})
         self.assertIn("solver kernels: baseline (VINS_CPU_BASELINE=1)", self.last_offline_log)
         self.assertGreater(count_lines(csv), 0)
-        report = evaluate(self.python, self.repo_dir, self.ground_truth, csv, "vins")
-        figure("offline 4-DOF ATE RMSE with the baseline kernels, m",
-               "%.4f" % report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
-        self.assertLessEqual(report["ate_4dof_rmse"], MAX_ATE_4DOF_M)
-        offline_ate = getattr(type(self), "offline_ate", None)
-        self.assertIsNotNone(offline_ate, "the offline ATE was not measured (test_5 failed)")
-        difference = abs(report["ate_4dof_rmse"] - offline_ate)
-        figure("|baseline - this CPU's build| offline 4-DOF ATE, m", "%.4f" % difference,
-               MAX_BASELINE_BUILD_ATE_DIFFERENCE_M)
-        self.assertLessEqual(difference, MAX_BASELINE_BUILD_ATE_DIFFERENCE_M)
+        self.check_offline_ate(csv, "offline with the baseline kernels", "offline_ate",
+                               "this CPU's build offline", "test_5",
+                               MAX_BASELINE_BUILD_ATE_DIFFERENCE_M)
+
+    def check_offline_ate(self, csv, label, reference_attribute, reference_label,
+                          reference_test, max_difference):
+        """The run's 4-DOF ATE: within MAX_ATE_4DOF_M, and within max_difference of the one an
+        earlier test stored as reference_attribute. Returns it."""
+        ate = evaluate(self.python, self.repo_dir, self.ground_truth, csv, "vins")["ate_4dof_rmse"]
+        figure(label + " 4-DOF ATE RMSE, m", "%.4f" % ate, MAX_ATE_4DOF_M)
+        self.assertLessEqual(ate, MAX_ATE_4DOF_M)
+        reference = getattr(type(self), reference_attribute, None)
+        self.assertIsNotNone(reference, "the %s ATE was not measured (%s failed)"
+                             % (reference_label, reference_test))
+        difference = abs(ate - reference)
+        figure("|%s - %s| 4-DOF ATE, m" % (label, reference_label), "%.4f" % difference,
+               max_difference)
+        self.assertLessEqual(difference, max_difference)
+        return ate
 
 
 if __name__ == "__main__":
