@@ -84,6 +84,17 @@ void addTransposedProductGeneric(const double* A, int na, const double* B, int n
   }
 }
 
+using Kernel2x6 = void (*)(const double* A, const double* B, double* H, int ld);
+
+// The shape switch of addTransposedProduct, with the 2 x 6 kernels of one build.
+template <Kernel2x6 kernel2x6x6, Kernel2x6 kernel2x6x1>
+VINS_SIMD_INLINE void addTransposedProductWith(const double* A, int na, const double* B, int nb,
+                                               int m, double* H, int ld) {
+  if (m == 2 && na == 6 && nb == 6) return kernel2x6x6(A, B, H, ld);
+  if (m == 2 && na == 6 && nb == 1) return kernel2x6x1(A, B, H, ld);
+  addTransposedProductGeneric(A, na, B, nb, m, H, ld);
+}
+
 VINS_SIMD_INLINE void subtractScaledOuterProductImpl(const double* w,
                                                      const std::vector<CouplingBlock>& blocks,
                                                      double s, double* H, int ld) {
@@ -140,16 +151,12 @@ void subtractScaledOuterProductBaselineImpl(const double* w,
 
 void addTransposedProductAvx2Fma(const double* A, int na, const double* B, int nb, int m,
                                  double* H, int ld) {
-  if (m == 2 && na == 6 && nb == 6) return add2x6x6Avx2Fma(A, B, H, ld);
-  if (m == 2 && na == 6 && nb == 1) return add2x6x1Avx2Fma(A, B, H, ld);
-  addTransposedProductGeneric(A, na, B, nb, m, H, ld);
+  addTransposedProductWith<add2x6x6Avx2Fma, add2x6x1Avx2Fma>(A, na, B, nb, m, H, ld);
 }
 
 void addTransposedProductBaseline(const double* A, int na, const double* B, int nb, int m,
                                   double* H, int ld) {
-  if (m == 2 && na == 6 && nb == 6) return add2x6x6Baseline(A, B, H, ld);
-  if (m == 2 && na == 6 && nb == 1) return add2x6x1Baseline(A, B, H, ld);
-  addTransposedProductGeneric(A, na, B, nb, m, H, ld);
+  addTransposedProductWith<add2x6x6Baseline, add2x6x1Baseline>(A, na, B, nb, m, H, ld);
 }
 
 void subtractScaledOuterProductAvx2Fma(const double* w, const std::vector<CouplingBlock>& blocks,
@@ -186,13 +193,12 @@ void RobustCorrection::correctJacobian(const Eigen::Ref<const Eigen::VectorXd>& 
 
 void addTransposedProduct(const double* A, int na, const double* B, int nb, int m, double* H,
                           int ld) {
-  if (m == 2 && na == 6 && nb == 6) {
-    return kUseAvx2Fma ? add2x6x6Avx2Fma(A, B, H, ld) : add2x6x6Baseline(A, B, H, ld);
+  // The switch inlined here, not a call of the exported variants: those would go through the
+  // PLT on every one of the millions of calls.
+  if (kUseAvx2Fma) {
+    return addTransposedProductWith<add2x6x6Avx2Fma, add2x6x1Avx2Fma>(A, na, B, nb, m, H, ld);
   }
-  if (m == 2 && na == 6 && nb == 1) {
-    return kUseAvx2Fma ? add2x6x1Avx2Fma(A, B, H, ld) : add2x6x1Baseline(A, B, H, ld);
-  }
-  addTransposedProductGeneric(A, na, B, nb, m, H, ld);
+  addTransposedProductWith<add2x6x6Baseline, add2x6x1Baseline>(A, na, B, nb, m, H, ld);
 }
 
 void subtractScaledOuterProduct(const double* w, const std::vector<CouplingBlock>& blocks,
