@@ -10,7 +10,9 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <string>
@@ -46,6 +48,7 @@ Eigen::MatrixXd randomSpd(int n, unsigned seed) {
 TEST(DenseCholesky, FactorsEverySizeLikeEigen) {
   const std::vector<int> sizes = {1, 2, 3, 4, 5, 7, 8, 9, 12, 15, 16, 17, 33, 64, 100, 172};
   for (const Variant& variant : variants()) {
+    double worst_reconstruction = 0.0, worst_difference = 0.0;
     for (int n : sizes) {
       const Eigen::MatrixXd A = randomSpd(n, 7 + n);
       const int ld = n + 3;  // a leading dimension beyond n: the rows below n stay untouched
@@ -56,8 +59,12 @@ TEST(DenseCholesky, FactorsEverySizeLikeEigen) {
 
       const Eigen::MatrixXd U = storage.topRows(n).triangularView<Eigen::Upper>();
       const Eigen::MatrixXd U_eigen = A.llt().matrixU();
-      EXPECT_LE((U.transpose() * U - A).norm(), 1e-12 * A.norm()) << variant.name << " n=" << n;
-      EXPECT_LE((U - U_eigen).norm(), 1e-10 * U_eigen.norm()) << variant.name << " n=" << n;
+      const double reconstruction = (U.transpose() * U - A).norm() / A.norm();
+      const double difference = (U - U_eigen).norm() / U_eigen.norm();
+      worst_reconstruction = std::max(worst_reconstruction, reconstruction);
+      worst_difference = std::max(worst_difference, difference);
+      EXPECT_LE(reconstruction, 1e-12) << variant.name << " n=" << n;
+      EXPECT_LE(difference, 1e-10) << variant.name << " n=" << n;
       // Strictly lower triangle and the padding rows: as they were.
       for (int j = 0; j < n; ++j) {
         for (int i = j + 1; i < ld; ++i) {
@@ -66,6 +73,9 @@ TEST(DenseCholesky, FactorsEverySizeLikeEigen) {
         }
       }
     }
+    std::printf("  figure: %s, sizes 1-172: |U^T U - A| / |A| max %.1e (threshold 1e-12), "
+                "|U - U_eigen| / |U_eigen| max %.1e (threshold 1e-10)\n",
+                variant.name.c_str(), worst_reconstruction, worst_difference);
   }
 }
 
@@ -77,7 +87,10 @@ TEST(DenseCholesky, VariantsAgreeToRounding) {
   ASSERT_TRUE(dense_cholesky::factorizeUpper(dispatched.data(), n, n));
   const Eigen::MatrixXd Ub = baseline.triangularView<Eigen::Upper>();
   const Eigen::MatrixXd Ud = dispatched.triangularView<Eigen::Upper>();
-  EXPECT_LE((Ub - Ud).norm(), 1e-12 * Ub.norm());
+  const double difference = (Ub - Ud).norm() / Ub.norm();
+  std::printf("  figure: baseline against dispatched build, n = 172: |dU| / |U| %.1e "
+              "(threshold 1e-12)\n", difference);
+  EXPECT_LE(difference, 1e-12);
 }
 
 TEST(DenseCholesky, RefusesMatricesThatAreNotPositiveDefinite) {
