@@ -48,6 +48,7 @@ add_library(vins_estimator_core
   src/factor/imu_factor.cc
   src/factor/marginalization_factor.cc
   src/factor/pose_manifold.cc
+  src/factor/lens_resolution.cc
   src/factor/projection_factor.cc
   src/factor/projection_geometry.cc
   src/factor/projection_td_factor.cc
@@ -175,6 +176,8 @@ if(CATKIN_ENABLE_TESTING)
   vins_add_gtest(vins_estimator_test_normal_equations test/test_normal_equations.cc
     LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_dense_cholesky test/test_dense_cholesky.cc
+    LIBRARIES vins_estimator_core)
+  vins_add_gtest(vins_estimator_test_lens_resolution test/test_lens_resolution.cc
     LIBRARIES vins_estimator_core)
   vins_add_gtest(vins_estimator_test_odometry_covariance test/test_odometry_covariance.cc
     LIBRARIES vins_estimator_core)

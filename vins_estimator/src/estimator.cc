@@ -299,6 +299,9 @@ WindowOptimizerOptions optimizerOptions(const EstimatorParams& p) {
   o.compute_covariance = p.publish_covariance;
   o.solver = p.window_solver;
   o.projection.focal_length = p.focal_length;
+  if (p.weighting_lens != nullptr) {
+    o.projection.lens = std::make_shared<const LensResolution>(p.weighting_lens);
+  }
   o.estimate_extrinsic = p.extrinsic_mode != ExtrinsicMode::kFixed;
   o.estimate_td = p.estimate_td;
   o.rolling_shutter = p.rolling_shutter;

@@ -1,5 +1,6 @@
 #include "vins_estimator/estimator_params.h"
 
+#include <camera_model/camera.h>
 #include <camera_model/config_file.h>
 
 #include <filesystem>
@@ -48,6 +49,14 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
 
   p.image_width = cfg.getIntInRange("image_width", 1, 100000);
   p.image_height = cfg.getIntInRange("image_height", 1, 100000);
+  // Not a key of the original. A pinhole's image is the normalized plane up to its distortion,
+  // and the uniform weight measured as accurate (docs/benchmarks.md): only wide lenses get the
+  // per-ray weight by default.
+  {
+    camera_model::CameraPtr lens = camera_model::loadCameraFromYaml(config_file);
+    const bool pinhole = lens->modelType() == camera_model::ModelType::kPinhole;
+    if (cfg.getBool("lens_weighting", !pinhole)) p.weighting_lens = std::move(lens);
+  }
 
   p.extrinsic_mode = static_cast<ExtrinsicMode>(cfg.getIntInRange("estimate_extrinsic", 0, 2));
   if (p.extrinsic_mode != ExtrinsicMode::kCalibrate) {
@@ -124,6 +133,17 @@ EstimatorParams loadEstimatorParams(const std::string& config_file) {
 
   p.visualize_camera_size = cfg.getDoubleInRange("visualize_camera_size", 0.0, 100.0);
   return p;
+}
+
+std::string visualWeightingDescription(const EstimatorParams& params) {
+  if (params.weighting_lens == nullptr) {
+    return "visual residuals weighted uniformly at the " +
+           std::to_string(static_cast<int>(params.focal_length)) +
+           " px virtual focal length (lens_weighting: 0)";
+  }
+  return "visual residuals weighted per ray through the " +
+         camera_model::modelTypeToString(params.weighting_lens->modelType()) +
+         " lens (lens_weighting: 1)";
 }
 
 }  // namespace vins_estimator

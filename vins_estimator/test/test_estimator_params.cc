@@ -1,5 +1,6 @@
 #include "vins_estimator/estimator_params.h"
 
+#include <camera_model/camera.h>
 #include <camera_model/config_file.h>
 #include <gtest/gtest.h>
 #include <vins_test/config_variants.h>
@@ -151,6 +152,33 @@ TEST(EstimatorParams, BiasInstabilityAdaptationFollowsItsKey) {
                    .bias_instability_adaptation);
   expectKeyError(variantConfig("walk_bad", "acc_n: ", "bias_instability_adaptation: maybe\nacc_n: "),
                  "bias_instability_adaptation");
+}
+
+// A wide lens is weighted per ray by default, a pinhole uniformly (the original's); the key
+// overrides either way.
+TEST(EstimatorParams, LensWeightingDefaultsByCameraModel) {
+  const std::string fisheye_config = std::string(VINS_REPO_DIR) + "/config/tum_vi/tum_vi_config.yaml";
+  const auto fisheyeVariant = [&](const std::string& name, const std::string& extra) {
+    std::string text = readFile(fisheye_config);
+    text = std::regex_replace(text, std::regex("output_path: .*"),
+                              "output_path: \"/tmp/vins_params_test_out/\"");
+    text = std::regex_replace(text, std::regex("acc_n: "), extra + "acc_n: ");
+    const std::string path = "/tmp/vins_params_test_" + name + ".yaml";
+    std::ofstream(path) << text;
+    return path;
+  };
+  const EstimatorParams fisheye = loadEstimatorParams(fisheyeVariant("kb_default", ""));
+  ASSERT_NE(fisheye.weighting_lens, nullptr);
+  EXPECT_EQ(fisheye.weighting_lens->modelType(), camera_model::ModelType::kKannalaBrandt);
+  EXPECT_EQ(loadEstimatorParams(fisheyeVariant("kb_off", "lens_weighting: 0\n")).weighting_lens,
+            nullptr);
+  EXPECT_EQ(loadEstimatorParams(variantConfig("pinhole_default", "", "")).weighting_lens, nullptr);
+  const EstimatorParams pinhole_on =
+      loadEstimatorParams(variantConfig("pinhole_on", "acc_n: ", "lens_weighting: 1\nacc_n: "));
+  ASSERT_NE(pinhole_on.weighting_lens, nullptr);
+  EXPECT_EQ(pinhole_on.weighting_lens->modelType(), camera_model::ModelType::kPinhole);
+  expectKeyError(variantConfig("lens_bad", "acc_n: ", "lens_weighting: 2\nacc_n: "),
+                 "lens_weighting");
 }
 
 TEST(EstimatorParams, BadFrameNamesAreNamed) {

@@ -6,6 +6,7 @@
 #include "numeric_jacobian.h"
 #include "random_state.h"
 
+#include <camera_model/kannala_brandt_camera.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -142,6 +143,54 @@ TEST_P(ProjectionFactorTest, TimeOffsetFactorReducesToPlainFactor) {
   const Eigen::VectorXd r_timed = testing_support::evaluateResidual(timed, blocks);
   EXPECT_GT(r_plain.norm(), 1.0);
   EXPECT_LT((r_plain - r_timed).norm(), 1e-12);
+}
+
+// Weighted per ray through a fisheye lens (lens_resolution.h): the residual is the uniform one
+// with the lens' relative Jacobian at the observed ray applied, and the Jacobians stay exact.
+TEST_P(ProjectionFactorTest, LensWeightedResidualAndJacobians) {
+  camera_model::KannalaBrandtParameters kb;
+  kb.image_width = kb.image_height = 512;
+  kb.mu = kb.mv = 191.0;
+  kb.u0 = kb.v0 = 256.0;
+  kb.k2 = 0.01;
+  ProjectionOptions uniform;
+  uniform.residual = GetParam();
+  ProjectionOptions weighted = uniform;
+  weighted.lens = std::make_shared<const LensResolution>(
+      std::make_shared<camera_model::KannalaBrandtCamera>(kb));
+  RandomState random(31);
+  double worst_whitening = 0.0, worst_jacobian = 0.0;
+  for (int trial = 0; trial < 50; ++trial) {
+    Scene s = randomScene(&random);
+    s.pose_j[1] += 0.04;  // non-zero residual
+    const ProjectionFactor plain(s.ray_i, s.ray_j, uniform);
+    const ProjectionFactor factor(s.ray_i, s.ray_j, weighted);
+    EXPECT_GT((factor.sqrtInformation() - plain.sqrtInformation()).norm(), 1e-3);
+    const Eigen::Vector2d expected = weighted.sqrtInformationAt(s.ray_j, factor.tangentBasis()) *
+                                     testing_support::evaluateResidual(plain, s.blocks()) /
+                                     uniform.sqrtInformation();
+    worst_whitening = std::max(
+        worst_whitening, (testing_support::evaluateResidual(factor, s.blocks()) - expected).norm());
+    TimedObservation oi, oj;
+    oi.ray = s.ray_i;
+    oj.ray = s.ray_j;
+    oi.velocity = Eigen::Vector3d(0.2, -0.1, 0.0);
+    double td[1] = {0.01};
+    const ProjectionTdFactor timed(oi, oj, weighted);
+    std::vector<double*> blocks = s.blocks();
+    const auto analytic = testing_support::analyticTangentJacobians(factor, blocks);
+    const auto numeric = testing_support::numericTangentJacobians(factor, blocks);
+    worst_jacobian = std::max(worst_jacobian, testing_support::maxRelativeJacobianError(analytic, numeric));
+    blocks.push_back(td);
+    const auto analytic_td = testing_support::analyticTangentJacobians(timed, blocks);
+    const auto numeric_td = testing_support::numericTangentJacobians(timed, blocks);
+    worst_jacobian = std::max(worst_jacobian, testing_support::maxRelativeJacobianError(analytic_td, numeric_td));
+  }
+  std::printf("  figure: lens-weighted factors (%s): residual - weight x uniform residual = %.2e "
+              "(threshold 1e-9), max relative Jacobian error = %.2e (threshold 1e-5)\n",
+              name(GetParam()), worst_whitening, worst_jacobian);
+  EXPECT_LT(worst_whitening, 1e-9);
+  EXPECT_LT(worst_jacobian, 1e-5);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothResiduals, ProjectionFactorTest,

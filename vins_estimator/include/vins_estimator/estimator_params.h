@@ -4,10 +4,15 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <memory>
 #include <string>
 
 #include "vins_estimator/imu_noise.h"
 #include "vins_estimator/measurement_buffer.h"
+
+namespace camera_model {
+class Camera;
+}
 
 namespace vins_estimator {
 
@@ -51,6 +56,10 @@ struct EstimatorParams {
   int image_width = 0;
   int image_height = 0;
   double focal_length = 460.0;  // virtual focal length of the normalized-plane weighting (px)
+  // lens_weighting (optional; default 1 for KANNALA_BRANDT, MEI and SCARAMUZZA, 0 for PINHOLE):
+  // the visual residuals weighted per ray by how the lens resolves it (factor/lens_resolution.h)
+  // instead of uniformly at focal_length. Set: the config's camera model; null: uniform.
+  std::shared_ptr<const camera_model::Camera> weighting_lens;
 
   // Camera-IMU extrinsic (camera frame -> body frame).
   ExtrinsicMode extrinsic_mode = ExtrinsicMode::kFixed;
@@ -121,5 +130,8 @@ struct EstimatorParams {
 // Throws camera_model::ConfigError naming the key and the file on any missing, malformed or
 // out-of-range value, or when output_path cannot be created or written.
 EstimatorParams loadEstimatorParams(const std::string& config_file);
+
+// One line for the logs: how the visual residuals are weighted (lens_weighting).
+std::string visualWeightingDescription(const EstimatorParams& params);
 
 }  // namespace vins_estimator

@@ -15,6 +15,7 @@ ProjectionFactor::ProjectionFactor(const Eigen::Vector3d& ray_i, const Eigen::Ve
   const pg::ObservationFunction f(options_.residual, ray_j_);
   tangent_basis_ = f.tangentBasis();
   observed_value_ = f(ray_j_, nullptr);
+  sqrt_info_ = options_.sqrtInformationAt(ray_j_, tangent_basis_);
 }
 
 bool ProjectionFactor::Evaluate(double const* const* parameters, double* residuals,
@@ -28,7 +29,7 @@ bool ProjectionFactor::Evaluate(double const* const* parameters, double* residua
 
   const pg::ObservationFunction f(options_.residual, tangent_basis_);
   pg::Matrix23 df;
-  const double sqrt_info = options_.sqrtInformation();
+  const Eigen::Matrix2d& sqrt_info = sqrt_info_;
   Eigen::Map<Eigen::Vector2d> r(residuals);
   r = sqrt_info * (f(point_camera_j, need_jacobians ? &df : nullptr) - observed_value_);
   if (!r.allFinite()) return false;

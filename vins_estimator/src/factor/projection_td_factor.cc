@@ -30,6 +30,7 @@ ProjectionTdFactor::ProjectionTdFactor(const TimedObservation& observation_i,
   validateTiming(observation_i_, "observation_i");
   validateTiming(observation_j_, "observation_j");
   tangent_basis_ = pg::ObservationFunction(options_.residual, observation_j_.ray).tangentBasis();
+  sqrt_info_ = options_.sqrtInformationAt(observation_j_.ray, tangent_basis_);
 }
 
 bool ProjectionTdFactor::Evaluate(double const* const* parameters, double* residuals,
@@ -50,7 +51,7 @@ bool ProjectionTdFactor::Evaluate(double const* const* parameters, double* resid
 
   const pg::ObservationFunction f(options_.residual, tangent_basis_);
   pg::Matrix23 df_point, df_observed;
-  const double sqrt_info = options_.sqrtInformation();
+  const Eigen::Matrix2d& sqrt_info = sqrt_info_;
   Eigen::Map<Eigen::Vector2d> r(residuals);
   r = sqrt_info * (f(point_camera_j, need_jacobians ? &df_point : nullptr) -
                    f(ray_j, need_jacobians ? &df_observed : nullptr));

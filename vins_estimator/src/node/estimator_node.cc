@@ -100,6 +100,7 @@ class EstimatorNode {
     ROS_INFO("vins_estimator: IMU on %s, features on /feature_tracker/feature; writing %s; "
              "solver kernels: %s",
              params.imu_topic.c_str(), params.result_csv.c_str(), simd::kernelBuildName());
+    ROS_INFO("vins_estimator: %s", visualWeightingDescription(params).c_str());
   }
 
   ~EstimatorNode() {

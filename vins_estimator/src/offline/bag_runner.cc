@@ -99,6 +99,8 @@ BagRunner::BagRunner(const BagRunOptions& options) : options_(options) {
   }
   // Results differ between the two builds by rounding (~0.1 mm): say which one this run is.
   std::fprintf(options_.log, "[vins_offline] solver kernels: %s\n", simd::kernelBuildName());
+  std::fprintf(options_.log, "[vins_offline] %s\n",
+               visualWeightingDescription(estimator_params_).c_str());
   tracker_params_ = feature_tracker::loadTrackerParams(options.config_file, options_.vins_folder);
   if (tracker_params_.fisheye) {
     std::fprintf(options_.log, "[vins_offline] %s\n", tracker_params_.fisheye_mask_origin.c_str());

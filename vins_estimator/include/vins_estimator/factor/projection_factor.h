@@ -4,7 +4,7 @@
 // The point in camera i is ray_i / lambda; with normalized-plane rays (x, y, 1) (what the feature
 // tracker publishes) lambda is the inverse z-depth, with unit rays the inverse distance.
 // Residual (2): sqrt_info * (f(p_cj) - f(ray_j)), f the unit-sphere tangent-plane or the
-// normalized-plane observation (ProjectionOptions). Pose-block Jacobians follow the PoseManifold
+// normalized-plane observation, sqrt_info uniform or the lens' at ray_j (ProjectionOptions). Pose-block Jacobians follow the PoseManifold
 // convention (6 tangent columns, zero 7th column).
 #pragma once
 
@@ -31,11 +31,15 @@ class ProjectionFactor
   const Eigen::Vector3d& rayI() const { return ray_i_; }
   const Eigen::Vector3d& rayJ() const { return ray_j_; }
   const ProjectionOptions& options() const { return options_; }
+  // Rows: the unit-sphere residual's local coordinates at ray_j (zero for the plane residual).
+  const Eigen::Matrix<double, 2, 3>& tangentBasis() const { return tangent_basis_; }
+  const Eigen::Matrix2d& sqrtInformation() const { return sqrt_info_; }
 
  private:
   Eigen::Vector3d ray_i_, ray_j_;
   ProjectionOptions options_;
-  Eigen::Matrix<double, 2, 3> tangent_basis_;  // unit sphere only
+  Eigen::Matrix<double, 2, 3> tangent_basis_;
+  Eigen::Matrix2d sqrt_info_;                  // options_.sqrtInformationAt(ray_j)  // unit sphere only
   Eigen::Vector2d observed_value_;             // f(ray_j)
 };
 

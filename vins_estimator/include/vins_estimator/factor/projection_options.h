@@ -1,7 +1,11 @@
 // Options shared by the visual factors: which residual, and its weighting.
 #pragma once
 
+#include "vins_estimator/factor/lens_resolution.h"
+
+#include <Eigen/Core>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -20,6 +24,23 @@ struct ProjectionOptions {
   // Both residuals are in normalized units (radians on the sphere), so their information is
   // (focal_length / pixel_sigma)^2 I: sqrt_info = focal_length / 1.5 * I as in the original.
   double sqrtInformation() const { return focal_length / pixel_sigma; }
+
+  // Optional: weight each residual by how the lens resolves its ray (lens_resolution.h);
+  // null = the uniform weight above, the original's.
+  std::shared_ptr<const LensResolution> lens;
+
+  // Square-root information (2x2) of the residual observed at `ray` (as the tracker publishes
+  // it): the unit-sphere residual's local coordinates there are the rows of `tangent_basis`,
+  // the normalized-plane residual's x and y (the basis is then ignored).
+  Eigen::Matrix2d sqrtInformationAt(const Eigen::Vector3d& ray,
+                                    const Eigen::Matrix<double, 2, 3>& tangent_basis) const {
+    if (lens == nullptr) return sqrtInformation() * Eigen::Matrix2d::Identity();
+    if (residual == ProjectionResidual::kNormalizedPlane) {
+      return sqrtInformation() *
+             lens->relativeJacobian(ray, Eigen::Matrix<double, 2, 3>::Identity());
+    }
+    return sqrtInformation() * lens->relativeJacobian(ray.normalized(), tangent_basis);
+  }
 
   void validate() const {
     if (!(focal_length > 0.0) || !std::isfinite(focal_length) || !(pixel_sigma > 0.0) ||

@@ -41,6 +41,7 @@ class ProjectionTdFactor
   TimedObservation observation_i_, observation_j_;
   ProjectionOptions options_;
   Eigen::Matrix<double, 2, 3> tangent_basis_;
+  Eigen::Matrix2d sqrt_info_;  // options_.sqrtInformationAt(observation_j.ray)
 };
 
 }  // namespace vins_estimator
