@@ -285,9 +285,17 @@ class Estimator::Impl {
 
 namespace {
 
+// The per-ray weights' lens (null: uniform weights), shared by the feature manager, which keeps
+// each observation's Jacobian, and the optimizer.
+std::shared_ptr<const LensResolution> lensResolution(const EstimatorParams& p) {
+  if (p.weighting_lens == nullptr) return nullptr;
+  return std::make_shared<const LensResolution>(p.weighting_lens);
+}
+
 FeatureManagerOptions featureManagerOptions(const EstimatorParams& p) {
   FeatureManagerOptions o;
   o.min_parallax = p.minParallaxNormalized();
+  o.lens = lensResolution(p);
   return o;
 }
 
@@ -299,9 +307,7 @@ WindowOptimizerOptions optimizerOptions(const EstimatorParams& p) {
   o.compute_covariance = p.publish_covariance;
   o.solver = p.window_solver;
   o.projection.focal_length = p.focal_length;
-  if (p.weighting_lens != nullptr) {
-    o.projection.lens = std::make_shared<const LensResolution>(p.weighting_lens);
-  }
+  o.projection.lens = lensResolution(p);
   o.estimate_extrinsic = p.extrinsic_mode != ExtrinsicMode::kFixed;
   o.estimate_td = p.estimate_td;
   o.rolling_shutter = p.rolling_shutter;

@@ -83,8 +83,11 @@ bool FeatureManager::addFeaturesCheckParallax(
       ++skipped_measurement_count_;
       continue;
     }
-    FeatureObservation observation{m, td};  // the measurement without its id
+    FeatureObservation observation{m, td, std::nullopt};  // the measurement without its id
     observation.normalized /= m.normalized.z();
+    if (options_.lens != nullptr) {
+      observation.lens_jacobian = options_.lens->unitRayJacobian(observation.normalized);
+    }
     const auto found = index_.find(id);
     if (found == index_.end()) {
       FeatureTrack track;

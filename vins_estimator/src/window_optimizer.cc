@@ -27,6 +27,7 @@ TimedObservation timedObservation(const FeatureObservation& obs, double rolling_
   t.td = obs.td;
   // Rows are read out top to bottom; the frame's stamp is taken as the middle row's time.
   t.row_time = rolling_shutter_tr * (obs.pixel.y() - 0.5 * image_height) / image_height;
+  t.lens_jacobian = obs.lens_jacobian;
   return t;
 }
 
@@ -135,8 +136,9 @@ std::shared_ptr<ceres::CostFunction> WindowOptimizer::makeVisualFactor(
         timedObservation(obs_i, tr, options_.image_height),
         timedObservation(obs_j, tr, options_.image_height), options_.projection);
   }
-  return std::make_shared<ProjectionFactor>(obs_i.normalized, obs_j.normalized,
-                                            options_.projection);
+  return std::make_shared<ProjectionFactor>(
+      obs_i.normalized, obs_j.normalized, options_.projection,
+      obs_j.lens_jacobian ? &*obs_j.lens_jacobian : nullptr);
 }
 
 std::shared_ptr<ceres::CostFunction> WindowOptimizer::zeroMotionFactor(const SlidingWindow& window,

@@ -3,6 +3,7 @@
 #include "vins_estimator/feature_manager.h"
 #include "vins_estimator/triangulation.h"
 
+#include <camera_model/kannala_brandt_camera.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -78,6 +79,31 @@ TEST(FeatureManager, PointsEnterInIdOrderAndARepeatedIdCountsOnce) {
   EXPECT_EQ(track3.id, 3);
   EXPECT_NEAR(kept_shift_px, 1.0, 1e-9);
   EXPECT_EQ(manager.skippedMeasurementCount(), 0);
+}
+
+// With per-ray weights each observation keeps the lens' Jacobian at its ray, computed once.
+TEST(FeatureManager, ObservationsKeepTheLensJacobianWhenWeightingPerRay) {
+  camera_model::KannalaBrandtParameters kb;
+  kb.image_width = kb.image_height = 512;
+  kb.mu = kb.mv = 191.0;
+  kb.u0 = kb.v0 = 256.0;
+  FeatureManagerOptions options;
+  options.lens = std::make_shared<const LensResolution>(
+      std::make_shared<camera_model::KannalaBrandtCamera>(kb));
+  FeatureManager weighted(options);
+  std::vector<FeaturePoint> points = gridFeatures(5, 0.0);
+  points[1].normalized *= 2.0;  // (x, y, 1) scaled: the manager publishes it on z = 1
+  weighted.addFeaturesCheckParallax(0, points, 0.0);
+  for (const FeatureTrack& track : weighted.tracks()) {
+    const FeatureObservation& o = track.observations.front();
+    ASSERT_TRUE(o.lens_jacobian.has_value()) << "track " << track.id;
+    EXPECT_LT((*o.lens_jacobian - options.lens->unitRayJacobian(o.normalized)).norm(), 1e-15);
+  }
+  FeatureManager uniform;
+  uniform.addFeaturesCheckParallax(0, points, 0.0);
+  for (const FeatureTrack& track : uniform.tracks()) {
+    EXPECT_FALSE(track.observations.front().lens_jacobian.has_value());
+  }
 }
 
 TEST(FeatureManager, KeyframeDecisionFollowsSyntheticParallax) {

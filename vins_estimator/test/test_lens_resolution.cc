@@ -115,6 +115,26 @@ TEST(LensResolution, IsTheIdentityAtTheAxisAndFollowsTheModelElsewhere) {
   }
 }
 
+// The normalized-plane residual takes the Jacobian at (x, y, 1), the sphere's at the unit ray:
+// one unitRayJacobian per observation serves both (the pixel depends on the direction only).
+TEST(LensResolution, OneJacobianPerRayServesBothResiduals) {
+  const auto camera = stereographic();
+  const LensResolution lens(camera);
+  const Eigen::Vector3d plane_point(1.3, -0.6, 1.0);
+  const Eigen::Matrix<double, 2, 3> unit = lens.unitRayJacobian(plane_point);
+  const Matrix23 plane_basis = Matrix23::Identity();
+  const Eigen::Matrix2d from_unit = LensResolution::relativeJacobian(unit, plane_point, plane_basis);
+  for (int k = 0; k < 2; ++k) {
+    const double h = 1e-6;
+    Eigen::Vector2d plus, minus;
+    camera->spaceToPlane(plane_point + h * plane_basis.row(k).transpose(), plus);
+    camera->spaceToPlane(plane_point - h * plane_basis.row(k).transpose(), minus);
+    const Eigen::Vector2d numeric = (plus - minus) / (2.0 * h) / lens.axisFocalLength();
+    EXPECT_LT((from_unit.col(k) - numeric).norm(), 1e-6) << "column " << k;
+  }
+  EXPECT_LT((from_unit - lens.relativeJacobian(plane_point, plane_basis)).norm(), 1e-15);
+}
+
 TEST(LensResolution, RefusesNoLensAndFallsBackWhereTheModelCannotProject) {
   EXPECT_THROW(LensResolution(nullptr), std::invalid_argument);
   const LensResolution lens(pinhole());

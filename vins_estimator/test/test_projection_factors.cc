@@ -166,6 +166,10 @@ TEST_P(ProjectionFactorTest, LensWeightedResidualAndJacobians) {
     const ProjectionFactor plain(s.ray_i, s.ray_j, uniform);
     const ProjectionFactor factor(s.ray_i, s.ray_j, weighted);
     EXPECT_GT((factor.sqrtInformation() - plain.sqrtInformation()).norm(), 1e-3);
+    // The Jacobian computed once per observation (FeatureObservation) gives the same weight.
+    const Eigen::Matrix<double, 2, 3> cached = weighted.lens->unitRayJacobian(s.ray_j);
+    const ProjectionFactor from_cache(s.ray_i, s.ray_j, weighted, &cached);
+    EXPECT_EQ(from_cache.sqrtInformation(), factor.sqrtInformation());
     const Eigen::Vector2d expected = weighted.sqrtInformationAt(s.ray_j, factor.tangentBasis()) *
                                      testing_support::evaluateResidual(plain, s.blocks()) /
                                      uniform.sqrtInformation();

@@ -6,6 +6,7 @@
 // the z coordinate of the feature in its FIRST observing camera (frame start_frame).
 #pragma once
 
+#include "vins_estimator/factor/lens_resolution.h"
 #include "vins_estimator/measurements.h"
 #include "vins_estimator/window_size.h"
 
@@ -13,6 +14,7 @@
 #include <Eigen/Geometry>
 #include <list>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <utility>
@@ -24,6 +26,9 @@ namespace vins_estimator {
 // camera-IMU time offset the frame was added with (the td-aware projection factor needs it).
 struct FeatureObservation : FeatureMeasurement {
   double td = 0.0;
+  // The lens' LensResolution::unitRayJacobian at this ray when the visual residuals are weighted
+  // per ray (FeatureManagerOptions::lens): computed once, used by every factor built on it.
+  std::optional<Eigen::Matrix<double, 2, 3>> lens_jacobian;
 };
 
 enum class DepthStatus {
@@ -72,6 +77,8 @@ struct FeatureManagerOptions {
   int min_tracked_features = 20;
   double initial_depth = 5.0;  // m: used where triangulation is degenerate or behind the camera
   double min_depth = 0.1;      // m: triangulated depths below this are replaced by initial_depth
+  // Set: each observation keeps the lens' Jacobian at its ray (the per-ray visual weights).
+  std::shared_ptr<const LensResolution> lens;
 
   // Throws std::invalid_argument naming the bad field.
   void validate() const;

@@ -40,9 +40,14 @@ LensResolution::LensResolution(std::shared_ptr<const camera_model::Camera> lens)
   axis_focal_length_ = std::sqrt(std::abs(det));
 }
 
-Eigen::Matrix2d LensResolution::relativeJacobian(const Eigen::Vector3d& point,
-                                                 const Eigen::Matrix<double, 2, 3>& basis) const {
-  const Eigen::Matrix2d J = pixelJacobian(*lens_, point) * basis.transpose() / axis_focal_length_;
+LensResolution::Matrix23 LensResolution::unitRayJacobian(const Eigen::Vector3d& ray) const {
+  return pixelJacobian(*lens_, ray.normalized()) / axis_focal_length_;
+}
+
+Eigen::Matrix2d LensResolution::relativeJacobian(const Matrix23& unit_ray_jacobian,
+                                                 const Eigen::Vector3d& point,
+                                                 const Matrix23& basis) {
+  const Eigen::Matrix2d J = unit_ray_jacobian * basis.transpose() / point.norm();
   if (!J.allFinite() || !(J.norm() <= kMaxRelativeStretch)) return Eigen::Matrix2d::Identity();
   return J;
 }

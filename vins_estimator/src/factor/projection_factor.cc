@@ -7,7 +7,8 @@ namespace vins_estimator {
 namespace pg = projection_geometry;
 
 ProjectionFactor::ProjectionFactor(const Eigen::Vector3d& ray_i, const Eigen::Vector3d& ray_j,
-                                   const ProjectionOptions& options)
+                                   const ProjectionOptions& options,
+                                   const Eigen::Matrix<double, 2, 3>* lens_jacobian_j)
     : ray_i_(ray_i), ray_j_(ray_j), options_(options) {
   options_.validate();
   pg::validateRay(options_.residual, ray_i_, "ray_i");
@@ -15,7 +16,7 @@ ProjectionFactor::ProjectionFactor(const Eigen::Vector3d& ray_i, const Eigen::Ve
   const pg::ObservationFunction f(options_.residual, ray_j_);
   tangent_basis_ = f.tangentBasis();
   observed_value_ = f(ray_j_, nullptr);
-  sqrt_info_ = options_.sqrtInformationAt(ray_j_, tangent_basis_);
+  sqrt_info_ = options_.sqrtInformationAt(ray_j_, tangent_basis_, lens_jacobian_j);
 }
 
 bool ProjectionFactor::Evaluate(double const* const* parameters, double* residuals,

@@ -30,7 +30,9 @@ ProjectionTdFactor::ProjectionTdFactor(const TimedObservation& observation_i,
   validateTiming(observation_i_, "observation_i");
   validateTiming(observation_j_, "observation_j");
   tangent_basis_ = pg::ObservationFunction(options_.residual, observation_j_.ray).tangentBasis();
-  sqrt_info_ = options_.sqrtInformationAt(observation_j_.ray, tangent_basis_);
+  sqrt_info_ = options_.sqrtInformationAt(
+      observation_j_.ray, tangent_basis_,
+      observation_j_.lens_jacobian ? &*observation_j_.lens_jacobian : nullptr);
 }
 
 bool ProjectionTdFactor::Evaluate(double const* const* parameters, double* residuals,

@@ -25,11 +25,23 @@ class LensResolution {
   // Throws std::invalid_argument when `lens` is null or has no regular Jacobian at its axis.
   explicit LensResolution(std::shared_ptr<const camera_model::Camera> lens);
 
+  using Matrix23 = Eigen::Matrix<double, 2, 3>;
+
+  // d pixel / d point (2x3) at the unit point along `ray`, over the axis' focal length: what
+  // relativeJacobian() needs of the lens, computed once per observation (FeatureObservation).
+  // Not finite where the model cannot project the ray.
+  Matrix23 unitRayJacobian(const Eigen::Vector3d& ray) const;
+
   // J / f_axis (2x2) for a residual whose local coordinates at camera-frame point `point` are
-  // the rows of `basis` (a step s moves the point by basis^T s). Identity where the lens has no
-  // finite Jacobian or stretches the ray over 100x its axis' (at or beyond its field of view).
-  Eigen::Matrix2d relativeJacobian(const Eigen::Vector3d& point,
-                                   const Eigen::Matrix<double, 2, 3>& basis) const;
+  // the rows of `basis` (a step s moves the point by basis^T s), from the lens' unitRayJacobian
+  // at that point (the pixel depends on the direction only: J(point) = J(unit) / |point|).
+  // Identity where the lens has no finite Jacobian or stretches the ray over 100x its axis'
+  // (at or beyond its field of view).
+  static Eigen::Matrix2d relativeJacobian(const Matrix23& unit_ray_jacobian,
+                                          const Eigen::Vector3d& point, const Matrix23& basis);
+  Eigen::Matrix2d relativeJacobian(const Eigen::Vector3d& point, const Matrix23& basis) const {
+    return relativeJacobian(unitRayJacobian(point), point, basis);
+  }
 
   double axisFocalLength() const { return axis_focal_length_; }
 

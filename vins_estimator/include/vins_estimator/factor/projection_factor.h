@@ -21,8 +21,11 @@ class ProjectionFactor
     : public ceres::SizedCostFunction<2, kPoseSize, kPoseSize, kPoseSize, kInverseDepthSize> {
  public:
   // Throws std::invalid_argument on non-finite / zero rays or invalid options.
+  // `lens_jacobian_j`: options.lens->unitRayJacobian(ray_j) when computed before (else it is
+  // computed here when options.lens is set).
   ProjectionFactor(const Eigen::Vector3d& ray_i, const Eigen::Vector3d& ray_j,
-                   const ProjectionOptions& options = ProjectionOptions());
+                   const ProjectionOptions& options = ProjectionOptions(),
+                   const Eigen::Matrix<double, 2, 3>* lens_jacobian_j = nullptr);
 
   // Returns false (Ceres rejects the step) when the transferred point is degenerate.
   bool Evaluate(double const* const* parameters, double* residuals,

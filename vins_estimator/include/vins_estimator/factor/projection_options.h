@@ -32,14 +32,18 @@ struct ProjectionOptions {
   // Square-root information (2x2) of the residual observed at `ray` (as the tracker publishes
   // it): the unit-sphere residual's local coordinates there are the rows of `tangent_basis`,
   // the normalized-plane residual's x and y (the basis is then ignored).
-  Eigen::Matrix2d sqrtInformationAt(const Eigen::Vector3d& ray,
-                                    const Eigen::Matrix<double, 2, 3>& tangent_basis) const {
+  // `unit_ray_jacobian`: the lens' LensResolution::unitRayJacobian(ray) if computed before.
+  Eigen::Matrix2d sqrtInformationAt(
+      const Eigen::Vector3d& ray, const Eigen::Matrix<double, 2, 3>& tangent_basis,
+      const Eigen::Matrix<double, 2, 3>* unit_ray_jacobian = nullptr) const {
     if (lens == nullptr) return sqrtInformation() * Eigen::Matrix2d::Identity();
+    const Eigen::Matrix<double, 2, 3> J =
+        unit_ray_jacobian != nullptr ? *unit_ray_jacobian : lens->unitRayJacobian(ray);
     if (residual == ProjectionResidual::kNormalizedPlane) {
-      return sqrtInformation() *
-             lens->relativeJacobian(ray, Eigen::Matrix<double, 2, 3>::Identity());
+      return sqrtInformation() * LensResolution::relativeJacobian(
+                                     J, ray, Eigen::Matrix<double, 2, 3>::Identity());
     }
-    return sqrtInformation() * lens->relativeJacobian(ray.normalized(), tangent_basis);
+    return sqrtInformation() * LensResolution::relativeJacobian(J, ray.normalized(), tangent_basis);
   }
 
   void validate() const {

@@ -13,6 +13,7 @@
 #include <ceres/sized_cost_function.h>
 
 #include <Eigen/Core>
+#include <optional>
 
 namespace vins_estimator {
 
@@ -21,6 +22,8 @@ struct TimedObservation {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // d ray / dt (1/s), z = 0 on the plane
   double td = 0.0;        // time offset (s) used when this frame was stamped
   double row_time = 0.0;  // rolling shutter: read-out time * row / image height (s); 0 = global
+  // ProjectionOptions::lens->unitRayJacobian(ray) when computed before (observation j only).
+  std::optional<Eigen::Matrix<double, 2, 3>> lens_jacobian;
 };
 
 class ProjectionTdFactor
