@@ -94,11 +94,15 @@ TEST(FeatureManager, ObservationsKeepTheLensJacobianWhenWeightingPerRay) {
   std::vector<FeaturePoint> points = gridFeatures(5, 0.0);
   points[1].normalized *= 2.0;  // (x, y, 1) scaled: the manager publishes it on z = 1
   weighted.addFeaturesCheckParallax(0, points, 0.0);
+  int kept = 0;
   for (const FeatureTrack& track : weighted.tracks()) {
     const FeatureObservation& o = track.observations.front();
+    kept += o.lens_jacobian.has_value() ? 1 : 0;
     ASSERT_TRUE(o.lens_jacobian.has_value()) << "track " << track.id;
     EXPECT_LT((*o.lens_jacobian - options.lens->unitRayJacobian(o.normalized)).norm(), 1e-15);
   }
+  std::printf("  figure: observations keeping the lens Jacobian = %d of %zu (expected all)\n",
+              kept, points.size());
   FeatureManager uniform;
   uniform.addFeaturesCheckParallax(0, points, 0.0);
   for (const FeatureTrack& track : uniform.tracks()) {

@@ -4,8 +4,8 @@
 // The point in camera i is ray_i / lambda; with normalized-plane rays (x, y, 1) (what the feature
 // tracker publishes) lambda is the inverse z-depth, with unit rays the inverse distance.
 // Residual (2): sqrt_info * (f(p_cj) - f(ray_j)), f the unit-sphere tangent-plane or the
-// normalized-plane observation, sqrt_info uniform or the lens' at ray_j (ProjectionOptions). Pose-block Jacobians follow the PoseManifold
-// convention (6 tangent columns, zero 7th column).
+// normalized-plane observation, sqrt_info uniform or the lens' at ray_j (ProjectionOptions).
+// Pose-block Jacobians follow the PoseManifold convention (6 tangent columns, zero 7th column).
 #pragma once
 
 #include "vins_estimator/factor/projection_options.h"
@@ -41,8 +41,8 @@ class ProjectionFactor
  private:
   Eigen::Vector3d ray_i_, ray_j_;
   ProjectionOptions options_;
-  Eigen::Matrix<double, 2, 3> tangent_basis_;
-  Eigen::Matrix2d sqrt_info_;                  // options_.sqrtInformationAt(ray_j)  // unit sphere only
+  Eigen::Matrix<double, 2, 3> tangent_basis_;  // unit sphere only
+  Eigen::Matrix2d sqrt_info_;                  // options_.sqrtInformationAt(ray_j)
   Eigen::Vector2d observed_value_;             // f(ray_j)
 };
 
